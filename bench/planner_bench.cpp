@@ -1,0 +1,125 @@
+// Planner timings on the reference instance of the issue (the paper's Fig. 5 setting):
+// K = 10 GNs uniform in [-375, 375]^2 (skyrelay::Rng seed 1), L = 750 m, FDR with
+// A_n = 12 (A_t = A_r = 6), noise -84 dBm, 45 Wh, AT4130 motors, Table I/II otherwise.
+//
+//   bench_planner --benchmark_filter=ScaStep      time of one SCA step vs N
+//   bench_planner --benchmark_filter=Milp         PA.2 by MILP vs N
+//   bench_planner --benchmark_filter=Alg1Fast     Algorithm 1, fast N search
+//   bench_planner --benchmark_filter=Alg1Exhaustive
+// Counters report r_min in Mbit and the chosen N.
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "skyrelay/common/rng.hpp"
+#include "skyrelay/planner/plan.hpp"
+#include "skyrelay/planner/sca.hpp"
+#include "skyrelay/planner/schedule.hpp"
+#include "skyrelay/planner/trajectory.hpp"
+
+namespace {
+
+using namespace skyrelay;
+using namespace skyrelay::planner;
+
+Problem reference_problem() {
+  Problem pr;
+  Rng rng(1);
+  for (int k = 0; k < 10; ++k) {
+    const double x = rng.uniform(-375.0, 375.0);
+    const double y = rng.uniform(-375.0, 375.0);
+    pr.gn_world_m.emplace_back(x, y, 0.0);
+  }
+  pr.area_side_m = 750.0;
+  pr.link.payload = radio::Payload::fdr;
+  pr.link.params.noise_power_w = std::pow(10.0, -8.4) * 1e-3;  // -84 dBm
+  pr.link.fdr.antennas_rx = 6;
+  pr.link.fdr.antennas_tx = 6;
+  pr.power.motor = motor_at4130_kv230();
+  pr.power.payload_weight_kg = 12 * 8e-3;
+  pr.power.payload_fixed_power_w = 12 * 1.5;
+  pr.power.relay_power_factor = 1.0 + 1.875;
+  pr.power.battery_j = 45.0 * 3600.0;
+  return pr;
+}
+
+void BM_MilpSchedule(benchmark::State& state) {
+  const Problem pr = reference_problem();
+  const int n = static_cast<int>(state.range(0));
+  const Plan init = benchmark_plan(pr, Shape::spiral, n, ScheduleKind::benchmark);
+  Eigen::MatrixXd rate, relay;
+  link_tables(pr, init.position_m, rate, relay);
+  ScheduleResult r;
+  for (auto _ : state) {
+    r = optimal_schedule_milp(rate, 1.0, {});
+    benchmark::DoNotOptimize(r.r_min_bits);
+  }
+  state.counters["r_min_Mbit"] = r.r_min_bits / 1e6;
+  state.counters["gap"] = r.gap;
+}
+BENCHMARK(BM_MilpSchedule)->Arg(60)->Arg(120)->Arg(220)->Unit(benchmark::kMillisecond);
+
+void BM_ScaStep(benchmark::State& state) {
+  const Problem pr = reference_problem();
+  const int n = static_cast<int>(state.range(0));
+  const Plan init = benchmark_plan(pr, Shape::spiral, n, ScheduleKind::optimal);
+  ScaResult r;
+  for (auto _ : state) {
+    r = sca_trajectory(pr, init.position_m, init.served_gn, 1, ScaOptions{});
+    benchmark::DoNotOptimize(r.r_min_bits);
+  }
+  state.counters["r_min_before_Mbit"] = init.summary.r_min_bits / 1e6;
+  state.counters["r_min_after_Mbit"] = r.r_min_bits / 1e6;
+  state.counters["evals"] = r.trace.empty() ? 0 : r.trace.front().evaluations;
+}
+BENCHMARK(BM_ScaStep)->Arg(60)->Arg(120)->Arg(220)->Unit(benchmark::kMillisecond);
+
+void run_alg1(benchmark::State& state, NSearch search) {
+  const Problem pr = reference_problem();
+  PlannerOptions o;
+  o.algorithm = Algorithm::alg1;
+  o.n_search = search;
+  Plan p;
+  for (auto _ : state) {
+    p = make_plan(pr, o);
+    benchmark::DoNotOptimize(p.summary.r_min_bits);
+  }
+  state.counters["r_min_Mbit"] = p.summary.r_min_bits / 1e6;
+  state.counters["N"] = p.summary.slots;
+  state.counters["candidates"] = p.summary.candidates;
+  state.counters["sca_steps"] = p.summary.sca_steps;
+}
+void BM_Alg1Fast(benchmark::State& state) { run_alg1(state, NSearch::fast); }
+void BM_Alg1Exhaustive(benchmark::State& state) { run_alg1(state, NSearch::exhaustive); }
+BENCHMARK(BM_Alg1Fast)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_Alg1Exhaustive)->Iterations(1)->Unit(benchmark::kSecond);
+
+void run_benchmark_shape(benchmark::State& state, Algorithm a, ScheduleKind s) {
+  const Problem pr = reference_problem();
+  PlannerOptions o;
+  o.algorithm = a;
+  o.schedule = s;
+  o.n_search = NSearch::exhaustive;
+  Plan p;
+  for (auto _ : state) {
+    p = make_plan(pr, o);
+    benchmark::DoNotOptimize(p.summary.r_min_bits);
+  }
+  state.counters["r_min_Mbit"] = p.summary.r_min_bits / 1e6;
+  state.counters["N"] = p.summary.slots;
+  state.counters["size_m"] = p.summary.size_m;
+}
+void BM_ShapeBenchmarkSchedule(benchmark::State& state) {
+  run_benchmark_shape(state, static_cast<Algorithm>(state.range(0)), ScheduleKind::benchmark);
+}
+void BM_ShapeOptimalSchedule(benchmark::State& state) {
+  run_benchmark_shape(state, static_cast<Algorithm>(state.range(0)), ScheduleKind::optimal);
+}
+// Arg: 1 circle, 2 rhombus, 3 spiral (Algorithm enum order).
+BENCHMARK(BM_ShapeBenchmarkSchedule)->DenseRange(1, 3)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_ShapeOptimalSchedule)->DenseRange(1, 3)->Iterations(1)->Unit(benchmark::kSecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

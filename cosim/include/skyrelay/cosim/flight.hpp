@@ -1,0 +1,66 @@
+#pragma once
+// The "fly" stage: something that moves the UAV along a plan, one step at a time.
+// Kinematic playback lives here; the rigid-body flight plugs in behind the same
+// interface (see docs/ARCHITECTURE.md).
+
+#include <array>
+#include <memory>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "skyrelay/planner/plan.hpp"
+
+namespace skyrelay::cosim {
+
+/// The flown state at one instant (world frame, SI).
+struct FlightSample {
+  double t_s = 0.0;
+  Eigen::Vector3d p_world_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_world_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d reference_p_world_m = Eigen::Vector3d::Zero();
+  double power_w = 0.0;   ///< electrical power drawn at t_s
+  double energy_j = 0.0;  ///< energy drawn since take-off
+  // Rigid-body quantities; left at their defaults by engines without attitude.
+  Eigen::Quaterniond q_world_body = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d omega_body_radps = Eigen::Vector3d::Zero();
+  std::array<double, 4> motor_thrust_n{};
+  std::array<double, 4> motor_power_w{};
+  bool battery_depleted = false;
+};
+
+class FlightEngine {
+ public:
+  virtual ~FlightEngine() = default;
+  /// Name stored in the log ("kinematic", ...).
+  virtual const char* name() const = 0;
+  /// True if the engine has attitude and motors (rigid body).
+  virtual bool rigid_body() const = 0;
+  /// Current state.
+  virtual const FlightSample& state() const = 0;
+  /// Advances by one step of step_s.
+  virtual void step() = 0;
+};
+
+/// Plays the plan back exactly: during slot n (t in [n dt, (n+1) dt)) the UAV moves
+/// in a straight line at constant speed from q[n-1] to q[n] (q[-1] := q[N-1], closed
+/// loop), and draws the analytic slot power P_d[n] of eq. (14).
+class KinematicFlight final : public FlightEngine {
+ public:
+  KinematicFlight(const planner::Plan& plan, double step_s);
+  const char* name() const override { return "kinematic"; }
+  bool rigid_body() const override { return false; }
+  const FlightSample& state() const override { return state_; }
+  void step() override;
+
+  /// Position, velocity and power of the playback at time t (stateless).
+  static FlightSample sample_at(const planner::Plan& plan, double t_s);
+
+ private:
+  const planner::Plan& plan_;
+  double step_s_;
+  long step_index_ = 0;
+  FlightSample state_;
+};
+
+}  // namespace skyrelay::cosim

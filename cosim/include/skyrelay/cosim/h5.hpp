@@ -1,0 +1,86 @@
+#pragma once
+// A small HDF5 file layer with no HDF5 types in sight: the only place in skyrelay
+// that includes hdf5.h is cosim/src/h5.cpp. Every handle is RAII-owned.
+//
+// Writing is atomic: H5Writer writes to a temporary file beside the target and
+// commit() renames it into place; a writer destroyed without commit() removes its
+// temporary file, so a failed run never leaves a half-written log.
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace skyrelay::cosim {
+
+/// I/O failure or malformed file. what() names the file and the object.
+class H5Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Layout of one dataset. dims.size() is the rank (1 or 2, row-major).
+struct DatasetSpec {
+  std::vector<std::uint64_t> dims;
+  std::string units;         ///< written as the `units` attribute ("1" for dimensionless)
+  bool time_series = false;  ///< chunked along dim 0 and deflate-compressed
+  std::string description;   ///< optional `description` attribute
+};
+
+class H5Writer {
+ public:
+  /// Prepares to write `final_path`; data goes to a temporary file in the same folder.
+  explicit H5Writer(const std::filesystem::path& final_path);
+  ~H5Writer();
+  H5Writer(const H5Writer&) = delete;
+  H5Writer& operator=(const H5Writer&) = delete;
+
+  /// Datasets; `path` like "/plan/position_m"; parent groups are created as needed.
+  /// data.size() must equal the product of spec.dims.
+  void write(const std::string& path, std::span<const double> data, const DatasetSpec& spec);
+  void write(const std::string& path, std::span<const std::int32_t> data, const DatasetSpec& spec);
+
+  /// Attributes on a group or dataset ("/" for the root); the object must exist
+  /// (groups are created on demand).
+  void attr(const std::string& object_path, const std::string& name, double value);
+  void attr(const std::string& object_path, const std::string& name, std::int64_t value);
+  void attr(const std::string& object_path, const std::string& name, const std::string& value);
+
+  /// Flushes, closes and renames the temporary file to the final path.
+  void commit();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Read access to any HDF5 file (ours, or one written by h5py/MATLAB).
+class H5Reader {
+ public:
+  explicit H5Reader(const std::filesystem::path& path);
+  ~H5Reader();
+  H5Reader(const H5Reader&) = delete;
+  H5Reader& operator=(const H5Reader&) = delete;
+
+  bool exists(const std::string& path) const;
+  /// True if `path` names a group ("/" included); false if missing or a dataset.
+  bool is_group(const std::string& path) const;
+  std::vector<std::uint64_t> dims(const std::string& path) const;
+  std::vector<double> read_double(const std::string& path) const;
+  std::vector<std::int32_t> read_int(const std::string& path) const;
+  bool has_attr(const std::string& object_path, const std::string& name) const;
+  double attr_double(const std::string& object_path, const std::string& name) const;
+  std::int64_t attr_int(const std::string& object_path, const std::string& name) const;
+  std::string attr_string(const std::string& object_path, const std::string& name) const;
+  /// Names of the members of a group, sorted.
+  std::vector<std::string> list(const std::string& group_path) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace skyrelay::cosim

@@ -1,0 +1,60 @@
+#pragma once
+// `skyrelay run`: load scenario -> plan -> fly -> radio at every step -> log.
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "skyrelay/planner/plan.hpp"
+#include "skyrelay/scenarios/scenario.hpp"
+
+namespace skyrelay::cosim {
+
+/// Logged time series, decimated to physics.log_rate_hz (T samples each).
+struct Trace {
+  std::vector<double> time_s;
+  std::vector<Eigen::Vector3d> position_m, velocity_mps, reference_position_m;
+  std::vector<double> power_w, energy_j;
+  std::vector<Eigen::Vector4d> attitude_wxyz;     ///< rigid body only
+  std::vector<Eigen::Vector3d> body_rate_radps;   ///< rigid body only
+  std::vector<std::array<double, 4>> motor_thrust_n, motor_power_w;  ///< rigid body only
+  std::vector<int> served_gn;                      ///< -1 when idle
+  std::vector<double> snr_db;                      ///< NaN when idle
+  std::vector<double> rate_bps;
+  std::vector<double> relay_power_w;
+};
+
+/// Everything one run produced; what the log holds.
+struct RunRecord {
+  std::string scenario_yaml;  ///< fully resolved
+  std::uint64_t seed = 0;
+  std::vector<Eigen::Vector3d> gn_world_m;
+  Eigen::Vector3d bs_world_m = Eigen::Vector3d::Zero();
+  std::string payload;  ///< "ris" | "fdr"
+  planner::Plan plan;
+  std::string engine;   ///< flight engine name
+  bool rigid_body = false;
+  Trace trace;
+  Eigen::VectorXd flown_gn_bits;  ///< bits delivered in the flight, integrated every step (K)
+  double flown_r_min_bits = 0.0;
+  double flown_energy_j = 0.0;
+  double flight_time_s = 0.0;
+  double battery_j = 0.0;
+  double battery_depleted_at_s = -1.0;  ///< < 0 if the battery lasted
+  long steps = 0;
+  double wall_time_plan_s = 0.0, wall_time_fly_s = 0.0;
+};
+
+/// Runs a scenario end to end. Throws planner::PlanError if it cannot be planned.
+RunRecord run(const scenarios::Scenario& scenario);
+
+/// One-line-per-item human summary (what `skyrelay run` and `skyrelay info` print).
+std::string summary_text(const RunRecord& r);
+/// The same summary as a JSON object.
+std::string summary_json(const RunRecord& r, const std::filesystem::path& log_path);
+
+}  // namespace skyrelay::cosim

@@ -1,0 +1,36 @@
+#include "skyrelay/cosim/flight.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace skyrelay::cosim {
+
+FlightSample KinematicFlight::sample_at(const planner::Plan& plan, double t_s) {
+  FlightSample s;
+  s.t_s = t_s;
+  const auto n_count = static_cast<long>(plan.position_m.size());
+  if (n_count == 0) return s;
+  const long n = std::clamp(static_cast<long>(std::floor(t_s / plan.slot_s)), 0L, n_count - 1);
+  const Eigen::Vector3d& from = plan.position_m[static_cast<std::size_t>(n == 0 ? n_count - 1 : n - 1)];
+  const Eigen::Vector3d& to = plan.position_m[static_cast<std::size_t>(n)];
+  const double frac = std::clamp(t_s / plan.slot_s - static_cast<double>(n), 0.0, 1.0);
+  s.p_world_m = from + frac * (to - from);
+  s.v_world_mps = (to - from) / plan.slot_s;
+  s.reference_p_world_m = s.p_world_m;
+  s.power_w = plan.slot_power_w[static_cast<std::size_t>(n)];
+  return s;
+}
+
+KinematicFlight::KinematicFlight(const planner::Plan& plan, double step_s)
+    : plan_(plan), step_s_(step_s), state_(sample_at(plan, 0.0)) {}
+
+void KinematicFlight::step() {
+  // Energy by the rectangle rule over the step: the slot power is constant within a
+  // slot and the steps divide the slots, so the sum equals sum P_d[n] delta_t.
+  const double energy_j = state_.energy_j + state_.power_w * step_s_;
+  ++step_index_;
+  state_ = sample_at(plan_, static_cast<double>(step_index_) * step_s_);
+  state_.energy_j = energy_j;
+}
+
+}  // namespace skyrelay::cosim

@@ -1,0 +1,696 @@
+// The only translation unit that includes hdf5.h (see h5.hpp).
+//
+// Conventions:
+// - Every hid_t lives in a Handle<> of its kind, so a throw anywhere closes what was opened.
+// - Each public entry point silences HDF5's automatic error printing for its own duration
+//   (and restores the caller's setting afterwards) and reports failures as H5Error
+//   "<file>: <object>: <what> (<innermost HDF5 message>)".
+// - Datasets are row-major with the dims given, exactly as h5py/numpy see them; MATLAB's
+//   h5read shows them transposed (it is column-major), which is expected, not a bug.
+// - Strings are fixed-length, NUL-terminated UTF-8 (size = bytes + 1): h5py, MATLAB
+//   h5readatt and plain C readers all handle that without variable-length machinery.
+// - Files use the HDF5 1.8 object format (libver bounds V18..V18): it allows "dense"
+//   attribute storage, which HDF5 switches to by itself for attributes over 64 KiB (the
+//   resolved scenario YAML), and stays readable by any HDF5 >= 1.8 (old MATLAB included).
+
+#include "skyrelay/cosim/h5.hpp"
+
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstring>
+#include <string_view>
+#include <system_error>
+#include <utility>
+
+namespace skyrelay::cosim {
+namespace {
+
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------------------------------
+// RAII handles: one type per kind of identifier, each closed by its own H5*close.
+
+template <herr_t (*Close)(hid_t)>
+class Handle {
+ public:
+  Handle() = default;
+  explicit Handle(hid_t id) noexcept : id_(id) {}
+  ~Handle() { (void)close(); }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  Handle(Handle&& other) noexcept : id_(std::exchange(other.id_, H5I_INVALID_HID)) {}
+  Handle& operator=(Handle&& other) noexcept {
+    if (this != &other) {
+      (void)close();
+      id_ = std::exchange(other.id_, H5I_INVALID_HID);
+    }
+    return *this;
+  }
+
+  hid_t get() const noexcept { return id_; }
+  bool valid() const noexcept { return id_ >= 0; }
+  /// Closes now; returns the H5*close status so callers that care (the file) can check it.
+  herr_t close() noexcept {
+    herr_t status = 0;
+    if (valid()) status = Close(id_);
+    id_ = H5I_INVALID_HID;
+    return status;
+  }
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+};
+
+using FileHandle = Handle<H5Fclose>;
+using GroupHandle = Handle<H5Gclose>;
+using DatasetHandle = Handle<H5Dclose>;
+using DataspaceHandle = Handle<H5Sclose>;
+using DatatypeHandle = Handle<H5Tclose>;
+using AttributeHandle = Handle<H5Aclose>;
+using PlistHandle = Handle<H5Pclose>;
+using ObjectHandle = Handle<H5Oclose>;  // a group or dataset opened by path via H5Oopen
+
+// ---------------------------------------------------------------------------------------
+// Errors.
+
+/// Turns off HDF5's stderr error printing for this thread while alive; we report errors
+/// ourselves. Restores whatever the application had set, so we never change global state.
+class QuietErrors {
+ public:
+  QuietErrors() noexcept {
+    saved_ok_ = H5Eget_auto2(H5E_DEFAULT, &func_, &data_) >= 0;
+    (void)H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietErrors() {
+    if (saved_ok_) (void)H5Eset_auto2(H5E_DEFAULT, func_, data_);
+  }
+  QuietErrors(const QuietErrors&) = delete;
+  QuietErrors& operator=(const QuietErrors&) = delete;
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+  bool saved_ok_ = false;
+};
+
+/// The innermost message of the current HDF5 error stack (the most specific one, e.g.
+/// "name already exists"), or "" if the stack is empty.
+std::string hdf5_detail() {
+  std::string detail;
+  // An HDF5 callback: nothing may propagate out of it.
+  auto visit = [](unsigned n, const H5E_error2_t* err, void* out) noexcept -> herr_t {
+    try {
+      if (n == 0 && err != nullptr && err->desc != nullptr) {
+        *static_cast<std::string*>(out) = err->desc;
+      }
+    } catch (...) {
+      // Out of memory while describing an error: report without the detail.
+    }
+    return 0;
+  };
+  (void)H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, visit, &detail);
+  return detail;
+}
+
+/// Names the file (and object) in every message.
+struct Where {
+  std::string file;
+
+  [[noreturn]] void fail(std::string_view object, std::string_view what) const {
+    std::string msg = file;
+    if (!object.empty()) msg.append(": ").append(object);
+    msg.append(": ").append(what);
+    throw H5Error(msg);
+  }
+  /// As fail(), after an HDF5 call failed: appends HDF5's own reason.
+  [[noreturn]] void fail_h5(std::string_view object, std::string_view what) const {
+    const std::string detail = hdf5_detail();
+    if (detail.empty()) fail(object, what);
+    fail(object, std::string(what) + " (" + detail + ")");
+  }
+  /// Checks an HDF5 status or id (negative = failure).
+  template <typename T>
+  T check(T result, std::string_view object, std::string_view what) const {
+    if (result < 0) fail_h5(object, what);
+    return result;
+  }
+};
+
+// ---------------------------------------------------------------------------------------
+// Paths.
+
+/// "/a//b/" -> {"a", "b"}; "/" and "" -> {} (the root).
+std::vector<std::string> split_path(const std::string& path) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (start <= path.size()) {
+    const std::size_t end = std::min(path.find('/', start), path.size());
+    if (end > start) parts.push_back(path.substr(start, end - start));
+    start = end + 1;
+  }
+  return parts;
+}
+
+std::string join_path(const std::vector<std::string>& parts, std::size_t count) {
+  std::string out;
+  for (std::size_t i = 0; i < count; ++i) out.append("/").append(parts[i]);
+  return out.empty() ? "/" : out;
+}
+
+std::string normalize(const std::string& path) {
+  const auto parts = split_path(path);
+  return join_path(parts, parts.size());
+}
+
+/// True if `path` names an existing object. Walks the path one link at a time because
+/// H5Lexists fails (rather than answering false) when a parent is missing or not a group.
+bool object_exists(hid_t file, const std::string& path) {
+  const auto parts = split_path(path);
+  for (std::size_t i = 1; i <= parts.size(); ++i) {
+    const std::string prefix = join_path(parts, i);
+    if (H5Lexists(file, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    // A dangling soft or external link exists as a link but names no object.
+    if (H5Oexists_by_name(file, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (i < parts.size()) {
+      ObjectHandle parent(H5Oopen(file, prefix.c_str(), H5P_DEFAULT));
+      if (!parent.valid() || H5Iget_type(parent.get()) != H5I_GROUP) return false;
+    }
+  }
+  return true;
+}
+
+/// The first proper prefix of `path` that exists but is not a group ("" if none): such a
+/// parent makes creation fail with an obscure HDF5 message, so we name it instead.
+std::string blocking_parent(hid_t file, const std::string& path) {
+  const auto parts = split_path(path);
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    const std::string prefix = join_path(parts, i);
+    if (H5Lexists(file, prefix.c_str(), H5P_DEFAULT) <= 0) return "";  // created on demand
+    ObjectHandle parent(H5Oopen(file, prefix.c_str(), H5P_DEFAULT));
+    if (!parent.valid() || H5Iget_type(parent.get()) != H5I_GROUP) return prefix;
+  }
+  return "";
+}
+
+/// Link creation that makes missing parent groups and stores names as UTF-8.
+PlistHandle make_lcpl(const Where& where, const std::string& path) {
+  PlistHandle lcpl(where.check(H5Pcreate(H5P_LINK_CREATE), path, "cannot create property list"));
+  where.check(H5Pset_create_intermediate_group(lcpl.get(), 1), path,
+              "cannot enable intermediate groups");
+  where.check(H5Pset_char_encoding(lcpl.get(), H5T_CSET_UTF8), path, "cannot set UTF-8 names");
+  return lcpl;
+}
+
+// ---------------------------------------------------------------------------------------
+// Attributes and strings.
+
+DatatypeHandle make_string_type(const Where& where, const std::string& object, std::size_t bytes) {
+  DatatypeHandle type(where.check(H5Tcopy(H5T_C_S1), object, "cannot create string type"));
+  // +1: room for the terminator, which also makes the empty string a legal (size 1) type.
+  where.check(H5Tset_size(type.get(), bytes + 1), object, "cannot size string type");
+  where.check(H5Tset_strpad(type.get(), H5T_STR_NULLTERM), object, "cannot set string padding");
+  where.check(H5Tset_cset(type.get(), H5T_CSET_UTF8), object, "cannot set UTF-8");
+  return type;
+}
+
+/// Writes a scalar attribute, replacing one of the same name.
+void write_attr(const Where& where, hid_t obj, const std::string& object, const std::string& name,
+                hid_t file_type, hid_t mem_type, const void* value) {
+  const std::string what = "attribute '" + name + "'";
+  const htri_t present = where.check(H5Aexists(obj, name.c_str()), object, "cannot query " + what);
+  if (present > 0) {
+    where.check(H5Adelete(obj, name.c_str()), object, "cannot replace " + what);
+  }
+  DataspaceHandle space(where.check(H5Screate(H5S_SCALAR), object, "cannot create dataspace"));
+  PlistHandle acpl(
+      where.check(H5Pcreate(H5P_ATTRIBUTE_CREATE), object, "cannot create property list"));
+  where.check(H5Pset_char_encoding(acpl.get(), H5T_CSET_UTF8), object, "cannot set UTF-8 names");
+  AttributeHandle attr(
+      where.check(H5Acreate2(obj, name.c_str(), file_type, space.get(), acpl.get(), H5P_DEFAULT),
+                  object, "cannot create " + what));
+  where.check(H5Awrite(attr.get(), mem_type, value), object, "cannot write " + what);
+}
+
+void write_string_attr(const Where& where, hid_t obj, const std::string& object,
+                       const std::string& name, const std::string& value) {
+  const DatatypeHandle type = make_string_type(where, object, value.size());
+  write_attr(where, obj, object, name, type.get(), type.get(), value.c_str());
+}
+
+/// Frees what HDF5 allocated for a variable-length read (H5Treclaim only links from 1.12).
+void reclaim_vlen(hid_t mem_type, hid_t space, void* buf) noexcept {
+#if H5_VERSION_GE(1, 12, 0)
+  (void)H5Treclaim(mem_type, space, H5P_DEFAULT, buf);
+#else
+  (void)H5Dvlen_reclaim(mem_type, space, H5P_DEFAULT, buf);
+#endif
+}
+
+bool is_numeric(hid_t type) {
+  const H5T_class_t cls = H5Tget_class(type);
+  return cls == H5T_INTEGER || cls == H5T_FLOAT;
+}
+
+// ---------------------------------------------------------------------------------------
+// Dataset layout.
+
+template <typename T>
+struct TypeTraits;
+template <>
+struct TypeTraits<double> {
+  static hid_t file_type() { return H5T_IEEE_F64LE; }
+  static hid_t mem_type() { return H5T_NATIVE_DOUBLE; }
+};
+template <>
+struct TypeTraits<std::int32_t> {
+  static hid_t file_type() { return H5T_STD_I32LE; }
+  static hid_t mem_type() { return H5T_NATIVE_INT32; }
+};
+
+// Chunks of at most 4096 rows and 1 MiB: small enough to stay inside HDF5's default 1 MiB
+// per-dataset chunk cache and to let readers slice a time window cheaply, big enough for
+// deflate to do well and to keep the chunk index small.
+constexpr hsize_t kMaxChunkRows = 4096;
+constexpr hsize_t kMaxChunkBytes = hsize_t{1} << 20;
+constexpr unsigned kDeflateLevel = 4;
+
+/// Dataset creation properties: contiguous for plain data; for time series, chunked along
+/// dim 0 with shuffle + deflate. Time series get an unlimited dim 0 (so zero-length series
+/// are legal - a fixed dim of 0 cannot hold a non-empty chunk - and tools may append).
+PlistHandle make_dcpl(const Where& where, const std::string& path, const std::vector<hsize_t>& dims,
+                      std::size_t elem_bytes, bool time_series, std::vector<hsize_t>& maxdims) {
+  PlistHandle dcpl(where.check(H5Pcreate(H5P_DATASET_CREATE), path, "cannot create property list"));
+  maxdims = dims;
+  if (!time_series) return dcpl;
+
+  maxdims[0] = H5S_UNLIMITED;
+  std::vector<hsize_t> chunk(dims.size());
+  hsize_t row_bytes = elem_bytes;
+  for (std::size_t i = 1; i < dims.size(); ++i) {
+    // Whole rows per chunk; an empty other dim also needs an unlimited max and chunk 1.
+    if (dims[i] == 0) maxdims[i] = H5S_UNLIMITED;
+    chunk[i] = std::max<hsize_t>(dims[i], 1);
+    row_bytes *= chunk[i];
+  }
+  hsize_t rows = std::clamp<hsize_t>(kMaxChunkBytes / row_bytes, 1, kMaxChunkRows);
+  if (dims[0] > 0) rows = std::min(rows, dims[0]);  // a short series needs no bigger chunk
+  chunk[0] = rows;
+
+  where.check(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()), path,
+              "cannot set chunking");
+  // Shuffle first: grouping the bytes of slowly varying doubles is what makes deflate pay.
+  where.check(H5Pset_shuffle(dcpl.get()), path, "cannot enable shuffle");
+  where.check(H5Pset_deflate(dcpl.get(), kDeflateLevel), path, "cannot enable deflate");
+  return dcpl;
+}
+
+}  // namespace
+
+// =======================================================================================
+// H5Writer
+
+struct H5Writer::Impl {
+  Where where;
+  fs::path final_path;
+  fs::path temp_path;
+  FileHandle file;
+  bool created = false;  // the temp file is ours to delete
+  bool committed = false;
+
+  ~Impl() {
+    // Also runs when the H5Writer constructor throws, so it cleans up there too.
+    QuietErrors quiet;
+    (void)file.close();
+    if (created && !committed) {
+      std::error_code ec;
+      fs::remove(temp_path, ec);  // best effort: a destructor must not throw
+    }
+  }
+
+  void require_open(const std::string& object) const {
+    if (committed) where.fail(object, "writer already committed");
+    if (!file.valid()) where.fail(object, "file is not open");
+  }
+
+  void require_parents(const std::string& path) const {
+    const std::string parent = blocking_parent(file.get(), path);
+    if (!parent.empty()) where.fail(path, "parent " + parent + " is not a group");
+  }
+
+  template <typename T>
+  void write(const std::string& path, std::span<const T> data, const DatasetSpec& spec);
+
+  /// Opens the group or dataset at `path`, creating a group (and its parents) if missing.
+  ObjectHandle open_or_create(const std::string& path) {
+    if (path != "/" && !object_exists(file.get(), path)) {
+      require_parents(path);
+      const PlistHandle lcpl = make_lcpl(where, path);
+      GroupHandle group(
+          where.check(H5Gcreate2(file.get(), path.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT),
+                      path, "cannot create group"));
+    }
+    return ObjectHandle(
+        where.check(H5Oopen(file.get(), path.c_str(), H5P_DEFAULT), path, "cannot open object"));
+  }
+};
+
+H5Writer::H5Writer(const fs::path& final_path) : impl_(std::make_unique<Impl>()) {
+  QuietErrors quiet;
+  Impl& m = *impl_;
+  m.where.file = final_path.string();
+  m.final_path = final_path;
+  if (!final_path.has_filename()) m.where.fail("", "not a file path");
+
+  const fs::path parent = final_path.parent_path();
+  if (!parent.empty()) {
+    std::error_code ec;
+    fs::create_directories(parent, ec);
+    if (ec) m.where.fail("", "cannot create folder " + parent.string() + ": " + ec.message());
+  }
+  // Same folder as the target, so the final rename() never crosses file systems; pid and
+  // counter keep concurrent writers (processes or threads) from colliding.
+  static std::atomic<unsigned> counter{0};
+  m.temp_path = parent / ("." + final_path.filename().string() + ".tmp." +
+                          std::to_string(::getpid()) + "." + std::to_string(counter++));
+
+  PlistHandle fapl(m.where.check(H5Pcreate(H5P_FILE_ACCESS), "", "cannot create property list"));
+  m.where.check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V18), "",
+                "cannot set file format");
+  // EXCL: never clobber a file we did not create (and so must not delete).
+  m.file =
+      FileHandle(H5Fcreate(m.temp_path.string().c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl.get()));
+  if (!m.file.valid()) {
+    m.where.fail_h5("", "cannot create temporary file " + m.temp_path.string());
+  }
+  m.created = true;
+}
+
+H5Writer::~H5Writer() = default;
+
+template <typename T>
+void H5Writer::Impl::write(const std::string& raw_path, std::span<const T> data,
+                           const DatasetSpec& spec) {
+  const std::string path = normalize(raw_path);
+  require_open(path);
+  if (path == "/") where.fail(path, "not a dataset path");
+  if (spec.dims.empty() || spec.dims.size() > 2) {
+    where.fail(path, "rank must be 1 or 2, got " + std::to_string(spec.dims.size()));
+  }
+  std::vector<hsize_t> dims(spec.dims.begin(), spec.dims.end());
+  std::uint64_t count = 1;
+  for (const std::uint64_t d : spec.dims) {
+    if (d != 0 && count > UINT64_MAX / d) where.fail(path, "dims overflow");
+    count *= d;
+  }
+  if (count != data.size()) {
+    where.fail(path, "dims hold " + std::to_string(count) + " values but " +
+                         std::to_string(data.size()) + " were given");
+  }
+  if (object_exists(file.get(), path)) where.fail(path, "already exists");
+  require_parents(path);
+
+  std::vector<hsize_t> maxdims;
+  const PlistHandle dcpl = make_dcpl(where, path, dims, sizeof(T), spec.time_series, maxdims);
+  DataspaceHandle space(
+      where.check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()),
+                  path, "cannot create dataspace"));
+  const PlistHandle lcpl = make_lcpl(where, path);
+  DatasetHandle dset(where.check(H5Dcreate2(file.get(), path.c_str(), TypeTraits<T>::file_type(),
+                                            space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT),
+                                 path, "cannot create dataset"));
+  if (!data.empty()) {
+    where.check(
+        H5Dwrite(dset.get(), TypeTraits<T>::mem_type(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
+        path, "cannot write dataset");
+  }
+  write_string_attr(where, dset.get(), path, "units", spec.units);
+  if (!spec.description.empty()) {
+    write_string_attr(where, dset.get(), path, "description", spec.description);
+  }
+}
+
+void H5Writer::write(const std::string& path, std::span<const double> data,
+                     const DatasetSpec& spec) {
+  QuietErrors quiet;
+  impl_->write(path, data, spec);
+}
+
+void H5Writer::write(const std::string& path, std::span<const std::int32_t> data,
+                     const DatasetSpec& spec) {
+  QuietErrors quiet;
+  impl_->write(path, data, spec);
+}
+
+void H5Writer::attr(const std::string& object_path, const std::string& name, double value) {
+  QuietErrors quiet;
+  const std::string path = normalize(object_path);
+  impl_->require_open(path);
+  const ObjectHandle obj = impl_->open_or_create(path);
+  write_attr(impl_->where, obj.get(), path, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value);
+}
+
+void H5Writer::attr(const std::string& object_path, const std::string& name, std::int64_t value) {
+  QuietErrors quiet;
+  const std::string path = normalize(object_path);
+  impl_->require_open(path);
+  const ObjectHandle obj = impl_->open_or_create(path);
+  write_attr(impl_->where, obj.get(), path, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &value);
+}
+
+void H5Writer::attr(const std::string& object_path, const std::string& name,
+                    const std::string& value) {
+  QuietErrors quiet;
+  const std::string path = normalize(object_path);
+  impl_->require_open(path);
+  const ObjectHandle obj = impl_->open_or_create(path);
+  write_string_attr(impl_->where, obj.get(), path, name, value);
+}
+
+void H5Writer::commit() {
+  QuietErrors quiet;
+  Impl& m = *impl_;
+  m.require_open("");
+  m.where.check(H5Fflush(m.file.get(), H5F_SCOPE_LOCAL), "", "cannot flush");
+  // Every other handle is scoped to the call that opened it, so only the file is left;
+  // closing it writes the last metadata, and a failure here means a broken file.
+  m.where.check(m.file.close(), "", "cannot close");
+  std::error_code ec;
+  fs::rename(m.temp_path, m.final_path, ec);  // atomic replace on POSIX
+  if (ec) {
+    m.where.fail("", "cannot rename " + m.temp_path.string() + " into place: " + ec.message());
+  }
+  m.committed = true;
+}
+
+// =======================================================================================
+// H5Reader
+
+struct H5Reader::Impl {
+  Where where;
+  FileHandle file;
+
+  DatasetHandle open_dataset(const std::string& path) const {
+    if (!object_exists(file.get(), path)) where.fail(path, "no such dataset");
+    return DatasetHandle(
+        where.check(H5Dopen2(file.get(), path.c_str(), H5P_DEFAULT), path, "cannot open dataset"));
+  }
+
+  AttributeHandle open_attr(const std::string& path, const std::string& name) const {
+    if (!object_exists(file.get(), path)) where.fail(path, "no such object");
+    const ObjectHandle obj(
+        where.check(H5Oopen(file.get(), path.c_str(), H5P_DEFAULT), path, "cannot open object"));
+    const std::string what = "attribute '" + name + "'";
+    if (where.check(H5Aexists(obj.get(), name.c_str()), path, "cannot query " + what) <= 0) {
+      where.fail(path, "no " + what);
+    }
+    return AttributeHandle(
+        where.check(H5Aopen(obj.get(), name.c_str(), H5P_DEFAULT), path, "cannot open " + what));
+  }
+
+  /// Any integer or float dataset, converted by HDF5 to `mem_type` (out-of-range values
+  /// saturate, floats truncate toward zero when read as integers).
+  template <typename T>
+  std::vector<T> read(const std::string& raw_path, hid_t mem_type) const {
+    const std::string path = normalize(raw_path);
+    const DatasetHandle dset = open_dataset(path);
+    const DatatypeHandle type(where.check(H5Dget_type(dset.get()), path, "cannot get type"));
+    if (!is_numeric(type.get())) where.fail(path, "dataset is not numeric");
+    const DataspaceHandle space(where.check(H5Dget_space(dset.get()), path, "cannot get space"));
+    const hssize_t n =
+        where.check(H5Sget_simple_extent_npoints(space.get()), path, "cannot get size");
+    std::vector<T> out(static_cast<std::size_t>(n));
+    if (!out.empty()) {
+      where.check(H5Dread(dset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), path,
+                  "cannot read dataset");
+    }
+    return out;
+  }
+
+  template <typename T>
+  T read_numeric_attr(const std::string& raw_path, const std::string& name, hid_t mem_type) const {
+    const std::string path = normalize(raw_path);
+    const AttributeHandle attr = open_attr(path, name);
+    const std::string what = "attribute '" + name + "'";
+    const DatatypeHandle type(where.check(H5Aget_type(attr.get()), path, "cannot get type"));
+    if (!is_numeric(type.get())) where.fail(path, what + " is not numeric");
+    const DataspaceHandle space(where.check(H5Aget_space(attr.get()), path, "cannot get space"));
+    // Scalar (ours, h5py) or a one-element array (MATLAB).
+    if (H5Sget_simple_extent_npoints(space.get()) != 1) {
+      where.fail(path, what + " is not a single value");
+    }
+    T value{};
+    where.check(H5Aread(attr.get(), mem_type, &value), path, "cannot read " + what);
+    return value;
+  }
+};
+
+H5Reader::H5Reader(const fs::path& path) : impl_(std::make_unique<Impl>()) {
+  QuietErrors quiet;
+  impl_->where.file = path.string();
+  std::error_code ec;
+  // A clearer message than HDF5's for the common case; other failures (permissions, not
+  // HDF5) are left to H5Fopen to describe.
+  if (!fs::exists(path, ec) && !ec) impl_->where.fail("", "no such file");
+  impl_->file = FileHandle(H5Fopen(path.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+  if (!impl_->file.valid()) impl_->where.fail_h5("", "cannot open as HDF5");
+}
+
+H5Reader::~H5Reader() {
+  QuietErrors quiet;
+  impl_.reset();
+}
+
+bool H5Reader::exists(const std::string& path) const {
+  QuietErrors quiet;
+  return object_exists(impl_->file.get(), normalize(path));
+}
+
+bool H5Reader::is_group(const std::string& raw_path) const {
+  QuietErrors quiet;
+  const std::string path = normalize(raw_path);
+  if (!object_exists(impl_->file.get(), path)) return false;
+  const ObjectHandle obj(H5Oopen(impl_->file.get(), path.c_str(), H5P_DEFAULT));
+  return obj.valid() && H5Iget_type(obj.get()) == H5I_GROUP;
+}
+
+std::vector<std::uint64_t> H5Reader::dims(const std::string& raw_path) const {
+  QuietErrors quiet;
+  const Where& where = impl_->where;
+  const std::string path = normalize(raw_path);
+  const DatasetHandle dset = impl_->open_dataset(path);
+  const DataspaceHandle space(where.check(H5Dget_space(dset.get()), path, "cannot get space"));
+  const int rank = where.check(H5Sget_simple_extent_ndims(space.get()), path, "cannot get rank");
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));  // rank 0 (scalar) -> {}
+  where.check(H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr), path,
+              "cannot get dims");
+  return {dims.begin(), dims.end()};
+}
+
+std::vector<double> H5Reader::read_double(const std::string& path) const {
+  QuietErrors quiet;
+  return impl_->read<double>(path, H5T_NATIVE_DOUBLE);
+}
+
+std::vector<std::int32_t> H5Reader::read_int(const std::string& path) const {
+  QuietErrors quiet;
+  return impl_->read<std::int32_t>(path, H5T_NATIVE_INT32);
+}
+
+bool H5Reader::has_attr(const std::string& raw_path, const std::string& name) const {
+  QuietErrors quiet;
+  const std::string path = normalize(raw_path);
+  if (!object_exists(impl_->file.get(), path)) return false;
+  const ObjectHandle obj(H5Oopen(impl_->file.get(), path.c_str(), H5P_DEFAULT));
+  return obj.valid() && H5Aexists(obj.get(), name.c_str()) > 0;
+}
+
+double H5Reader::attr_double(const std::string& path, const std::string& name) const {
+  QuietErrors quiet;
+  return impl_->read_numeric_attr<double>(path, name, H5T_NATIVE_DOUBLE);
+}
+
+std::int64_t H5Reader::attr_int(const std::string& path, const std::string& name) const {
+  QuietErrors quiet;
+  return impl_->read_numeric_attr<std::int64_t>(path, name, H5T_NATIVE_INT64);
+}
+
+std::string H5Reader::attr_string(const std::string& raw_path, const std::string& name) const {
+  QuietErrors quiet;
+  const Where& where = impl_->where;
+  const std::string path = normalize(raw_path);
+  const std::string what = "attribute '" + name + "'";
+  const AttributeHandle attr = impl_->open_attr(path, name);
+  const DatatypeHandle type(where.check(H5Aget_type(attr.get()), path, "cannot get type"));
+  if (H5Tget_class(type.get()) != H5T_STRING) where.fail(path, what + " is not a string");
+  const DataspaceHandle space(where.check(H5Aget_space(attr.get()), path, "cannot get space"));
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) {
+    where.fail(path, what + " is not a single string");
+  }
+  const H5T_cset_t cset = H5Tget_cset(type.get());
+
+  if (where.check(H5Tis_variable_str(type.get()), path, "cannot get type") > 0) {
+    // Variable length (h5py's default for str): HDF5 allocates, we must reclaim.
+    DatatypeHandle mem(where.check(H5Tcopy(H5T_C_S1), path, "cannot create string type"));
+    where.check(H5Tset_size(mem.get(), H5T_VARIABLE), path, "cannot size string type");
+    where.check(H5Tset_cset(mem.get(), cset), path, "cannot set charset");
+    char* raw = nullptr;
+    where.check(H5Aread(attr.get(), mem.get(), &raw), path, "cannot read " + what);
+    std::string out;
+    try {
+      if (raw != nullptr) out = raw;
+    } catch (...) {
+      reclaim_vlen(mem.get(), space.get(), &raw);
+      throw;
+    }
+    reclaim_vlen(mem.get(), space.get(), &raw);
+    return out;
+  }
+
+  // Fixed length: read the raw bytes, then drop the padding (NUL or, for Fortran-style
+  // SPACEPAD strings, trailing blanks). A fixed string thus cannot end in a kept NUL.
+  const std::size_t size = H5Tget_size(type.get());
+  if (size == 0) where.fail_h5(path, "cannot get size of " + what);
+  DatatypeHandle mem(where.check(H5Tcopy(H5T_C_S1), path, "cannot create string type"));
+  where.check(H5Tset_size(mem.get(), size), path, "cannot size string type");
+  const H5T_str_t pad = H5Tget_strpad(type.get());
+  where.check(H5Tset_strpad(mem.get(), pad == H5T_STR_SPACEPAD ? pad : H5T_STR_NULLPAD), path,
+              "cannot set string padding");
+  where.check(H5Tset_cset(mem.get(), cset), path, "cannot set charset");
+  std::string out(size, '\0');
+  where.check(H5Aread(attr.get(), mem.get(), out.data()), path, "cannot read " + what);
+  out.resize(std::strlen(out.c_str()));
+  if (pad == H5T_STR_SPACEPAD) out.erase(out.find_last_not_of(' ') + 1);
+  return out;
+}
+
+std::vector<std::string> H5Reader::list(const std::string& raw_path) const {
+  QuietErrors quiet;
+  const Where& where = impl_->where;
+  const std::string path = normalize(raw_path);
+  if (!object_exists(impl_->file.get(), path)) where.fail(path, "no such group");
+  // By index rather than H5Literate: no callback, so no exception can cross HDF5.
+  const GroupHandle group(
+      where.check(H5Gopen2(impl_->file.get(), path.c_str(), H5P_DEFAULT), path, "not a group"));
+  H5G_info_t info{};
+  where.check(H5Gget_info(group.get(), &info), path, "cannot get group info");
+  std::vector<std::string> names;
+  names.reserve(static_cast<std::size_t>(info.nlinks));
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t len = where.check(H5Lget_name_by_idx(group.get(), ".", H5_INDEX_NAME, H5_ITER_INC,
+                                                       i, nullptr, 0, H5P_DEFAULT),
+                                    path, "cannot get member name");
+    std::string name(static_cast<std::size_t>(len) + 1, '\0');
+    where.check(H5Lget_name_by_idx(group.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(),
+                                   name.size(), H5P_DEFAULT),
+                path, "cannot get member name");
+    name.resize(static_cast<std::size_t>(len));
+    names.push_back(std::move(name));
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+}  // namespace skyrelay::cosim

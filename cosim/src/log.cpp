@@ -1,0 +1,184 @@
+#include "skyrelay/cosim/log.hpp"
+
+#include <cmath>
+#include <functional>
+#include <iomanip>
+#include <sstream>
+
+#include "skyrelay/common/units.hpp"
+#include "skyrelay/cosim/h5.hpp"
+
+namespace skyrelay::cosim {
+namespace {
+
+using Dims = std::vector<std::uint64_t>;
+
+std::vector<double> flatten(const std::vector<Eigen::Vector3d>& v) {
+  std::vector<double> out;
+  out.reserve(3 * v.size());
+  for (const auto& x : v) out.insert(out.end(), {x.x(), x.y(), x.z()});
+  return out;
+}
+
+std::vector<double> flatten(const std::vector<Eigen::Vector4d>& v) {
+  std::vector<double> out;
+  out.reserve(4 * v.size());
+  for (const auto& x : v) out.insert(out.end(), {x[0], x[1], x[2], x[3]});
+  return out;
+}
+
+std::vector<double> flatten(const std::vector<std::array<double, 4>>& v) {
+  std::vector<double> out;
+  out.reserve(4 * v.size());
+  for (const auto& x : v) out.insert(out.end(), x.begin(), x.end());
+  return out;
+}
+
+std::vector<double> to_vector(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
+
+DatasetSpec series(std::uint64_t rows, std::uint64_t cols, const std::string& units,
+                   const std::string& description = {}) {
+  DatasetSpec spec;
+  spec.dims = cols == 0 ? Dims{rows} : Dims{rows, cols};
+  spec.units = units;
+  spec.time_series = true;
+  spec.description = description;
+  return spec;
+}
+
+DatasetSpec fixed(Dims dims, const std::string& units, const std::string& description = {}) {
+  return {std::move(dims), units, false, description};
+}
+
+}  // namespace
+
+const char* version() { return SKYRELAY_VERSION; }
+
+void write_run_log(const std::filesystem::path& file, const RunRecord& r) {
+  H5Writer w(file);
+  const planner::Plan& plan = r.plan;
+  const planner::PlanSummary& ps = plan.summary;
+  const auto k = static_cast<std::uint64_t>(r.gn_world_m.size());
+  const auto n = static_cast<std::uint64_t>(plan.position_m.size());
+  const auto t = static_cast<std::uint64_t>(r.trace.time_s.size());
+
+  w.attr("/", "skyrelay_version", std::string(version()));
+  w.attr("/", "scenario", r.scenario_yaml);
+  w.attr("/", "seed", static_cast<std::int64_t>(r.seed));
+  w.attr("/", "payload", r.payload);
+  w.attr("/", "engine", r.engine);
+
+  w.write("/scenario/gn_position_m", flatten(r.gn_world_m), fixed({k, 3}, "m", "ground nodes, world frame"));
+  const std::vector<double> bs{r.bs_world_m.x(), r.bs_world_m.y(), r.bs_world_m.z()};
+  w.write("/scenario/bs_position_m", bs, fixed({3}, "m", "base station, world frame"));
+
+  w.write("/plan/position_m", flatten(plan.position_m), fixed({n, 3}, "m", "slot waypoints q[n]"));
+  w.write("/plan/served_gn", plan.served_gn, fixed({n}, "1", "GN served in slot n, -1 = idle"));
+  w.write("/plan/slot_power_w", plan.slot_power_w, fixed({n}, "W", "P_d[n], eq. (14)"));
+  w.write("/plan/slot_rate_bps", plan.slot_rate_bps, fixed({n}, "bit/s", "served GN's rate"));
+  w.write("/plan/slot_speed_mps", plan.slot_speed_mps, fixed({n}, "m/s", "v[n]"));
+  w.write("/plan/slot_relay_power_w", plan.slot_relay_power_w, fixed({n}, "W", "FDR P_u[n], Remark 1"));
+  std::vector<double> snr_db(plan.slot_snr.size());
+  for (std::size_t i = 0; i < snr_db.size(); ++i) {
+    snr_db[i] = plan.served_gn[i] >= 0 ? linear_to_db(plan.slot_snr[i]) : std::nan("");
+  }
+  w.write("/plan/slot_snr_db", snr_db, fixed({n}, "dB", "served GN's SNR, NaN = idle"));
+  w.write("/plan/gn_bits", to_vector(plan.gn_bits), fixed({k}, "bit", "planned bits per GN"));
+  if (!plan.n_sweep_slots.empty()) {
+    const auto m = static_cast<std::uint64_t>(plan.n_sweep_slots.size());
+    std::vector<std::int32_t> slots(plan.n_sweep_slots.begin(), plan.n_sweep_slots.end());
+    w.write("/plan/n_sweep_slots", slots, fixed({m}, "1", "candidate N"));
+    w.write("/plan/n_sweep_r_min_bits", plan.n_sweep_r_min_bits, fixed({m}, "bit", "best r_min at N"));
+  }
+  if (!plan.iterations_r_min_bits.empty()) {
+    w.write("/plan/iterations_r_min_bits", plan.iterations_r_min_bits,
+            fixed({plan.iterations_r_min_bits.size()}, "bit", "r_min after each outer iteration"));
+  }
+  w.attr("/plan", "slots", static_cast<std::int64_t>(n));
+  w.attr("/plan", "slot_s", plan.slot_s);
+  w.attr("/plan", "r_min_bits", ps.r_min_bits);
+  w.attr("/plan", "energy_j", ps.energy_j);
+  w.attr("/plan", "algorithm", ps.algorithm);
+  w.attr("/plan", "schedule", ps.schedule);
+  w.attr("/plan", "schedule_status", ps.schedule_status);
+  w.attr("/plan", "schedule_bound_bits", ps.schedule_bound_bits);
+  w.attr("/plan", "schedule_gap", ps.schedule_gap);
+  w.attr("/plan", "termination", ps.termination);
+  w.attr("/plan", "iterations", static_cast<std::int64_t>(ps.iterations));
+  w.attr("/plan", "min_slots", static_cast<std::int64_t>(ps.min_slots));
+  w.attr("/plan", "max_slots", static_cast<std::int64_t>(ps.max_slots));
+  w.attr("/plan", "wall_time_s", ps.wall_time_s);
+
+  const Trace& tr = r.trace;
+  w.write("/sim/time_s", tr.time_s, series(t, 0, "s"));
+  w.write("/sim/position_m", flatten(tr.position_m), series(t, 3, "m", "flown position, world frame"));
+  w.write("/sim/velocity_mps", flatten(tr.velocity_mps), series(t, 3, "m/s", "world frame"));
+  w.write("/sim/reference_position_m", flatten(tr.reference_position_m),
+          series(t, 3, "m", "position the flight was commanded to"));
+  w.write("/sim/power_w", tr.power_w, series(t, 0, "W", "electrical power drawn"));
+  w.write("/sim/energy_j", tr.energy_j, series(t, 0, "J", "energy drawn since take-off"));
+  if (r.rigid_body) {
+    w.write("/sim/attitude_wxyz", flatten(tr.attitude_wxyz), series(t, 4, "1", "q_world_body"));
+    w.write("/sim/body_rate_radps", flatten(tr.body_rate_radps), series(t, 3, "rad/s", "body frame"));
+    w.write("/sim/motor_thrust_n", flatten(tr.motor_thrust_n), series(t, 4, "N"));
+    w.write("/sim/motor_power_w", flatten(tr.motor_power_w), series(t, 4, "W"));
+  }
+  w.attr("/sim", "engine", r.engine);
+  w.attr("/sim", "steps", static_cast<std::int64_t>(r.steps));
+  w.attr("/sim", "flight_time_s", r.flight_time_s);
+  w.attr("/sim", "energy_j", r.flown_energy_j);
+  w.attr("/sim", "battery_j", r.battery_j);
+  if (r.battery_depleted_at_s >= 0) w.attr("/sim", "battery_depleted_at_s", r.battery_depleted_at_s);
+
+  std::vector<std::int32_t> served(tr.served_gn.begin(), tr.served_gn.end());
+  w.write("/radio/served_gn", served, series(t, 0, "1", "-1 = idle"));
+  w.write("/radio/snr_db", tr.snr_db, series(t, 0, "dB", "served GN's SNR, NaN = idle"));
+  w.write("/radio/rate_bps", tr.rate_bps, series(t, 0, "bit/s"));
+  w.write("/radio/relay_power_w", tr.relay_power_w, series(t, 0, "W", "FDR P_u at true distances"));
+  w.write("/radio/gn_bits", to_vector(r.flown_gn_bits),
+          fixed({k}, "bit", "bits delivered in the flight, integrated every step"));
+  w.attr("/radio", "r_min_bits", r.flown_r_min_bits);
+  w.commit();
+}
+
+std::string describe_log(const std::filesystem::path& file) {
+  const H5Reader rd(file);
+  std::ostringstream o;
+  o << file.string() << "\n";
+  if (rd.has_attr("/", "skyrelay_version") && rd.has_attr("/plan", "r_min_bits")) {
+    o << std::fixed << std::setprecision(3);
+    o << "  skyrelay " << rd.attr_string("/", "skyrelay_version") << ", seed "
+      << rd.attr_int("/", "seed") << ", payload " << rd.attr_string("/", "payload") << ", engine "
+      << rd.attr_string("/", "engine") << "\n";
+    o << "  plan   " << rd.attr_string("/plan", "algorithm") << " / "
+      << rd.attr_string("/plan", "schedule") << " schedule, N = " << rd.attr_int("/plan", "slots")
+      << " slots of " << rd.attr_double("/plan", "slot_s") << " s\n";
+    o << "  r_min  planned " << rd.attr_double("/plan", "r_min_bits") / 1e6 << " Mbit, flown "
+      << rd.attr_double("/radio", "r_min_bits") / 1e6 << " Mbit\n";
+    o << std::setprecision(1);
+    o << "  energy planned " << rd.attr_double("/plan", "energy_j") / 1e3 << " kJ, flown "
+      << rd.attr_double("/sim", "energy_j") / 1e3 << " kJ of "
+      << rd.attr_double("/sim", "battery_j") / 1e3 << " kJ; flight "
+      << rd.attr_double("/sim", "flight_time_s") << " s\n";
+  }
+  // Walk the tree depth first in name order: datasets with shape and units.
+  std::function<void(const std::string&)> walk = [&](const std::string& group) {
+    for (const std::string& name : rd.list(group)) {
+      const std::string path = (group == "/" ? "/" : group + "/") + name;
+      if (rd.is_group(path)) {
+        walk(path);
+        continue;
+      }
+      o << "  " << std::left << std::setw(34) << path << " (";
+      const auto d = rd.dims(path);
+      for (std::size_t i = 0; i < d.size(); ++i) o << (i ? ", " : "") << d[i];
+      o << ")";
+      if (rd.has_attr(path, "units")) o << " [" << rd.attr_string(path, "units") << "]";
+      o << "\n";
+    }
+  };
+  walk("/");
+  return o.str();
+}
+
+}  // namespace skyrelay::cosim

@@ -1,0 +1,178 @@
+#include "skyrelay/cosim/run.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+#include "skyrelay/common/units.hpp"
+#include "skyrelay/cosim/flight.hpp"
+#include "skyrelay/radio/link.hpp"
+#include "skyrelay/scenarios/model.hpp"
+
+namespace skyrelay::cosim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::unique_ptr<FlightEngine> make_engine(const scenarios::Scenario& s, const planner::Plan& plan) {
+  if (s.physics.engine == "kinematic") return std::make_unique<KinematicFlight>(plan, s.physics.step_s);
+  throw scenarios::ScenarioError("physics.engine: '" + s.physics.engine +
+                                 "' is not available in this build (available: kinematic)");
+}
+
+// Steps per slot must be whole: the radio and the schedule switch at slot boundaries.
+long steps_per_slot(const scenarios::Scenario& s) {
+  const double ratio = s.planner.slot_s / s.physics.step_s;
+  const double whole = std::round(ratio);
+  if (whole < 1.0 || std::abs(ratio - whole) > 1e-9 * ratio) {
+    std::ostringstream msg;
+    msg << "physics.step_s: expected a divisor of planner.slot_s = " << s.planner.slot_s
+        << " s, got " << s.physics.step_s << " s";
+    throw scenarios::ScenarioError(msg.str());
+  }
+  return static_cast<long>(whole);
+}
+
+void record(Trace& tr, const FlightSample& f, int served, const radio::LinkSample* link) {
+  tr.time_s.push_back(f.t_s);
+  tr.position_m.push_back(f.p_world_m);
+  tr.velocity_mps.push_back(f.v_world_mps);
+  tr.reference_position_m.push_back(f.reference_p_world_m);
+  tr.power_w.push_back(f.power_w);
+  tr.energy_j.push_back(f.energy_j);
+  const Eigen::Quaterniond& q = f.q_world_body;
+  tr.attitude_wxyz.emplace_back(q.w(), q.x(), q.y(), q.z());
+  tr.body_rate_radps.push_back(f.omega_body_radps);
+  tr.motor_thrust_n.push_back(f.motor_thrust_n);
+  tr.motor_power_w.push_back(f.motor_power_w);
+  tr.served_gn.push_back(served);
+  tr.snr_db.push_back(link ? linear_to_db(link->snr) : std::numeric_limits<double>::quiet_NaN());
+  tr.rate_bps.push_back(link ? link->rate_bps : 0.0);
+  tr.relay_power_w.push_back(link ? link->relay_power_w : 0.0);
+}
+
+}  // namespace
+
+RunRecord run(const scenarios::Scenario& s) {
+  const long per_slot = steps_per_slot(s);
+  const long decimation =
+      std::max(1L, std::lround(1.0 / (s.physics.log_rate_hz * s.physics.step_s)));
+
+  RunRecord r;
+  r.scenario_yaml = scenarios::to_yaml(s);
+  r.seed = s.seed;
+  r.payload = s.payload.type == scenarios::PayloadType::ris ? "ris" : "fdr";
+  const planner::Problem problem = scenarios::planner_problem(s);
+  r.gn_world_m = problem.gn_world_m;
+  r.bs_world_m = problem.bs_world_m;
+  r.battery_j = problem.power.battery_j;
+
+  const auto t_plan = Clock::now();
+  r.plan = planner::make_plan(problem, scenarios::planner_options(s));
+  r.wall_time_plan_s = seconds_since(t_plan);
+
+  // Fly: the radio is evaluated at every step for the GN of the current slot, from the
+  // flown position; delivered bits are integrated with the rectangle rule.
+  const auto t_fly = Clock::now();
+  std::unique_ptr<FlightEngine> engine = make_engine(s, r.plan);
+  r.engine = engine->name();
+  r.rigid_body = engine->rigid_body();
+  const double dt = s.physics.step_s;
+  const long total_steps = static_cast<long>(r.plan.position_m.size()) * per_slot;
+  r.flown_gn_bits = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(problem.gn_world_m.size()));
+  long i = 0;
+  for (; i < total_steps; ++i) {
+    const FlightSample& f = engine->state();
+    if (f.battery_depleted) {
+      r.battery_depleted_at_s = f.t_s;
+      break;
+    }
+    const int served = r.plan.served_gn[static_cast<std::size_t>(i / per_slot)];
+    radio::LinkSample link;
+    if (served >= 0) {
+      link = radio::evaluate(problem.link, problem.gn_world_m[static_cast<std::size_t>(served)],
+                             f.p_world_m, problem.bs_world_m);
+      r.flown_gn_bits[served] += link.rate_bps * dt;
+    }
+    if (i % decimation == 0) record(r.trace, f, served, served >= 0 ? &link : nullptr);
+    engine->step();
+  }
+  // Final state at touch-down (or depletion), so the log ends where the flight ends.
+  record(r.trace, engine->state(), -1, nullptr);
+  r.steps = i;
+  r.flight_time_s = engine->state().t_s;
+  r.flown_energy_j = engine->state().energy_j;
+  r.flown_r_min_bits = r.flown_gn_bits.size() > 0 ? r.flown_gn_bits.minCoeff() : 0.0;
+  r.wall_time_fly_s = seconds_since(t_fly);
+  return r;
+}
+
+std::string summary_text(const RunRecord& r) {
+  const planner::PlanSummary& p = r.plan.summary;
+  std::ostringstream o;
+  o << std::fixed;
+  o << "payload          " << r.payload << ", " << r.gn_world_m.size() << " ground nodes, seed "
+    << r.seed << "\n";
+  o << "planner          " << p.algorithm << " / " << p.schedule << " schedule (" << p.schedule_status
+    << "), " << p.termination << "\n";
+  o << "slots            N = " << p.slots << " of " << std::setprecision(2) << r.plan.slot_s
+    << " s (N_min " << p.min_slots << ", N_max " << p.max_slots << ")\n";
+  o << std::setprecision(3);
+  o << "r_min planned    " << p.r_min_bits / 1e6 << " Mbit (schedule bound "
+    << p.schedule_bound_bits / 1e6 << " Mbit, gap " << std::setprecision(2)
+    << 100.0 * p.schedule_gap << " %)\n";
+  o << std::setprecision(3);
+  o << "r_min flown      " << r.flown_r_min_bits / 1e6 << " Mbit (" << r.engine << " flight, "
+    << r.steps << " steps)\n";
+  if (!p.outage_gns.empty()) {
+    o << "outage           GN";
+    for (int k : p.outage_gns) o << " " << k;
+    o << " receive no bits\n";
+  }
+  o << std::setprecision(1);
+  o << "energy           planned " << p.energy_j / 1e3 << " kJ, flown " << r.flown_energy_j / 1e3
+    << " kJ of " << r.battery_j / 1e3 << " kJ battery\n";
+  o << "flight           " << r.flight_time_s << " s";
+  if (r.battery_depleted_at_s >= 0) o << " (battery depleted at " << r.battery_depleted_at_s << " s)";
+  o << "\n" << std::setprecision(3);
+  o << "wall time        plan " << r.wall_time_plan_s << " s, fly " << r.wall_time_fly_s << " s\n";
+  return o.str();
+}
+
+std::string summary_json(const RunRecord& r, const std::filesystem::path& log_path) {
+  const planner::PlanSummary& p = r.plan.summary;
+  std::ostringstream o;
+  o << std::setprecision(17);
+  auto str = [](const std::string& v) {
+    std::string out = "\"";
+    for (char c : v) {
+      if (c == '"' || c == '\\') out += '\\';
+      out += c;
+    }
+    return out + "\"";
+  };
+  o << "{\"log\": " << str(log_path.string()) << ", \"payload\": " << str(r.payload)
+    << ", \"seed\": " << r.seed << ", \"algorithm\": " << str(p.algorithm)
+    << ", \"schedule\": " << str(p.schedule) << ", \"schedule_status\": " << str(p.schedule_status)
+    << ", \"termination\": " << str(p.termination) << ", \"slots\": " << p.slots
+    << ", \"slot_s\": " << r.plan.slot_s << ", \"min_slots\": " << p.min_slots
+    << ", \"max_slots\": " << p.max_slots << ", \"r_min_mbit\": " << p.r_min_bits / 1e6
+    << ", \"r_min_bits\": " << p.r_min_bits << ", \"schedule_bound_bits\": " << p.schedule_bound_bits
+    << ", \"schedule_gap\": " << p.schedule_gap << ", \"flown_r_min_bits\": " << r.flown_r_min_bits
+    << ", \"planned_energy_j\": " << p.energy_j << ", \"flown_energy_j\": " << r.flown_energy_j
+    << ", \"battery_j\": " << r.battery_j << ", \"flight_time_s\": " << r.flight_time_s
+    << ", \"engine\": " << str(r.engine) << ", \"steps\": " << r.steps << ", \"outage_gns\": [";
+  for (std::size_t i = 0; i < p.outage_gns.size(); ++i) o << (i ? ", " : "") << p.outage_gns[i];
+  o << "], \"wall_time_plan_s\": " << r.wall_time_plan_s
+    << ", \"wall_time_fly_s\": " << r.wall_time_fly_s << "}";
+  return o.str();
+}
+
+}  // namespace skyrelay::cosim

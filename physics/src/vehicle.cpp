@@ -1,0 +1,54 @@
+#include "skyrelay/physics/vehicle.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace skyrelay::physics {
+
+double VehicleModel::arm_length_m() const { return frame_side_m / std::sqrt(2.0); }
+
+Eigen::Vector3d VehicleModel::inertia_kgm2() const {
+  if (inertia_diag_kgm2) return *inertia_diag_kgm2;
+  const double m = mass_kg(), a = frame_side_m, h = frame_height_m;
+  // Uniform box a x a x h.
+  return {m * (a * a + h * h) / 12.0, m * (a * a + h * h) / 12.0, m * (a * a + a * a) / 12.0};
+}
+
+double VehicleModel::level_accel_limit_mps2(double thrust_fraction) const {
+  const double a_thrust = thrust_fraction * max_thrust_n / mass_kg();
+  return a_thrust > gravity_mps2 ? std::sqrt(a_thrust * a_thrust - gravity_mps2 * gravity_mps2) : 0.0;
+}
+
+void VehicleModel::validate() const {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("VehicleModel: ") + what);
+  };
+  require(frame_mass_kg > 0.0, "frame_mass_kg must be > 0");
+  require(payload_mass_kg >= 0.0, "payload_mass_kg must be >= 0");
+  require(frame_side_m > 0.0, "frame_side_m must be > 0");
+  require(frame_height_m > 0.0, "frame_height_m must be > 0");
+  require(!inertia_diag_kgm2 || inertia_diag_kgm2->minCoeff() > 0.0, "inertia_diag_kgm2 must be > 0");
+  require(max_thrust_n > 0.0, "max_thrust_n must be > 0");
+  require(motor_time_constant_s >= 0.0, "motor_time_constant_s must be >= 0");
+  require(yaw_moment_coefficient_m > 0.0, "yaw_moment_coefficient_m must be > 0");
+  require(rotor_radius_m > 0.0, "rotor_radius_m must be > 0");
+  require(motor.table_thrust_n.size() >= 2, "motor has no curve (load one with load_motor_curve)");
+  try {
+    (void)motor.power_w(0.0);
+  } catch (const std::logic_error&) {
+    throw std::invalid_argument("VehicleModel: motor curve not finalized");
+  }
+  require(drag_coefficient >= 0.0, "drag_coefficient must be >= 0");
+  require(frame_area_m2 >= 0.0, "frame_area_m2 must be >= 0");
+  require(air_density_kgpm3 > 0.0, "air_density_kgpm3 must be > 0");
+  require(rotor_drag_coefficient_spm >= 0.0, "rotor_drag_coefficient_spm must be >= 0");
+  require(inflow_efficiency > 0.0, "inflow_efficiency must be > 0");
+  require(payload_power_w >= 0.0, "payload_power_w must be >= 0");
+  require(navigation_power_w >= 0.0, "navigation_power_w must be >= 0");
+  require(battery_energy_j > 0.0, "battery_energy_j must be > 0");
+  require(gravity_mps2 > 0.0, "gravity_mps2 must be > 0");
+  require(physics_step_s > 0.0, "physics_step_s must be > 0");
+}
+
+}  // namespace skyrelay::physics

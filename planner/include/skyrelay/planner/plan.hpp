@@ -1,0 +1,137 @@
+#pragma once
+// The planner's product: a trajectory of N slot waypoints, a TDMA schedule, and
+// what the analytic models predict for them.
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "skyrelay/planner/power.hpp"
+#include "skyrelay/planner/schedule.hpp"
+#include "skyrelay/radio/link.hpp"
+
+namespace skyrelay::planner {
+
+/// What the planner plans for. Immutable.
+struct Problem {
+  std::vector<Eigen::Vector3d> gn_world_m;  ///< K ground nodes
+  Eigen::Vector3d bs_world_m{0.0, 0.0, 15.0};
+  double altitude_m = 100.0;  ///< H_u
+  double area_side_m = 750.0; ///< L; C6 keeps q in [-L/2, L/2]^2
+  radio::LinkModel link;
+  PowerParams power;
+};
+
+enum class Algorithm { hover, circle, rhombus, spiral, alg1 };
+enum class ScheduleKind { benchmark, optimal };
+
+/// Initial trajectory Q_init of Algorithm 1 for each N (planner.init). `best` tries
+/// hover and the three benchmark shapes at that N and starts from the best r_min.
+enum class Init { hover, circle, rhombus, spiral, best };
+/// How the slot count N in [N_min, N_max] is chosen (planner.n_search): every N, or a
+/// golden-section search on the integers (r_min(N) is close to unimodal) followed by
+/// a local refinement around the best N found.
+enum class NSearch { exhaustive, fast };
+/// Which bound of the FDR/RIS rate the SCA step maximises (planner.sca.rate_bound).
+/// exact: tangent of log2(1 + gamma) in d^2, a global under-estimator of the true rate
+/// (C8 of PQ.3 without approximation). high_snr: the paper's log2(gamma) of PQ.4 with
+/// the correct tangent of 2^r; it under-estimates more at SNRs near the threshold.
+enum class RateBound { exact, high_snr };
+
+/// Controls of one SCA trajectory step (PQ.4-RIS / PQ.4-FDR) and of the SCA loop.
+struct ScaOptions {
+  /// Per-slot displacements are linear in this many control points (piecewise linear
+  /// in the slot index; first and last fixed at the BS). 0: automatic, N/4 in [8, 64].
+  int control_points = 0;
+  double trust_region_m = 100.0;  ///< max move of a control point per step (each axis)
+  double tolerance = 1e-3;        ///< stop when r_min improves by less than this fraction
+  int max_evaluations = 400;      ///< NLopt evaluations per step
+  /// Sharpness of the smooth minimum of the two FDR hop bounds, per bit/s/Hz; the
+  /// smooth minimum is below the true one by at most ln(2)/sharpness per slot.
+  double softmin_sharpness = 200.0;
+  /// Smoothing length of |q[n] - q[n-1]| in the energy constraint (eq. (20) is not
+  /// differentiable at hover); sqrt(d^2 + eps^2) >= |d| keeps the bound conservative.
+  double speed_smoothing_m = 1e-3;
+  RateBound rate_bound = RateBound::exact;
+};
+
+struct PlannerOptions {
+  Algorithm algorithm = Algorithm::hover;
+  ScheduleKind schedule = ScheduleKind::optimal;
+  int outer_iterations = 20;  ///< iter_1
+  int inner_iterations = 20;  ///< iter_2
+  Init init = Init::best;               ///< planner.init (alg1)
+  NSearch n_search = NSearch::fast;     ///< planner.n_search (alg1 and the benchmarks)
+  MilpOptions milp;                     ///< planner.milp.time_limit_s / relative_gap
+  ScaOptions sca;                       ///< planner.sca.*
+  /// Alternation (iter_1 loop) stops when r_min improves by less than this fraction.
+  double outer_tolerance = 1e-3;
+};
+
+/// Numerical outcome of planning, stored in the log and printed by the CLI.
+struct PlanSummary {
+  std::string algorithm;
+  std::string schedule;
+  std::string schedule_status;     ///< e.g. "optimal"
+  std::string termination;         ///< why planning stopped
+  int iterations = 0;
+  int slots = 0;                   ///< N
+  int min_slots = 0;               ///< N_min (all slots at v_max, relay at P_max)
+  int max_slots = 0;               ///< N_max (all slots hovering, relay idle)
+  double r_min_bits = 0.0;
+  double schedule_bound_bits = 0.0;  ///< LP bound of the schedule for this trajectory
+  double schedule_gap = 0.0;
+  double energy_j = 0.0;           ///< analytic energy of the plan, sum P_d[n] delta_t
+  double wall_time_s = 0.0;
+  std::vector<int> outage_gns;     ///< GNs that receive no bits (below the threshold or unserved)
+  std::string init;                ///< initial trajectory of the chosen N (alg1), or the shape
+  double size_m = 0.0;             ///< benchmark size R (see trajectory.hpp); 0 otherwise
+  int sca_steps = 0;               ///< accepted SCA steps for the chosen N (alg1)
+  int candidates = 0;              ///< slot counts N evaluated by the search
+};
+
+struct Plan {
+  double slot_s = 1.0;
+  std::vector<Eigen::Vector3d> position_m;  ///< q[n], world frame (N)
+  std::vector<int> served_gn;               ///< a[n]: GN index or -1 (N)
+  std::vector<double> slot_speed_mps;       ///< v[n] (N)
+  std::vector<double> slot_relay_power_w;   ///< P_u[n] (N), 0 for the RIS or idle slots
+  std::vector<double> slot_snr;             ///< served GN's SNR, linear (N), 0 if idle
+  std::vector<double> slot_rate_bps;        ///< served GN's rate (N)
+  std::vector<double> slot_power_w;         ///< P_d[n], eq. (14) (N)
+  Eigen::VectorXd gn_bits;                  ///< bits per GN over the flight (K)
+  PlanSummary summary;
+  // Search traces (empty for planners that do not search): r_min per candidate N,
+  // and r_min after every outer iteration of Algorithm 1.
+  std::vector<int> n_sweep_slots;
+  std::vector<double> n_sweep_r_min_bits;
+  std::vector<double> iterations_r_min_bits;
+};
+
+/// Planning failed: the request cannot be met (battery too small for one slot, ...).
+class PlanError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Rate of every GN at every waypoint if served there (K x N), and the relay power
+/// that goes with it (K x N; zero for the RIS).
+void link_tables(const Problem& problem, const std::vector<Eigen::Vector3d>& q_world_m,
+                 Eigen::MatrixXd& rate_bps, Eigen::MatrixXd& relay_power_w,
+                 Eigen::MatrixXd* snr = nullptr);
+
+/// Fills a plan's per-slot columns (speed, relay power, SNR, rate, power), gn_bits,
+/// r_min and energy from its positions and schedule.
+void evaluate_plan(const Problem& problem, Plan& plan);
+
+/// Plans a flight. Throws PlanError when it cannot (with a message saying why).
+Plan make_plan(const Problem& problem, const PlannerOptions& options);
+
+std::string to_string(Algorithm a);
+std::string to_string(ScheduleKind s);
+std::string to_string(Init i);
+std::string to_string(NSearch s);
+
+}  // namespace skyrelay::planner

@@ -1,0 +1,71 @@
+#pragma once
+// UAV power consumption model of the paper, Sec. II-C, eqs. (14)-(20) and eq. (1).
+// Weights W are in kilogram-force (kg) as in the paper's motor fit; powers in W;
+// energies in J; speeds in m/s.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace skyrelay::planner {
+
+/// Fitted thrust power of one motor set, eq. (17): P_th = c1 W^2 + c2 W + c3 (W in kg).
+struct MotorFit {
+  std::string name;
+  double c1_w_per_kg2 = 0.0;
+  double c2_w_per_kg = 0.0;
+  double c3_w = 0.0;
+};
+
+/// T-MOTOR MN505-s KV320 (Table I; the paper's RIS motors).
+MotorFit motor_mn505s_kv320();
+/// T-MOTOR AT4130 KV230 (Table I; the paper's FDR motors).
+MotorFit motor_at4130_kv230();
+
+/// Everything the analytic power model needs. Immutable per scenario.
+struct PowerParams {
+  MotorFit motor;
+  double frame_weight_kg = 3.25;     ///< U_w, frame with battery
+  double payload_weight_kg = 0.0;    ///< R_w,d: M E_w (RIS) or A_n A_w (FDR)
+  double max_thrust_kg = 17.0;       ///< T_max
+  double max_speed_mps = 62.0 / 3.6; ///< v_max
+  double air_density_kgpm3 = 1.225;  ///< rho_a
+  double wind_speed_mps = 2.5;       ///< v_a (average wind)
+  double drag_coefficient = 0.005;   ///< C_d
+  double frame_area_m2 = 0.25;       ///< A_UAV
+  double gravity_mps2 = 9.8;         ///< g
+  /// Fixed payload power: M P_e + P_ct (RIS, eq. (15)) or A_n P_R^C (FDR, eq. (16)).
+  double payload_fixed_power_w = 0.0;
+  /// (1 + alpha) multiplying the FDR transmit power in eq. (16); 0 for the RIS.
+  double relay_power_factor = 0.0;
+  double navigation_power_w = 0.0;   ///< P_tr
+  double battery_j = 45.0 * 3600.0;  ///< B_c
+  double slot_s = 1.0;               ///< delta_t
+};
+
+/// Wind-drag weight D_w, eq. (19), kg.
+double drag_weight_kg(const PowerParams& p);
+/// Speed weight S_w,d at the slot's average speed, eq. (20), kg.
+double speed_weight_kg(const PowerParams& p, double speed_mps);
+/// Total weight W_d, eq. (18), kg.
+double total_weight_kg(const PowerParams& p, double speed_mps);
+/// Thrust power P_th,d, eq. (17), W.
+double thrust_power_w(const PowerParams& p, double speed_mps);
+/// Power of one slot, eq. (14): P_th + P_c,d + P_tr, with the FDR's transmit
+/// power relay_power_w of that slot (0 for an idle relay or the RIS).
+double slot_power_w(const PowerParams& p, double speed_mps, double relay_power_w);
+
+/// eq. (1): N = floor(B_c / (P delta_t)) for an average power P. 0 if P > B_c / delta_t.
+int slots_for_power(const PowerParams& p, double average_power_w);
+/// N_max of Sec. II-C: every slot hovering (v = 0) at relay power relay_power_w.
+int max_slots(const PowerParams& p, double relay_power_w);
+/// N_min of Sec. II-C: every slot at v_max at relay power relay_power_w.
+int min_slots(const PowerParams& p, double relay_power_w);
+
+/// Average speed in each slot of a closed trajectory: v[n] = |q[n] - q[n-1]| / delta_t,
+/// with q[0] := q[N] (closed loop, C1). Since C1 forces q[1] = q[N], v[1] = 0: the
+/// first slot is the take-off slot spent at the start point.
+std::vector<double> slot_speeds_mps(const std::vector<Eigen::Vector3d>& q_world_m, double slot_s);
+
+}  // namespace skyrelay::planner

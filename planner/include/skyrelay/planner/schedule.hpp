@@ -1,0 +1,57 @@
+#pragma once
+// TDMA schedules (problem PA.2): which GN the UAV serves in each slot.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace skyrelay::planner {
+
+/// A schedule and what it achieves. Numerical outcomes are data, never silent.
+struct ScheduleResult {
+  std::vector<int> served_gn;     ///< per slot: GN index in [0, K), or -1 for an idle slot
+  Eigen::VectorXd gn_bits;        ///< bits delivered to each GN (K)
+  double r_min_bits = 0.0;        ///< min over GNs of gn_bits
+  double upper_bound_bits = 0.0;  ///< LP-relaxation bound on r_min for the same rates
+  double gap = 0.0;               ///< (upper_bound - r_min) / upper_bound, 0 if bound is 0
+  std::string method;             ///< "benchmark", "exact-constant-rate", "milp"
+  std::string status;             ///< "optimal", "feasible", "time-limit", ...
+};
+
+/// Bits that each GN receives under `served_gn` for per-slot rates `rate_bps` (K x N).
+Eigen::VectorXd delivered_bits(const Eigen::MatrixXd& rate_bps, const std::vector<int>& served_gn,
+                               double slot_s);
+
+/// Benchmark schedule of Sec. IV: floor(N/K) consecutive slots per GN; each block
+/// serves the not-yet-served GN nearest to the UAV at the block's first slot.
+/// Remaining N - K floor(N/K) slots stay idle. q_world_m has N entries.
+ScheduleResult benchmark_schedule(const std::vector<Eigen::Vector3d>& q_world_m,
+                                  const std::vector<Eigen::Vector3d>& gn_world_m,
+                                  const Eigen::MatrixXd& rate_bps, double slot_s);
+
+/// Exact max-min schedule when each GN's rate is the same in every slot (hovering):
+/// the slot goes, one at a time, to the GN with the fewest bits so far, which is
+/// optimal for max_k min n_k R_k with sum n_k <= N. Slots are laid out GN by GN in
+/// order of rate (best link first). rate_bps_per_gn has K entries.
+ScheduleResult optimal_schedule_constant_rate(const Eigen::VectorXd& rate_bps_per_gn, int slots,
+                                              double slot_s);
+
+/// Limits of the MILP schedule solver (PA.2 with slot-dependent rates).
+struct MilpOptions {
+  double time_limit_s = 30.0;    ///< wall-clock limit; the incumbent is returned at the limit
+  double relative_gap = 1e-6;    ///< stop when (bound - incumbent) / bound is below this
+};
+
+/// Exact max-min schedule for slot-dependent rates (K x N): PA.2 as a MILP.
+ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slot_s,
+                                     const MilpOptions& options);
+
+/// PA.2: the constant-rate fast path when rates do not depend on the slot, else the MILP.
+ScheduleResult optimal_schedule(const Eigen::MatrixXd& rate_bps, double slot_s,
+                                const MilpOptions& options = {});
+
+/// True if every row of rate_bps (K x N) is constant across slots (relative 1e-12).
+bool rates_constant_in_time(const Eigen::MatrixXd& rate_bps);
+
+}  // namespace skyrelay::planner

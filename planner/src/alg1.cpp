@@ -1,0 +1,236 @@
+// Benchmark search over (N, size) and Algorithm 1 (alternating PA.2 and PQ.4 for
+// every candidate N).
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "detail.hpp"
+#include "skyrelay/common/units.hpp"
+#include "skyrelay/planner/sca.hpp"
+#include "skyrelay/planner/trajectory.hpp"
+
+namespace skyrelay::planner::detail {
+namespace {
+
+// [N_min, N_max] of Sec. II-C, guarded so that at least one slot count is tried.
+void slot_range(const Problem& problem, int& n_lo, int& n_hi) {
+  const PowerParams& pw = problem.power;
+  const double relay_w =
+      problem.link.payload == radio::Payload::fdr ? problem.link.fdr.relay_max_power_w : 0.0;
+  n_hi = max_slots(pw, relay_w);
+  if (n_hi < 2) {
+    std::ostringstream msg;
+    msg << "battery of " << pw.battery_j / 3600.0 << " Wh cannot power a flight of two "
+        << pw.slot_s << " s slots (take-off and return): hovering needs "
+        << slot_power_w(pw, 0.0, relay_w) << " W";
+    throw PlanError(msg.str());
+  }
+  n_lo = std::clamp(min_slots(pw, relay_w), 2, n_hi);
+}
+
+void fill_sweep(Plan& plan, const std::map<int, double>& trace) {
+  plan.n_sweep_slots.clear();
+  plan.n_sweep_r_min_bits.clear();
+  for (const auto& [n, r] : trace) {
+    plan.n_sweep_slots.push_back(n);
+    plan.n_sweep_r_min_bits.push_back(r);
+  }
+  plan.summary.candidates = static_cast<int>(trace.size());
+}
+
+struct Alg1Outcome {
+  Plan plan;
+  int outer = 0;
+  std::string termination;
+};
+
+// Algorithm 1 for one N: steps 3-13.
+Alg1Outcome alg1_for_slots(const Problem& problem, const PlannerOptions& options, int slots) {
+  Alg1Outcome out;
+  std::vector<Shape> shapes;
+  switch (options.init) {
+    case Init::hover: shapes = {Shape::hover}; break;
+    case Init::circle: shapes = {Shape::circle}; break;
+    case Init::rhombus: shapes = {Shape::rhombus}; break;
+    case Init::spiral: shapes = {Shape::spiral}; break;
+    case Init::best: shapes = {Shape::hover, Shape::circle, Shape::rhombus, Shape::spiral}; break;
+  }
+  // Step 3 and the first PA.2 of step 5: Q_init with its optimal schedule A^0.
+  bool have = false;
+  for (Shape s : shapes) {
+    Plan p = benchmark_plan(problem, s, slots, ScheduleKind::optimal, options.milp);
+    if (!have || p.summary.r_min_bits > out.plan.summary.r_min_bits) {
+      out.plan = std::move(p);
+      have = true;
+    }
+  }
+  Plan& plan = out.plan;
+  plan.iterations_r_min_bits = {plan.summary.r_min_bits};
+  out.termination = "iteration limit";
+  int sca_steps = 0;
+  for (int i = 0; i < options.outer_iterations; ++i) {
+    const double before = plan.summary.r_min_bits;
+    // Steps 6-9: SCA on Q for the schedule A^i.
+    const ScaResult sca = sca_trajectory(problem, plan.position_m, plan.served_gn,
+                                         options.inner_iterations, options.sca);
+    sca_steps += sca.steps;
+    plan.position_m = sca.position_m;
+    evaluate_plan(problem, plan);
+    // Step 5 of the next round (and step 12): PA.2 for the new trajectory. Kept only
+    // if it does not lower r_min (a time-limited MILP could) and still fits C4 (the
+    // relay power of newly served slots).
+    Plan trial = plan;
+    schedule_plan(problem, trial, ScheduleKind::optimal, options.milp);
+    if (trial.summary.r_min_bits >= plan.summary.r_min_bits &&
+        trial.summary.energy_j <= problem.power.battery_j) {
+      plan = std::move(trial);
+    }
+    plan.iterations_r_min_bits.push_back(plan.summary.r_min_bits);
+    ++out.outer;
+    const double gain = plan.summary.r_min_bits - before;
+    if (!(gain > options.outer_tolerance * std::max(plan.summary.r_min_bits, 1.0))) {
+      out.termination = "alternation converged (SCA: " + sca.termination + ")";
+      break;
+    }
+  }
+  plan.summary.sca_steps = sca_steps;
+  return out;
+}
+
+}  // namespace
+
+int search_slots(int n_lo, int n_hi, NSearch mode, const std::function<double(int)>& value,
+                 std::map<int, double>& trace) {
+  auto f = [&](int n) {
+    auto it = trace.find(n);
+    if (it != trace.end()) return it->second;
+    const double v = value(n);
+    trace.emplace(n, v);
+    return v;
+  };
+  auto best_of_trace = [&] {
+    int best = n_lo;
+    double bv = -1.0;
+    for (const auto& [n, v] : trace) {
+      if (v > bv) bv = v, best = n;  // map order: smallest N wins ties
+    }
+    return best;
+  };
+  if (mode == NSearch::exhaustive || n_hi - n_lo <= 8) {
+    for (int n = n_lo; n <= n_hi; ++n) f(n);
+    return best_of_trace();
+  }
+  // Coarse grid first (plateaus of r_min = 0 would mislead a bare golden section),
+  // then golden section inside the bracket around the best grid point, then a local
+  // hill climb with unit steps.
+  constexpr int kGrid = 7;
+  std::vector<int> grid;
+  for (int g = 0; g < kGrid; ++g) {
+    grid.push_back(n_lo + static_cast<int>(std::lround(static_cast<double>(g) * (n_hi - n_lo) / (kGrid - 1))));
+  }
+  int gi = 0;
+  for (int g = 0; g < kGrid; ++g) {
+    if (f(grid[static_cast<std::size_t>(g)]) > f(grid[static_cast<std::size_t>(gi)])) gi = g;
+  }
+  int a = grid[static_cast<std::size_t>(std::max(gi - 1, 0))];
+  int b = grid[static_cast<std::size_t>(std::min(gi + 1, kGrid - 1))];
+  constexpr double kInvPhi = 0.6180339887498949;
+  while (b - a > 3) {
+    int m1 = b - static_cast<int>(std::lround(kInvPhi * (b - a)));
+    int m2 = a + static_cast<int>(std::lround(kInvPhi * (b - a)));
+    if (m1 >= m2) m1 = m2 - 1;
+    if (f(m1) >= f(m2)) {
+      b = m2;
+    } else {
+      a = m1;
+    }
+  }
+  for (int n = a; n <= b; ++n) f(n);
+  for (int best = best_of_trace();;) {
+    for (int d : {-2, -1, 1, 2}) {
+      const int n = best + d;
+      if (n >= n_lo && n <= n_hi) f(n);
+    }
+    const int again = best_of_trace();
+    if (again == best) return best;
+    best = again;
+  }
+}
+
+void check_servable(const Problem& problem) {
+  const double half = 0.5 * problem.area_side_m;
+  const Eigen::Vector2d bs = problem.bs_world_m.head<2>();
+  constexpr int kGrid = 41;
+  for (std::size_t k = 0; k < problem.gn_world_m.size(); ++k) {
+    const Eigen::Vector3d& g = problem.gn_world_m[k];
+    double best_snr = 0.0;
+    auto probe = [&](Eigen::Vector2d xy) {
+      xy = xy.cwiseMax(-half).cwiseMin(half);
+      const radio::LinkSample s = radio::evaluate(
+          problem.link, g, Eigen::Vector3d(xy.x(), xy.y(), problem.altitude_m), problem.bs_world_m);
+      best_snr = std::max(best_snr, s.snr);
+    };
+    for (int i = 0; i <= 200; ++i) probe(bs + (g.head<2>() - bs) * (i / 200.0));
+    for (int i = 0; i < kGrid; ++i) {
+      for (int j = 0; j < kGrid; ++j) {
+        probe(Eigen::Vector2d(-half + 2.0 * half * i / (kGrid - 1), -half + 2.0 * half * j / (kGrid - 1)));
+      }
+    }
+    if (!(best_snr >= problem.link.params.snr_threshold)) {
+      std::ostringstream msg;
+      msg << "GN " << k << " at (" << g.x() << ", " << g.y() << ") m cannot be served: its best SNR "
+          << "from any position of the area at " << problem.altitude_m << " m is "
+          << linear_to_db(best_snr) << " dB, below the threshold of "
+          << linear_to_db(problem.link.params.snr_threshold) << " dB";
+      throw PlanError(msg.str());
+    }
+  }
+}
+
+Plan plan_benchmark(const Problem& problem, const PlannerOptions& options, int shape_index) {
+  const auto shape = static_cast<Shape>(shape_index);
+  int n_lo = 0, n_hi = 0;
+  slot_range(problem, n_lo, n_hi);
+  std::map<int, Plan> plans;
+  std::map<int, double> trace;
+  const int best = search_slots(n_lo, n_hi, options.n_search, [&](int n) {
+    Plan p = benchmark_plan(problem, shape, n, options.schedule, options.milp);
+    const double r = p.summary.r_min_bits;
+    plans.emplace(n, std::move(p));
+    return r;
+  }, trace);
+  Plan plan = std::move(plans.at(best));
+  fill_sweep(plan, trace);
+  std::ostringstream t;
+  t << to_string(shape) << ": best of " << trace.size() << " slot counts (" << to_string(options.n_search)
+    << " search), size " << plan.summary.size_m << " m uses the battery";
+  plan.summary.termination = t.str();
+  return plan;
+}
+
+Plan plan_alg1(const Problem& problem, const PlannerOptions& options) {
+  check_servable(problem);
+  int n_lo = 0, n_hi = 0;
+  slot_range(problem, n_lo, n_hi);
+  std::map<int, Alg1Outcome> runs;
+  std::map<int, double> trace;
+  const int best = search_slots(n_lo, n_hi, options.n_search, [&](int n) {
+    Alg1Outcome o = alg1_for_slots(problem, options, n);
+    const double r = o.plan.summary.r_min_bits;
+    // Keep only what can still win: plans are large.
+    runs.emplace(n, std::move(o));
+    return r;
+  }, trace);
+  Alg1Outcome& o = runs.at(best);
+  Plan plan = std::move(o.plan);
+  fill_sweep(plan, trace);
+  plan.summary.iterations = o.outer;
+  plan.summary.termination = "alg1: " + o.termination + "; N by " + to_string(options.n_search) +
+                             " search over [" + std::to_string(n_lo) + ", " + std::to_string(n_hi) + "]";
+  plan.summary.size_m = 0.0;
+  return plan;
+}
+
+}  // namespace skyrelay::planner::detail

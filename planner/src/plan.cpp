@@ -1,0 +1,175 @@
+#include "skyrelay/planner/plan.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "detail.hpp"
+#include "skyrelay/planner/trajectory.hpp"
+#include "skyrelay/planner/schedule.hpp"
+
+namespace skyrelay::planner {
+
+std::string to_string(Algorithm a) {
+  switch (a) {
+    case Algorithm::hover: return "hover";
+    case Algorithm::circle: return "circle";
+    case Algorithm::rhombus: return "rhombus";
+    case Algorithm::spiral: return "spiral";
+    case Algorithm::alg1: return "alg1";
+  }
+  return "?";
+}
+
+std::string to_string(ScheduleKind s) {
+  return s == ScheduleKind::benchmark ? "benchmark" : "optimal";
+}
+
+std::string to_string(Init i) {
+  switch (i) {
+    case Init::hover: return "hover";
+    case Init::circle: return "circle";
+    case Init::rhombus: return "rhombus";
+    case Init::spiral: return "spiral";
+    case Init::best: return "best";
+  }
+  return "?";
+}
+
+std::string to_string(NSearch s) { return s == NSearch::fast ? "fast" : "exhaustive"; }
+
+void link_tables(const Problem& problem, const std::vector<Eigen::Vector3d>& q_world_m,
+                 Eigen::MatrixXd& rate_bps, Eigen::MatrixXd& relay_power_w, Eigen::MatrixXd* snr) {
+  const auto k_count = static_cast<Eigen::Index>(problem.gn_world_m.size());
+  const auto n_count = static_cast<Eigen::Index>(q_world_m.size());
+  rate_bps.resize(k_count, n_count);
+  relay_power_w.resize(k_count, n_count);
+  if (snr) snr->resize(k_count, n_count);
+  for (Eigen::Index n = 0; n < n_count; ++n) {
+    for (Eigen::Index k = 0; k < k_count; ++k) {
+      const radio::LinkSample s =
+          radio::evaluate(problem.link, problem.gn_world_m[static_cast<std::size_t>(k)],
+                          q_world_m[static_cast<std::size_t>(n)], problem.bs_world_m);
+      rate_bps(k, n) = s.rate_bps;
+      relay_power_w(k, n) = s.relay_power_w;
+      if (snr) (*snr)(k, n) = s.snr;
+    }
+  }
+}
+
+void evaluate_plan(const Problem& problem, Plan& plan) {
+  const std::size_t n_count = plan.position_m.size();
+  const auto k_count = static_cast<Eigen::Index>(problem.gn_world_m.size());
+  plan.slot_speed_mps = slot_speeds_mps(plan.position_m, plan.slot_s);
+  plan.slot_relay_power_w.assign(n_count, 0.0);
+  plan.slot_snr.assign(n_count, 0.0);
+  plan.slot_rate_bps.assign(n_count, 0.0);
+  plan.slot_power_w.assign(n_count, 0.0);
+  plan.gn_bits = Eigen::VectorXd::Zero(k_count);
+  double energy_j = 0.0;
+  for (std::size_t n = 0; n < n_count; ++n) {
+    const int k = plan.served_gn[n];
+    if (k >= 0) {
+      const radio::LinkSample s = radio::evaluate(
+          problem.link, problem.gn_world_m[static_cast<std::size_t>(k)], plan.position_m[n],
+          problem.bs_world_m);
+      plan.slot_relay_power_w[n] = s.relay_power_w;
+      plan.slot_snr[n] = s.snr;
+      plan.slot_rate_bps[n] = s.rate_bps;
+      plan.gn_bits[k] += s.rate_bps * plan.slot_s;
+    }
+    plan.slot_power_w[n] =
+        slot_power_w(problem.power, plan.slot_speed_mps[n], plan.slot_relay_power_w[n]);
+    energy_j += plan.slot_power_w[n] * plan.slot_s;
+  }
+  PlanSummary& sum = plan.summary;
+  sum.slots = static_cast<int>(n_count);
+  sum.energy_j = energy_j;
+  sum.r_min_bits = k_count > 0 ? plan.gn_bits.minCoeff() : 0.0;
+  sum.outage_gns.clear();
+  for (Eigen::Index k = 0; k < k_count; ++k) {
+    if (!(plan.gn_bits[k] > 0.0)) sum.outage_gns.push_back(static_cast<int>(k));
+  }
+}
+
+namespace detail {
+
+void schedule_plan(const Problem& problem, Plan& plan, ScheduleKind kind, const MilpOptions& milp) {
+  Eigen::MatrixXd rate, relay;
+  link_tables(problem, plan.position_m, rate, relay);
+  const ScheduleResult sched =
+      kind == ScheduleKind::benchmark
+          ? benchmark_schedule(plan.position_m, problem.gn_world_m, rate, plan.slot_s)
+          : optimal_schedule(rate, plan.slot_s, milp);
+  plan.served_gn = sched.served_gn;
+  plan.summary.schedule_status = sched.status;
+  plan.summary.schedule_bound_bits = sched.upper_bound_bits;
+  evaluate_plan(problem, plan);
+}
+
+}  // namespace detail
+
+namespace {
+
+// Hover above the BS for as many slots as the battery allows (the trajectory that
+// Remark 2 shows optimal for the RIS). N is the largest count whose planned energy,
+// with the per-slot FDR relay power of the chosen schedule, fits the battery (C4).
+Plan plan_hover(const Problem& problem, const PlannerOptions& options) {
+  const PowerParams& pw = problem.power;
+  const Eigen::Vector3d q_hover(problem.bs_world_m.x(), problem.bs_world_m.y(), problem.altitude_m);
+  int slots = max_slots(pw, 0.0);
+  if (slots < 1) {
+    std::ostringstream msg;
+    msg << "battery of " << pw.battery_j / 3600.0 << " Wh cannot power one slot of " << pw.slot_s
+        << " s: hovering needs " << slot_power_w(pw, 0.0, 0.0) << " W";
+    throw PlanError(msg.str());
+  }
+  Plan plan;
+  plan.slot_s = pw.slot_s;
+  for (; slots >= 1; --slots) {
+    plan.position_m.assign(static_cast<std::size_t>(slots), q_hover);
+    detail::schedule_plan(problem, plan, options.schedule, options.milp);
+    if (plan.summary.energy_j <= pw.battery_j) break;
+  }
+  plan.summary.termination = "hover: largest N within the battery";
+  return plan;
+}
+
+}  // namespace
+
+Plan make_plan(const Problem& problem, const PlannerOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (problem.gn_world_m.empty()) throw PlanError("no ground nodes to serve");
+  Plan plan;
+  switch (options.algorithm) {
+    case Algorithm::hover:
+      plan = plan_hover(problem, options);
+      plan.summary.init = "hover";
+      break;
+    case Algorithm::circle:
+      plan = detail::plan_benchmark(problem, options, static_cast<int>(Shape::circle));
+      break;
+    case Algorithm::rhombus:
+      plan = detail::plan_benchmark(problem, options, static_cast<int>(Shape::rhombus));
+      break;
+    case Algorithm::spiral:
+      plan = detail::plan_benchmark(problem, options, static_cast<int>(Shape::spiral));
+      break;
+    case Algorithm::alg1:
+      plan = detail::plan_alg1(problem, options);
+      break;
+  }
+  PlanSummary& sum = plan.summary;
+  sum.algorithm = to_string(options.algorithm);
+  sum.schedule = to_string(options.schedule);
+  sum.min_slots = min_slots(problem.power, problem.link.fdr.relay_max_power_w *
+                                               (problem.link.payload == radio::Payload::fdr));
+  sum.max_slots = max_slots(problem.power, 0.0);
+  sum.schedule_gap = sum.schedule_bound_bits > 0.0
+                         ? (sum.schedule_bound_bits - sum.r_min_bits) / sum.schedule_bound_bits
+                         : 0.0;
+  sum.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return plan;
+}
+
+}  // namespace skyrelay::planner

@@ -1,0 +1,492 @@
+#include "skyrelay/planner/sca.hpp"
+
+#include <nlopt.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <type_traits>
+
+#include "sca_model.hpp"
+
+namespace skyrelay::planner {
+namespace detail {
+namespace {
+
+constexpr double kLn2 = 0.69314718055994530942;
+
+// log2(1 + A u^-p) (exact) or log2(A u^-p) (high SNR), and its derivative in u.
+void hop_bound(double a, double u, double p, RateBound rb, double& f, double& df) {
+  const double g = a * std::pow(u, -p);
+  if (rb == RateBound::exact) {
+    f = std::log2(1.0 + g);
+    df = -p * g / (u * (1.0 + g) * kLn2);
+  } else {
+    f = std::log2(g);
+    df = -p / (u * kLn2);
+  }
+}
+
+// Smooth minimum -ln(e^{-b a} + e^{-b c}) / b <= min(a, c), with its weights.
+double softmin(double a, double c, double beta, double& wa, double& wc) {
+  const double m = std::min(a, c);
+  const double e = std::exp(-beta * std::abs(a - c));
+  wa = a <= c ? 1.0 / (1.0 + e) : e / (1.0 + e);
+  wc = 1.0 - wa;
+  return m - std::log1p(e) / beta;
+}
+
+}  // namespace
+
+ScaSubproblem::ScaSubproblem(const Problem& problem, const std::vector<Eigen::Vector3d>& q0_world_m,
+                             const std::vector<int>& served_gn, const ScaOptions& options)
+    : problem_(&problem), options_(options), q0_(q0_world_m) {
+  n_slots_ = static_cast<int>(q0_.size());
+  k_count_ = static_cast<int>(problem.gn_world_m.size());
+  scale_m_ = problem.area_side_m;
+  const int auto_ctrl = std::clamp(n_slots_ / 4, 8, 64);
+  n_ctrl_ = std::min(options.control_points > 0 ? options.control_points : auto_ctrl, n_slots_);
+  n_ctrl_ = std::max(n_ctrl_, std::min(n_slots_, 2));
+  n_var_ = 2 * std::max(n_ctrl_ - 2, 0) + 1;
+
+  // Knots n_j = round(j (N-1) / (M-1)); slot n in [n_j, n_{j+1}).
+  seg_.assign(static_cast<std::size_t>(n_slots_), 0);
+  w_.assign(static_cast<std::size_t>(n_slots_), 0.0);
+  if (n_ctrl_ >= 2) {
+    std::vector<int> knot(static_cast<std::size_t>(n_ctrl_));
+    for (int j = 0; j < n_ctrl_; ++j) {
+      knot[static_cast<std::size_t>(j)] = static_cast<int>(
+          std::lround(static_cast<double>(j) * (n_slots_ - 1) / (n_ctrl_ - 1)));
+    }
+    int j = 0;
+    for (int n = 0; n < n_slots_; ++n) {
+      while (j + 2 < n_ctrl_ && n >= knot[static_cast<std::size_t>(j + 1)]) ++j;
+      const int a = knot[static_cast<std::size_t>(j)], b = knot[static_cast<std::size_t>(j + 1)];
+      seg_[static_cast<std::size_t>(n)] = j;
+      w_[static_cast<std::size_t>(n)] = b > a ? static_cast<double>(n - a) / (b - a) : 0.0;
+    }
+  }
+
+  const radio::LinkModel& lm = problem.link;
+  const radio::LinkParams& lp = lm.params;
+  const double p = lp.path_loss_exponent / 2.0;
+  const double c0 = lp.reference_gain() * std::pow(lp.reference_distance_m, lp.path_loss_exponent);
+  mbit_per_unit_rate_ = lp.bandwidth_hz * problem.power.slot_s / 1e6;
+  const double rho_m = options.trust_region_m;
+  const double reach_m = rho_m * std::sqrt(2.0);
+  int served_count = 0;
+  for (int n = 0; n < n_slots_; ++n) {
+    const int k = served_gn[static_cast<std::size_t>(n)];
+    if (k < 0) continue;
+    ++served_count;
+    const Eigen::Vector3d& gk = problem.gn_world_m[static_cast<std::size_t>(k)];
+    const radio::LinkSample s = radio::evaluate(lm, gk, q0_[static_cast<std::size_t>(n)],
+                                                problem.bs_world_m);
+    if (!(s.rate_bps > 0.0)) continue;  // outage: contributes 0, a valid lower bound
+    const Eigen::Vector2d qxy = q0_[static_cast<std::size_t>(n)].head<2>();
+    SlotBound sb;
+    sb.n = n;
+    sb.k = k;
+    sb.u1_0 = u1(qxy, k);
+    sb.u2_0 = u2(qxy);
+    const double h1 = (qxy - gk.head<2>()).norm(), h2 = (qxy - problem.bs_world_m.head<2>()).norm();
+    const double dz1 = q0_[static_cast<std::size_t>(n)].z() - gk.z();
+    const double dz2 = q0_[static_cast<std::size_t>(n)].z() - problem.bs_world_m.z();
+    const double u1_reach = (h1 + reach_m) * (h1 + reach_m) + dz1 * dz1;
+    const double u2_reach = (h2 + reach_m) * (h2 + reach_m) + dz2 * dz2;
+    if (lm.payload == radio::Payload::fdr) {
+      const double pu = s.relay_power_w;
+      const double a1 = lp.gn_tx_power_w * c0 * lp.gain_tx * lm.fdr.antennas_rx /
+                        (lm.fdr.antennas_tx * lp.gain_rx * pu * lm.fdr.sic + lp.noise_power_w);
+      const double a2 = lm.fdr.antennas_tx * lp.gain_rx * pu * c0 / lp.noise_power_w;
+      sb.branches = 2;
+      double f, df;
+      hop_bound(a1, sb.u1_0, p, options.rate_bound, f, df);
+      sb.b[0] = {f, df, 0.0};
+      hop_bound(a2, sb.u2_0, p, options.rate_bound, f, df);
+      sb.b[1] = {f, 0.0, df};
+      // C7 with P_u fixed: gamma_i = A_i / u_i^p >= gamma_thr  <=>  u_i <= (A_i / thr)^(1/p).
+      const double u1_max = std::pow(a1 / lp.snr_threshold, 1.0 / p);
+      const double u2_max = std::pow(a2 / lp.snr_threshold, 1.0 / p);
+      if (u1_reach > u1_max) thresh_.push_back({n, k, 1.0 / u1_max, 0.0, 1.0});
+      if (u2_reach > u2_max) thresh_.push_back({n, k, 0.0, 1.0 / u2_max, 1.0});
+    } else {
+      const double m = lm.ris.elements;
+      const double a = lp.gn_tx_power_w / lp.noise_power_w * lp.gain_tx * lp.gain_rx * c0 * c0 * m * m;
+      const double w0 = std::log(sb.u1_0) + std::log(sb.u2_0);
+      const double g = a * std::exp(-p * w0);
+      double f, dg;
+      if (options.rate_bound == RateBound::exact) {
+        f = std::log2(1.0 + g);
+        dg = -p * g / ((1.0 + g) * kLn2);
+      } else {
+        f = std::log2(g);
+        dg = -p / kLn2;
+      }
+      sb.branches = 1;
+      sb.b[0] = {f, dg / sb.u1_0, dg / sb.u2_0};
+      // C7: ln u1 + ln u2 <= ln(A / thr) / p with ln u bounded above by its tangent.
+      LinearInU row{n, k, 1.0 / sb.u1_0, 1.0 / sb.u2_0,
+                    2.0 - w0 + std::log(a / lp.snr_threshold) / p};
+      if (row.a1 * u1_reach + row.a2 * u2_reach - row.c > 0.0) thresh_.push_back(row);
+    }
+    slots_.push_back(sb);
+  }
+  relay_energy_j_ = lm.payload == radio::Payload::fdr
+                        ? problem.power.relay_power_factor * lm.fdr.relay_max_power_w *
+                              problem.power.slot_s * served_count
+                        : 0.0;
+  const double half = 0.5 * problem.area_side_m;
+  for (int n = 0; n < n_slots_; ++n) {
+    for (int axis = 0; axis < 2; ++axis) {
+      const double v = q0_[static_cast<std::size_t>(n)][axis];
+      if (v + rho_m >= half) box_.push_back({n, axis, 1.0});
+      if (-v + rho_m >= half) box_.push_back({n, axis, -1.0});
+    }
+  }
+  n_con_ = k_count_ + std::max(n_slots_ - 1, 0) + 1 + static_cast<int>(thresh_.size()) +
+           static_cast<int>(box_.size());
+}
+
+double ScaSubproblem::u1(const Eigen::Vector2d& qxy, int k) const {
+  const Eigen::Vector3d& g = problem_->gn_world_m[static_cast<std::size_t>(k)];
+  const double dz = problem_->altitude_m - g.z();
+  return (qxy - g.head<2>()).squaredNorm() + dz * dz;
+}
+
+double ScaSubproblem::u2(const Eigen::Vector2d& qxy) const {
+  const double dz = problem_->altitude_m - problem_->bs_world_m.z();
+  return (qxy - problem_->bs_world_m.head<2>()).squaredNorm() + dz * dz;
+}
+
+Eigen::Vector2d ScaSubproblem::move_m(const double* x, int n) const {
+  const int j = seg_[static_cast<std::size_t>(n)];
+  const double w = w_[static_cast<std::size_t>(n)];
+  Eigen::Vector2d d = Eigen::Vector2d::Zero();
+  if (j >= 1 && j <= n_ctrl_ - 2) d += (1.0 - w) * Eigen::Vector2d(x[2 * (j - 1)], x[2 * (j - 1) + 1]);
+  if (j + 1 >= 1 && j + 1 <= n_ctrl_ - 2) d += w * Eigen::Vector2d(x[2 * j], x[2 * j + 1]);
+  return d * scale_m_;
+}
+
+void ScaSubproblem::add_slot_grad(double* row, int n, const Eigen::Vector2d& g_m) const {
+  const int j = seg_[static_cast<std::size_t>(n)];
+  const double w = w_[static_cast<std::size_t>(n)];
+  if (j >= 1 && j <= n_ctrl_ - 2) {
+    row[2 * (j - 1)] += (1.0 - w) * scale_m_ * g_m.x();
+    row[2 * (j - 1) + 1] += (1.0 - w) * scale_m_ * g_m.y();
+  }
+  if (j + 1 >= 1 && j + 1 <= n_ctrl_ - 2) {
+    row[2 * j] += w * scale_m_ * g_m.x();
+    row[2 * j + 1] += w * scale_m_ * g_m.y();
+  }
+}
+
+std::vector<double> ScaSubproblem::start() const {
+  std::vector<double> x(static_cast<std::size_t>(n_var_), 0.0);
+  const Eigen::VectorXd bits = surrogate_bits(x.data());
+  x.back() = k_count_ > 0 ? bits.minCoeff() / 1e6 : 0.0;
+  return x;
+}
+
+void ScaSubproblem::bounds(std::vector<double>& lower, std::vector<double>& upper) const {
+  const double r = options_.trust_region_m / scale_m_;
+  lower.assign(static_cast<std::size_t>(n_var_), -r);
+  upper.assign(static_cast<std::size_t>(n_var_), r);
+  lower.back() = -1e9;
+  upper.back() = 1e9;
+}
+
+double ScaSubproblem::objective(const double* x, double* grad) const {
+  if (grad) {
+    std::fill(grad, grad + n_var_, 0.0);
+    grad[n_var_ - 1] = -1.0;
+  }
+  return -x[n_var_ - 1];
+}
+
+std::vector<Eigen::Vector3d> ScaSubproblem::positions(const double* x, double fraction) const {
+  std::vector<Eigen::Vector3d> q = q0_;
+  for (int n = 0; n < n_slots_; ++n) {
+    q[static_cast<std::size_t>(n)].head<2>() += fraction * move_m(x, n);
+  }
+  return q;
+}
+
+Eigen::VectorXd ScaSubproblem::surrogate_bits(const double* x) const {
+  std::vector<double> c(static_cast<std::size_t>(n_con_));
+  constraints(x, c.data(), nullptr);
+  Eigen::VectorXd bits(k_count_);
+  for (int k = 0; k < k_count_; ++k) bits[k] = (x[n_var_ - 1] - c[static_cast<std::size_t>(k)]) * 1e6;
+  return bits;
+}
+
+void ScaSubproblem::constraints(const double* x, double* c, double* jac) const {
+  const std::size_t nv = static_cast<std::size_t>(n_var_);
+  if (jac) std::fill(jac, jac + static_cast<std::size_t>(n_con_) * nv, 0.0);
+  std::vector<Eigen::Vector2d> q(static_cast<std::size_t>(n_slots_));
+  for (int n = 0; n < n_slots_; ++n) {
+    q[static_cast<std::size_t>(n)] = q0_[static_cast<std::size_t>(n)].head<2>() + move_m(x, n);
+  }
+  const double t = x[n_var_ - 1];
+  int row = 0;
+  // Rate rows (C6/C8 of PQ.4): t - sum_n lb_n(q) <= 0, in Mbit.
+  for (int k = 0; k < k_count_; ++k) {
+    c[k] = t;
+    if (jac) jac[static_cast<std::size_t>(k) * nv + nv - 1] = 1.0;
+  }
+  const Eigen::Vector2d bs = problem_->bs_world_m.head<2>();
+  for (const SlotBound& sb : slots_) {
+    const Eigen::Vector2d& qn = q[static_cast<std::size_t>(sb.n)];
+    const Eigen::Vector2d gk = problem_->gn_world_m[static_cast<std::size_t>(sb.k)].head<2>();
+    const double du1 = u1(qn, sb.k) - sb.u1_0, du2 = u2(qn) - sb.u2_0;
+    double val, g1, g2;  // value and d/du1, d/du2, in bit/s/Hz
+    if (sb.branches == 2) {
+      const double b0 = sb.b[0].f0 + sb.b[0].a1 * du1;
+      const double b1 = sb.b[1].f0 + sb.b[1].a2 * du2;
+      double w0, w1;
+      val = softmin(b0, b1, options_.softmin_sharpness, w0, w1);
+      g1 = w0 * sb.b[0].a1;
+      g2 = w1 * sb.b[1].a2;
+    } else {
+      val = sb.b[0].f0 + sb.b[0].a1 * du1 + sb.b[0].a2 * du2;
+      g1 = sb.b[0].a1;
+      g2 = sb.b[0].a2;
+    }
+    c[sb.k] -= val * mbit_per_unit_rate_;
+    if (jac) {
+      const Eigen::Vector2d g = -mbit_per_unit_rate_ * (g1 * 2.0 * (qn - gk) + g2 * 2.0 * (qn - bs));
+      add_slot_grad(jac + static_cast<std::size_t>(sb.k) * nv, sb.n, g);
+    }
+  }
+  row = k_count_;
+  // Speed rows (C2): |q[n] - q[n-1]|^2 / (v_max delta_t)^2 - 1 <= 0.
+  const PowerParams& pw = problem_->power;
+  const double vstep = pw.max_speed_mps * pw.slot_s;
+  for (int n = 1; n < n_slots_; ++n, ++row) {
+    const Eigen::Vector2d d = q[static_cast<std::size_t>(n)] - q[static_cast<std::size_t>(n - 1)];
+    c[row] = d.squaredNorm() / (vstep * vstep) - 1.0 + margin_;
+    if (jac) {
+      double* r = jac + static_cast<std::size_t>(row) * nv;
+      const Eigen::Vector2d g = 2.0 * d / (vstep * vstep);
+      add_slot_grad(r, n, g);
+      add_slot_grad(r, n - 1, -g);
+    }
+  }
+  // Energy row (C3/C4): (delta_t sum P_d(v_eps[n]) + relay bound) / B_c - 1 <= 0.
+  {
+    const double eps = options_.speed_smoothing_m;
+    const double sw = speed_weight_kg(pw, 1.0);
+    double e_j = relay_energy_j_;
+    double* r = jac ? jac + static_cast<std::size_t>(row) * nv : nullptr;
+    for (int n = 0; n < n_slots_; ++n) {
+      const int prev = n == 0 ? n_slots_ - 1 : n - 1;
+      const Eigen::Vector2d d = q[static_cast<std::size_t>(n)] - q[static_cast<std::size_t>(prev)];
+      const double len = std::sqrt(d.squaredNorm() + eps * eps);
+      const double v = len / pw.slot_s;
+      e_j += slot_power_w(pw, v, 0.0) * pw.slot_s;
+      if (r) {
+        const double dp_dv = (2.0 * pw.motor.c1_w_per_kg2 * total_weight_kg(pw, v) +
+                              pw.motor.c2_w_per_kg) * sw;
+        const Eigen::Vector2d g = dp_dv * d / len / pw.battery_j;  // d(E/B)/d(d), delta_t cancels
+        add_slot_grad(r, n, g);
+        add_slot_grad(r, prev, -g);
+      }
+    }
+    c[row] = e_j / pw.battery_j - 1.0 + margin_;
+    ++row;
+  }
+  // C7 rows (threshold), convex with P_u fixed.
+  for (const LinearInU& th : thresh_) {
+    const Eigen::Vector2d& qn = q[static_cast<std::size_t>(th.n)];
+    c[row] = th.a1 * u1(qn, th.k) + th.a2 * u2(qn) - th.c + margin_;
+    if (jac) {
+      const Eigen::Vector2d gk = problem_->gn_world_m[static_cast<std::size_t>(th.k)].head<2>();
+      add_slot_grad(jac + static_cast<std::size_t>(row) * nv, th.n,
+                    th.a1 * 2.0 * (qn - gk) + th.a2 * 2.0 * (qn - bs));
+    }
+    ++row;
+  }
+  // C6 rows (area box), only for slots that the trust region lets reach an edge.
+  const double half = 0.5 * problem_->area_side_m;
+  for (const BoxRow& b : box_) {
+    c[row] = b.sign * q[static_cast<std::size_t>(b.n)][b.axis] / half - 1.0;
+    if (jac) {
+      Eigen::Vector2d g = Eigen::Vector2d::Zero();
+      g[b.axis] = b.sign / half;
+      add_slot_grad(jac + static_cast<std::size_t>(row) * nv, b.n, g);
+    }
+    ++row;
+  }
+}
+
+}  // namespace detail
+
+// ---------------------------------------------------------------------------------
+
+namespace {
+
+struct NloptDeleter {
+  void operator()(nlopt_opt o) const { nlopt_destroy(o); }
+};
+using NloptPtr = std::unique_ptr<std::remove_pointer_t<nlopt_opt>, NloptDeleter>;
+
+// C callbacks may not throw: the first exception is parked here, the optimiser is
+// stopped, and the exception is rethrown after nlopt_optimize returns.
+struct CallbackContext {
+  const detail::ScaSubproblem* sub = nullptr;
+  nlopt_opt opt = nullptr;
+  std::exception_ptr error;
+  int evaluations = 0;
+};
+
+double objective_cb(unsigned, const double* x, double* grad, void* data) {
+  auto* ctx = static_cast<CallbackContext*>(data);
+  try {
+    ++ctx->evaluations;
+    return ctx->sub->objective(x, grad);
+  } catch (...) {
+    if (!ctx->error) ctx->error = std::current_exception();
+    nlopt_force_stop(ctx->opt);
+    return 0.0;
+  }
+}
+
+void constraints_cb(unsigned, double* result, unsigned, const double* x, double* grad, void* data) {
+  auto* ctx = static_cast<CallbackContext*>(data);
+  try {
+    ctx->sub->constraints(x, result, grad);
+  } catch (...) {
+    if (!ctx->error) ctx->error = std::current_exception();
+    nlopt_force_stop(ctx->opt);
+  }
+}
+
+std::string result_name(nlopt_result r) {
+  const char* s = nlopt_result_to_string(r);
+  return s ? s : std::to_string(static_cast<int>(r));
+}
+
+}  // namespace
+
+double true_r_min_bits(const Problem& problem, const std::vector<Eigen::Vector3d>& q_world_m,
+                       const std::vector<int>& served_gn) {
+  const Eigen::Index k_count = static_cast<Eigen::Index>(problem.gn_world_m.size());
+  Eigen::VectorXd bits = Eigen::VectorXd::Zero(k_count);
+  for (std::size_t n = 0; n < q_world_m.size(); ++n) {
+    const int k = served_gn[n];
+    if (k < 0) continue;
+    bits[k] += radio::evaluate(problem.link, problem.gn_world_m[static_cast<std::size_t>(k)],
+                               q_world_m[n], problem.bs_world_m)
+                   .rate_bps *
+               problem.power.slot_s;
+  }
+  return k_count > 0 ? bits.minCoeff() : 0.0;
+}
+
+std::string trajectory_violation(const Problem& problem,
+                                 const std::vector<Eigen::Vector3d>& q_world_m,
+                                 const std::vector<int>& served_gn) {
+  if (q_world_m.empty()) return "no waypoints";
+  if ((q_world_m.front() - q_world_m.back()).norm() > 1e-6) return "C1: q[1] != q[N]";
+  const PowerParams& pw = problem.power;
+  const std::vector<double> v = slot_speeds_mps(q_world_m, pw.slot_s);
+  for (std::size_t n = 0; n < v.size(); ++n) {
+    if (v[n] > pw.max_speed_mps * (1.0 + 1e-9)) {
+      return "C2: speed " + std::to_string(v[n]) + " m/s in slot " + std::to_string(n);
+    }
+  }
+  const double half = 0.5 * problem.area_side_m + 1e-6;
+  for (const auto& q : q_world_m) {
+    if (std::abs(q.x()) > half || std::abs(q.y()) > half) return "C6: outside the area";
+  }
+  Plan plan;
+  plan.slot_s = pw.slot_s;
+  plan.position_m = q_world_m;
+  plan.served_gn = served_gn;
+  evaluate_plan(problem, plan);
+  if (plan.summary.energy_j > pw.battery_j) {
+    return "C4: energy " + std::to_string(plan.summary.energy_j) + " J > battery " +
+           std::to_string(pw.battery_j) + " J";
+  }
+  return {};
+}
+
+ScaResult sca_trajectory(const Problem& problem, const std::vector<Eigen::Vector3d>& q_init,
+                         const std::vector<int>& served_gn, int max_steps,
+                         const ScaOptions& options) {
+  if (served_gn.size() != q_init.size()) throw PlanError("SCA: schedule and trajectory differ in N");
+  const std::string why = trajectory_violation(problem, q_init, served_gn);
+  if (!why.empty()) throw PlanError("SCA: the initial trajectory is infeasible (" + why + ")");
+  ScaResult res;
+  res.position_m = q_init;
+  res.r_min_bits = true_r_min_bits(problem, q_init, served_gn);
+  res.termination = "iteration limit";
+  for (int step = 0; step < max_steps; ++step) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const detail::ScaSubproblem sub(problem, res.position_m, served_gn, options);
+    std::vector<double> x = sub.start(), lo, hi;
+    sub.bounds(lo, hi);
+    const unsigned nv = static_cast<unsigned>(sub.dimension());
+    NloptPtr opt(nlopt_create(NLOPT_LD_SLSQP, nv));
+    if (!opt) throw std::runtime_error("nlopt_create failed");
+    CallbackContext ctx;
+    ctx.sub = &sub;
+    ctx.opt = opt.get();
+    nlopt_set_lower_bounds(opt.get(), lo.data());
+    nlopt_set_upper_bounds(opt.get(), hi.data());
+    nlopt_set_min_objective(opt.get(), objective_cb, &ctx);
+    const std::vector<double> tol(static_cast<std::size_t>(sub.constraint_count()), 1e-9);
+    nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(sub.constraint_count()),
+                                     constraints_cb, &ctx, tol.data());
+    nlopt_set_xtol_rel(opt.get(), 1e-6);
+    nlopt_set_ftol_rel(opt.get(), 1e-7);
+    nlopt_set_maxeval(opt.get(), options.max_evaluations);
+    double f = 0.0;
+    const nlopt_result rc = nlopt_optimize(opt.get(), x.data(), &f);
+    if (ctx.error) std::rethrow_exception(ctx.error);
+
+    ScaStepReport rep;
+    rep.r_min_before_bits = res.r_min_bits;
+    rep.r_min_after_bits = res.r_min_bits;
+    rep.surrogate_bits = -f * 1e6;
+    rep.evaluations = ctx.evaluations;
+    rep.solver_result = result_name(rc);
+    // Accept the longest of 1, 1/2, ..., 1/64 of the move that is feasible on the true
+    // models and does not lower the true r_min.
+    bool accepted = false;
+    if (rc > 0 || rc == NLOPT_ROUNDOFF_LIMITED || rc == NLOPT_MAXEVAL_REACHED) {
+      for (double frac = 1.0; frac >= 1.0 / 64.0; frac *= 0.5) {
+        std::vector<Eigen::Vector3d> q = sub.positions(x.data(), frac);
+        if (!trajectory_violation(problem, q, served_gn).empty()) continue;
+        const double r = true_r_min_bits(problem, q, served_gn);
+        if (r >= res.r_min_bits) {
+          rep.step_fraction = frac;
+          rep.r_min_after_bits = r;
+          res.position_m = std::move(q);
+          accepted = true;
+          break;
+        }
+      }
+    }
+    rep.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    res.trace.push_back(rep);
+    if (!accepted) {
+      res.termination = "no improving step";
+      break;
+    }
+    ++res.steps;
+    const double gain = rep.r_min_after_bits - res.r_min_bits;
+    res.r_min_bits = rep.r_min_after_bits;
+    if (!(gain > options.tolerance * std::max(res.r_min_bits, 1.0))) {
+      res.termination = "converged";
+      break;
+    }
+  }
+  return res;
+}
+
+}  // namespace skyrelay::planner

@@ -1,0 +1,1 @@
+# Offscreen rendering (OSMesa): filled by the render capability.

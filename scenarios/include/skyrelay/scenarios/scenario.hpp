@@ -1,0 +1,132 @@
+#pragma once
+// A scenario: every parameter of a run, resolved (defaults applied, overrides
+// applied, GN positions placed). Field names mirror the YAML keys one to one
+// (`uav.max_speed_kmh` is `uav.max_speed_kmh`), units in the names as in the file.
+// Conversion to the SI model structs of radio/ and planner/ is in model.hpp.
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace skyrelay::scenarios {
+
+enum class PayloadType { ris, fdr };
+
+/// Motor fit of eq. (17), P_th = c1 W^2 + c2 W + c3 with W in kg.
+struct MotorSpec {
+  std::string name;  ///< "MN505S_KV320", "AT4130_KV230" or "custom"
+  double c1_w_per_kg2 = 0.0;
+  double c2_w_per_kg = 0.0;
+  double c3_w = 0.0;
+};
+
+struct Scenario {
+  std::uint64_t seed = 1;
+
+  struct Area {
+    double side_m = 750.0;  ///< L; the area is [-L/2, L/2]^2 centred on the origin
+  } area;
+
+  struct GroundNodes {
+    int count = 10;                            ///< K
+    std::vector<Eigen::Vector2d> positions_m;  ///< resolved: explicit or placed from `seed`
+    double height_m = 0.0;                     ///< GN antenna height (paper: 0)
+    bool positions_explicit = false;           ///< true if the file listed them
+  } ground_nodes;
+
+  struct BaseStation {
+    Eigen::Vector3d position_m{0.0, 0.0, 15.0};  ///< l_BS = [0, 0, H_BS]
+  } base_station;
+
+  struct Uav {
+    double altitude_m = 100.0;        ///< H_u
+    double mass_kg = 3.25;            ///< U_w: frame *with* battery
+    double battery_weight_kg = 1.35;  ///< B_w: informational, part of mass_kg
+    double max_speed_kmh = 62.0;      ///< v_max
+    double max_thrust_kg = 17.0;      ///< T_max
+    double battery_wh = 45.0;         ///< B_c
+    MotorSpec motor;                  ///< resolved: `auto` picks the paper's motor for the payload
+    bool motor_auto = true;
+    double drag_coefficient = 0.005;  ///< C_d
+    double frame_area_m2 = 0.25;      ///< A_UAV (0.5 m x 0.5 m)
+    double navigation_power_w = 0.0;  ///< P_tr
+  } uav;
+
+  struct Environment {
+    double air_density_kgpm3 = 1.225;  ///< rho_a
+    double wind_speed_mps = 2.5;       ///< v_a
+    double gravity_mps2 = 9.8;         ///< g
+  } environment;
+
+  struct Payload {
+    PayloadType type = PayloadType::fdr;
+    int elements = 1400;                  ///< M (RIS)
+    double element_weight_kg = 3.43e-3;   ///< E_w
+    double element_power_w = 2e-6;        ///< P_e
+    double controller_power_w = 0.05;     ///< P_ct
+    int antennas = 12;                    ///< A_n = A_t + A_r (FDR), split evenly
+    double antenna_weight_kg = 8e-3;      ///< A_w
+    double transceiver_power_w = 1.5;     ///< P_R^C per antenna
+    double pa_inverse_efficiency = 1.875; ///< alpha
+    double relay_max_power_dbm = 0.0;     ///< P_max
+    double sic_db = -90.0;                ///< omega
+  } payload;
+
+  struct Radio {
+    double noise_power_dbm = -114.0;  ///< sigma^2 (the captions' "-144 dB" read as dBW)
+    double bandwidth_hz = 1e6;        ///< B
+    double gn_tx_power_dbm = 0.0;     ///< P_t
+    double snr_threshold_db = 0.0;    ///< gamma_thr (not given in the paper)
+    double wavelength_m = 0.125;      ///< lambda
+    double reference_distance_m = 1.0;
+    double path_loss_exponent = 2.0;  ///< n_p
+    double gn_antenna_gain_db = 0.0;  ///< G_t
+    double bs_antenna_gain_db = 0.0;  ///< G_r
+  } radio;
+
+  struct Planner {
+    std::string algorithm = "hover";  ///< hover | circle | rhombus | spiral | alg1
+    std::string schedule = "optimal"; ///< benchmark | optimal
+    std::string power_model = "paper";
+    double slot_s = 1.0;              ///< delta_t
+    int outer_iterations = 20;        ///< iter_1
+    int inner_iterations = 20;        ///< iter_2
+  } planner;
+
+  struct Physics {
+    std::string engine = "kinematic";  ///< kinematic playback of the plan
+    double step_s = 1e-3;              ///< simulation step; the radio is evaluated every step
+    double log_rate_hz = 100.0;        ///< decimation of the logged time series
+  } physics;
+};
+
+/// Bad scenario input. what() names the source (file or --set), line, key and what
+/// was expected, e.g. "fig5.yaml:12: uav.mass_kg: expected a number > 0, got -1".
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Resolves a scenario from YAML text over the built-in defaults (paper Tables I-II),
+/// then applies `overrides` ("dotted.key=value", value parsed as YAML) and validates.
+/// `source_name` is used in error messages. Throws ScenarioError.
+Scenario load_scenario(const std::string& yaml_text, const std::string& source_name,
+                       const std::vector<std::string>& overrides = {});
+
+/// As load_scenario, reading the file at `path`. Throws ScenarioError (also if unreadable).
+Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// The scenario embedded in the binary (the paper's Fig. 5 setting), with overrides.
+Scenario load_default_scenario(const std::vector<std::string>& overrides = {});
+
+/// YAML text of the embedded default scenario file.
+const std::string& default_scenario_yaml();
+
+/// Fully resolved YAML of a scenario: every key, with GN positions written out.
+/// load_scenario(to_yaml(s)) reproduces s.
+std::string to_yaml(const Scenario& s);
+
+}  // namespace skyrelay::scenarios

@@ -1,0 +1,350 @@
+// Scenario loading: YAML text -> rows of the schema -> resolved, validated Scenario.
+// Errors are collected per phase (reading, each key's check, relations between keys)
+// and thrown together, one line each, so a user fixes a file in one pass.
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "schema.hpp"
+#include "skyrelay/common/rng.hpp"
+#include "skyrelay/scenarios/scenario.hpp"
+
+namespace skyrelay::scenarios {
+namespace {
+
+using detail::ItemLines;
+using detail::Row;
+using detail::ValueError;
+
+constexpr const char* kSetSource = "--set";
+
+/// Where a key got its value.
+struct Origin {
+  std::string source;  ///< file name or "--set"
+  int line = 0;        ///< 1-based; 0 for --set
+  int order = 0;       ///< position in the sequence of assignments, to find "set last"
+};
+
+std::string parent_of(const std::string& key) {
+  const auto dot = key.rfind('.');
+  return dot == std::string::npos ? std::string() : key.substr(0, dot);
+}
+
+std::string leaf_of(const std::string& key) {
+  const auto dot = key.rfind('.');
+  return dot == std::string::npos ? key : key.substr(dot + 1);
+}
+
+/// Index of the schema: rows by key, and the sections (proper dotted prefixes of keys).
+struct Index {
+  std::map<std::string, const Row*> rows;
+  std::set<std::string> sections;
+  std::vector<std::string> names;  ///< keys and sections, in schema order
+
+  Index() {
+    for (const auto& row : detail::schema()) {
+      for (std::string p = parent_of(row.key); !p.empty(); p = parent_of(p)) {
+        if (sections.insert(p).second) names.push_back(p);
+      }
+      rows[row.key] = &row;
+      names.push_back(row.key);
+    }
+  }
+
+  /// Keys and sections directly under `section` ("" = top level).
+  std::vector<std::string> children(const std::string& section) const {
+    std::vector<std::string> out;
+    for (const auto& n : names) {
+      if (parent_of(n) == section) out.push_back(leaf_of(n));
+    }
+    return out;
+  }
+
+  /// The known key or section `full` most plausibly meant. A misplaced key
+  /// (`mass_kg` at the top level) matches on its last component, across sections.
+  std::optional<std::string> suggest(const std::string& full) const {
+    const std::string leaf = leaf_of(full);
+    const std::string parent = parent_of(full);
+    std::optional<std::string> best;
+    std::size_t best_score = 0;
+    for (const auto& n : names) {
+      std::size_t score = detail::edit_distance(full, n);
+      // One extra for moving sections, so a same-section typo wins a tie.
+      const std::size_t moved =
+          detail::edit_distance(leaf, leaf_of(n)) + (parent_of(n) == parent ? 0 : 1);
+      score = std::min(score, moved);
+      if (!best || score < best_score) {
+        best = n;
+        best_score = score;
+      }
+    }
+    const std::size_t limit = std::max<std::size_t>(2, leaf.size() / 3);
+    if (!best || best_score > limit) return std::nullopt;
+    return best;
+  }
+};
+
+const Index& index() {
+  static const Index idx;
+  return idx;
+}
+
+class Loader {
+ public:
+  explicit Loader(std::string source_name) : file_(std::move(source_name)) {}
+
+  Scenario run(const std::string& yaml_text, const std::vector<std::string>& overrides) {
+    read_file(yaml_text);
+    for (const auto& o : overrides) read_override(o);
+    throw_if_errors();
+
+    // Each key on its own first, so relations are only judged between sane values.
+    resolve_count();
+    for (const auto& row : detail::schema()) {
+      for (const auto& f : row.check(s_)) report(row.key + f.suffix, f.message);
+    }
+    throw_if_errors();
+
+    if (s_.uav.motor_auto) s_.uav.motor = detail::auto_motor(s_.payload.type);
+    if (!s_.ground_nodes.positions_explicit) place_ground_nodes();
+    for (const auto& c : detail::cross_checks()) {
+      for (const auto& f : c.check(s_)) report_cross(f);
+    }
+    throw_if_errors();
+    return s_;
+  }
+
+ private:
+  void read_file(const std::string& yaml_text) {
+    std::vector<YAML::Node> docs;
+    try {
+      docs = YAML::LoadAll(yaml_text);
+    } catch (const YAML::ParserException& e) {
+      throw ScenarioError(file_ + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " +
+                          e.msg + " (column " + std::to_string(e.mark.column + 1) + ")");
+    }
+    if (docs.size() > 1) {
+      throw ScenarioError(file_ + ":" + std::to_string(detail::line_of(docs[1])) +
+                          ": expected one YAML document, got " + std::to_string(docs.size()));
+    }
+    if (docs.empty() || docs[0].IsNull()) return;  // an empty file is all defaults
+    std::map<std::string, int> seen;
+    walk(docs[0], "", file_, seen);
+  }
+
+  void read_override(const std::string& text) {
+    const auto eq = text.find('=');
+    std::string key = eq == std::string::npos ? "" : text.substr(0, eq);
+    key.erase(0, key.find_first_not_of(" \t"));
+    key.erase(key.find_last_not_of(" \t") + 1);
+    if (key.empty()) {
+      errors_.push_back(std::string(kSetSource) + ": expected dotted.key=value, got '" + text +
+                        "'");
+      return;
+    }
+    const std::string value_text = text.substr(eq + 1);
+    YAML::Node value;
+    try {
+      value = YAML::Load(value_text);
+    } catch (const YAML::ParserException& e) {
+      errors_.push_back(std::string(kSetSource) + ": " + key + ": cannot parse '" + value_text +
+                        "' as YAML: " + e.msg);
+      return;
+    }
+    std::map<std::string, int> seen;  // a later --set of the same key simply wins
+    assign(key, value, 0, kSetSource, seen);
+  }
+
+  /// Reads the entries of a section (or the top level) node.
+  void walk(const YAML::Node& node, const std::string& section, const std::string& source,
+            std::map<std::string, int>& seen) {
+    if (node.IsNull()) return;  // `render:` with nothing under it
+    if (!node.IsMap()) {
+      const auto known = index().children(section);
+      report_at(source, detail::line_of(node), section.empty() ? "(top level)" : section,
+                "expected a map of keys (" + detail::join(known, ", ") + "), got " +
+                    detail::describe(node));
+      return;
+    }
+    for (const auto& kv : node) {
+      const int line = kv.first.Mark().line + 1;
+      if (!kv.first.IsScalar()) {
+        report_at(source, line, section.empty() ? "(top level)" : section,
+                  "expected a key name, got " + detail::describe(kv.first));
+        continue;
+      }
+      const std::string full =
+          section.empty() ? kv.first.Scalar() : section + "." + kv.first.Scalar();
+      // yaml-cpp keeps duplicate keys (and `uav.mass_kg:` may repeat `uav: {mass_kg:}`);
+      // one would silently override the other, so a duplicate is an error.
+      if (const auto [it, fresh] = seen.emplace(full, line); !fresh) {
+        report_at(source, line, full,
+                  source == kSetSource
+                      ? "duplicate key"
+                      : "duplicate key (first at line " + std::to_string(it->second) + ")");
+        continue;
+      }
+      assign(full, kv.second, line, source, seen);
+    }
+  }
+
+  /// Gives `value` to the key or section `full`.
+  /// `seen`: keys already given by this source, for duplicates.
+  void assign(const std::string& full, const YAML::Node& value, int line, const std::string& source,
+              std::map<std::string, int>& seen) {
+    const Index& idx = index();
+    if (const auto it = idx.rows.find(full); it != idx.rows.end()) {
+      ItemLines item_lines;
+      try {
+        it->second->read(value, s_, item_lines);
+      } catch (const ValueError& e) {
+        report_at(source, e.line > 0 ? e.line : line, full + e.suffix, e.message);
+        return;
+      }
+      const int order = ++assignments_;
+      origins_[full] = {source, line, order};
+      for (const auto& [suffix, item_line] : item_lines) {
+        origins_[full + suffix] = {source, source == kSetSource ? 0 : item_line, order};
+      }
+      return;
+    }
+    if (idx.sections.count(full) != 0) {
+      walk(value, full, source, seen);
+      return;
+    }
+    std::string message = "unknown key";
+    if (const auto near = idx.suggest(full)) {
+      message += "; did you mean `" + *near + "`?";
+    } else {
+      const std::string section = parent_of(full);
+      message += "; known " +
+                 (section.empty() ? std::string("at the top level") : "in " + section) + ": " +
+                 detail::join(idx.children(section), ", ");
+    }
+    report_at(source, line, full, message);
+  }
+
+  /// `ground_nodes.count` follows a listed `positions_m` unless it was given too.
+  void resolve_count() {
+    auto& gn = s_.ground_nodes;
+    if (!gn.positions_explicit) return;
+    const int listed = static_cast<int>(gn.positions_m.size());
+    const auto count_origin = origins_.find("ground_nodes.count");
+    if (count_origin != origins_.end() && gn.count != listed) {
+      report("ground_nodes.positions_m",
+             "expected " + std::to_string(gn.count) + " positions to match ground_nodes.count (" +
+                 where(count_origin->second) + "), got " + std::to_string(listed) +
+                 "; leave out ground_nodes.count to let it follow the list");
+      return;
+    }
+    gn.count = listed;
+  }
+
+  /// Uniform in [-L/2, L/2)^2, x then y per GN, from a stream of its own.
+  void place_ground_nodes() {
+    Rng rng(derive_seed(s_.seed, 0));
+    const double half = s_.area.side_m / 2.0;
+    auto& positions = s_.ground_nodes.positions_m;
+    positions.clear();
+    positions.reserve(static_cast<std::size_t>(s_.ground_nodes.count));
+    for (int i = 0; i < s_.ground_nodes.count; ++i) {
+      const double x = rng.uniform(-half, half);
+      const double y = rng.uniform(-half, half);
+      positions.emplace_back(x, y);
+    }
+  }
+
+  static std::string where(const Origin& o) {
+    return o.line > 0 ? o.source + ":" + std::to_string(o.line) : o.source;
+  }
+
+  void report_at(const std::string& source, int line, const std::string& key,
+                 const std::string& message) {
+    // An override has no lines: its YAML value is parsed on its own.
+    errors_.push_back(where({source, source == kSetSource ? 0 : line, 0}) + ": " + key + ": " +
+                      message);
+  }
+
+  /// A key's own check failed: point at where it was set ("[3]" items at their line).
+  void report(const std::string& key, const std::string& message) {
+    auto it = origins_.find(key);
+    if (it == origins_.end()) it = origins_.find(key.substr(0, key.find('[')));
+    const std::string place =
+        it != origins_.end() ? where(it->second) : file_ + " (built-in default)";
+    errors_.push_back(place + ": " + key + ": " + message);
+  }
+
+  /// A relation failed: name its first key, at the line that set it, or else at the
+  /// line of whichever other involved key was set last (the likely culprit).
+  void report_cross(const detail::CrossFinding& f) {
+    const auto origin_of = [this](const std::string& k) {
+      auto it = origins_.find(k);
+      if (it == origins_.end()) it = origins_.find(k.substr(0, k.find('[')));
+      return it;
+    };
+    std::string key = f.keys.front();
+    auto chosen = origin_of(key);
+    if (chosen == origins_.end()) {
+      for (const auto& k : f.keys) {
+        const auto it = origin_of(k);
+        if (it != origins_.end() &&
+            (chosen == origins_.end() || it->second.order > chosen->second.order)) {
+          chosen = it;
+          key = k;
+        }
+      }
+    }
+    const std::string place =
+        chosen != origins_.end() ? where(chosen->second) : file_ + " (built-in default)";
+    errors_.push_back(place + ": " + key + ": " + f.message);
+  }
+
+  void throw_if_errors() const {
+    if (errors_.empty()) return;
+    std::string message;
+    for (const auto& e : errors_) message += (message.empty() ? "" : "\n") + e;
+    throw ScenarioError(message);
+  }
+
+  std::string file_;
+  Scenario s_;
+  std::map<std::string, Origin> origins_;
+  std::vector<std::string> errors_;
+  int assignments_ = 0;
+};
+
+}  // namespace
+
+Scenario load_scenario(const std::string& yaml_text, const std::string& source_name,
+                       const std::vector<std::string>& overrides) {
+  return Loader(source_name).run(yaml_text, overrides);
+}
+
+Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw ScenarioError(path + ": cannot read scenario file: is a directory");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw ScenarioError(path + ": cannot read scenario file: " + std::strerror(errno));
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw ScenarioError(path + ": cannot read scenario file: read error");
+  return load_scenario(text.str(), path, overrides);
+}
+
+Scenario load_default_scenario(const std::vector<std::string>& overrides) {
+  return load_scenario(default_scenario_yaml(), "default.yaml (embedded)", overrides);
+}
+
+}  // namespace skyrelay::scenarios

@@ -1,0 +1,103 @@
+#include "skyrelay/scenarios/model.hpp"
+
+#include <cmath>
+
+#include "skyrelay/common/units.hpp"
+
+namespace skyrelay::scenarios {
+
+radio::LinkModel link_model(const Scenario& s) {
+  radio::LinkModel m;
+  m.payload = s.payload.type == PayloadType::ris ? radio::Payload::ris : radio::Payload::fdr;
+  m.params.bandwidth_hz = s.radio.bandwidth_hz;
+  m.params.noise_power_w = dbm_to_w(s.radio.noise_power_dbm);
+  m.params.gn_tx_power_w = dbm_to_w(s.radio.gn_tx_power_dbm);
+  m.params.snr_threshold = db_to_linear(s.radio.snr_threshold_db);
+  m.params.wavelength_m = s.radio.wavelength_m;
+  m.params.reference_distance_m = s.radio.reference_distance_m;
+  m.params.path_loss_exponent = s.radio.path_loss_exponent;
+  m.params.gain_tx = db_to_linear(s.radio.gn_antenna_gain_db);
+  m.params.gain_rx = db_to_linear(s.radio.bs_antenna_gain_db);
+  m.ris.elements = s.payload.elements;
+  // A_t = A_r = A_n / 2 (Sec. IV); an odd count gives the extra antenna to reception.
+  m.fdr.antennas_tx = s.payload.antennas / 2;
+  m.fdr.antennas_rx = s.payload.antennas - m.fdr.antennas_tx;
+  m.fdr.relay_max_power_w = dbm_to_w(s.payload.relay_max_power_dbm);
+  m.fdr.sic = db_to_linear(s.payload.sic_db);
+  return m;
+}
+
+planner::PowerParams power_params(const Scenario& s) {
+  planner::PowerParams p;
+  p.motor = {s.uav.motor.name, s.uav.motor.c1_w_per_kg2, s.uav.motor.c2_w_per_kg, s.uav.motor.c3_w};
+  p.frame_weight_kg = s.uav.mass_kg;
+  p.max_thrust_kg = s.uav.max_thrust_kg;
+  p.max_speed_mps = kmh_to_mps(s.uav.max_speed_kmh);
+  p.air_density_kgpm3 = s.environment.air_density_kgpm3;
+  p.wind_speed_mps = s.environment.wind_speed_mps;
+  p.drag_coefficient = s.uav.drag_coefficient;
+  p.frame_area_m2 = s.uav.frame_area_m2;
+  p.gravity_mps2 = s.environment.gravity_mps2;
+  p.navigation_power_w = s.uav.navigation_power_w;
+  p.battery_j = wh_to_j(s.uav.battery_wh);
+  p.slot_s = s.planner.slot_s;
+  if (s.payload.type == PayloadType::ris) {
+    p.payload_weight_kg = s.payload.elements * s.payload.element_weight_kg;  // R_w,RIS = M E_w
+    p.payload_fixed_power_w =
+        s.payload.elements * s.payload.element_power_w + s.payload.controller_power_w;  // eq. (15)
+    p.relay_power_factor = 0.0;
+  } else {
+    p.payload_weight_kg = s.payload.antennas * s.payload.antenna_weight_kg;  // R_w,DF = A_n A_w
+    p.payload_fixed_power_w = s.payload.antennas * s.payload.transceiver_power_w;  // eq. (16)
+    p.relay_power_factor = 1.0 + s.payload.pa_inverse_efficiency;
+  }
+  return p;
+}
+
+std::vector<Eigen::Vector3d> gn_positions_world_m(const Scenario& s) {
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(s.ground_nodes.positions_m.size());
+  for (const auto& xy : s.ground_nodes.positions_m) {
+    out.emplace_back(xy.x(), xy.y(), s.ground_nodes.height_m);
+  }
+  return out;
+}
+
+planner::Problem planner_problem(const Scenario& s) {
+  planner::Problem pr;
+  pr.gn_world_m = gn_positions_world_m(s);
+  pr.bs_world_m = s.base_station.position_m;
+  pr.altitude_m = s.uav.altitude_m;
+  pr.area_side_m = s.area.side_m;
+  pr.link = link_model(s);
+  pr.power = power_params(s);
+  return pr;
+}
+
+planner::PlannerOptions planner_options(const Scenario& s) {
+  planner::PlannerOptions o;
+  const std::string& a = s.planner.algorithm;
+  o.algorithm = a == "circle"    ? planner::Algorithm::circle
+                : a == "rhombus" ? planner::Algorithm::rhombus
+                : a == "spiral"  ? planner::Algorithm::spiral
+                : a == "alg1"    ? planner::Algorithm::alg1
+                                 : planner::Algorithm::hover;
+  o.schedule = s.planner.schedule == "benchmark" ? planner::ScheduleKind::benchmark
+                                                 : planner::ScheduleKind::optimal;
+  o.outer_iterations = s.planner.outer_iterations;
+  o.inner_iterations = s.planner.inner_iterations;
+  return o;
+}
+
+int max_ris_elements(const Scenario& s) {
+  const double side = s.radio.wavelength_m / 10.0;  // A_re = lambda/10 x lambda/10 (Table I)
+  return static_cast<int>(std::floor(s.uav.frame_area_m2 / (side * side) + 1e-9));
+}
+
+int max_fdr_antennas(const Scenario& s) {
+  // ULA at lambda/2 along the diagonal of a square frame of area A_UAV (Sec. IV).
+  const double diagonal = std::sqrt(2.0 * s.uav.frame_area_m2);
+  return static_cast<int>(std::floor(diagonal / (s.radio.wavelength_m / 2.0) + 1e-9)) + 1;
+}
+
+}  // namespace skyrelay::scenarios

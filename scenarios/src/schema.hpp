@@ -1,0 +1,449 @@
+#pragma once
+// The scenario schema: every YAML key of a scenario file, one row each, in the order
+// to_yaml writes them. Defaults are the Scenario struct's initialisers (the paper's
+// Tables I-II), so the table and the struct cannot disagree. Sections (`uav:`,
+// `render:`, ...) are the dotted prefixes of the keys: adding a section is adding its
+// rows (and its fields to Scenario). Checks that involve several keys are cross_checks().
+
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "schema_kinds.hpp"
+#include "skyrelay/planner/power.hpp"
+#include "skyrelay/scenarios/model.hpp"
+
+namespace skyrelay::scenarios::detail {
+
+/// Motors the file can name; coefficients from planner (Table I).
+inline const std::vector<MotorSpec>& known_motors() {
+  static const std::vector<MotorSpec> motors = [] {
+    std::vector<MotorSpec> out;
+    for (const auto& fit : {planner::motor_mn505s_kv320(), planner::motor_at4130_kv230()}) {
+      out.push_back({fit.name, fit.c1_w_per_kg2, fit.c2_w_per_kg, fit.c3_w});
+    }
+    return out;
+  }();
+  return motors;
+}
+
+/// `uav.motor: auto`: the paper flies the heavier RIS on MN505-s KV320 and the FDR on
+/// AT4130 KV230 (Sec. V).
+inline MotorSpec auto_motor(PayloadType payload) {
+  return known_motors()[payload == PayloadType::ris ? 0 : 1];
+}
+
+inline std::string motor_coefficients_text(const MotorSpec& m) {
+  return "{c1_w_per_kg2: " + format_double(m.c1_w_per_kg2) +
+         ", c2_w_per_kg: " + format_double(m.c2_w_per_kg) + ", c3_w: " + format_double(m.c3_w) +
+         "}";
+}
+
+/// `uav.motor`: auto, a known motor's name, or a coefficient map (then named "custom").
+inline Row motor_row() {
+  const std::vector<std::string> coefficient_keys = {"c1_w_per_kg2", "c2_w_per_kg", "c3_w"};
+  std::vector<std::string> names = {"auto"};
+  for (const auto& m : known_motors()) names.push_back(m.name);
+  const std::string expected =
+      "one of " + join(names, "|") + " or a map {" + join(coefficient_keys, ", ") + "}";
+  Row r{"uav.motor",
+        expected,
+        "thrust power fit of eq. (17), P_th = c1 W^2 + c2 W + c3 (W in kg); auto = the "
+        "paper's motor for the payload",
+        {},
+        {},
+        {}};
+  r.read = [=](const YAML::Node& n, Scenario& s, ItemLines&) {
+    if (n.IsScalar()) {
+      if (n.Scalar() == "auto") {
+        s.uav.motor_auto = true;
+        s.uav.motor = {};
+        return;
+      }
+      for (const auto& m : known_motors()) {
+        if (n.Scalar() == m.name) {
+          s.uav.motor_auto = false;
+          s.uav.motor = m;
+          return;
+        }
+      }
+      std::string message = "expected " + expected + ", got " + describe(n);
+      if (auto near = nearest(n.Scalar(), names)) message += "; did you mean `" + *near + "`?";
+      throw ValueError{"", message};
+    }
+    if (!n.IsMap()) throw ValueError{"", "expected " + expected + ", got " + describe(n)};
+    MotorSpec m{"custom", 0.0, 0.0, 0.0};
+    double* slots[] = {&m.c1_w_per_kg2, &m.c2_w_per_kg, &m.c3_w};
+    bool seen[3] = {false, false, false};
+    for (const auto& kv : n) {
+      const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : describe(kv.first);
+      std::size_t i = 0;
+      while (i < coefficient_keys.size() && coefficient_keys[i] != k) ++i;
+      if (i == coefficient_keys.size()) {
+        std::string message = "unknown motor coefficient; expected " + join(coefficient_keys, ", ");
+        if (auto near = nearest(k, coefficient_keys)) {
+          message += "; did you mean `" + *near + "`?";
+        }
+        throw ValueError{"." + k, message, line_of(kv.first)};
+      }
+      if (seen[i]) throw ValueError{"." + k, "duplicate key", line_of(kv.first)};
+      seen[i] = true;
+      *slots[i] = read_finite(kv.second, "a number", "." + k);
+    }
+    for (std::size_t i = 0; i < coefficient_keys.size(); ++i) {
+      if (!seen[i]) {
+        throw ValueError{"", "expected a map with all of " + join(coefficient_keys, ", ") +
+                                 ", got none for " + coefficient_keys[i]};
+      }
+    }
+    s.uav.motor_auto = false;
+    s.uav.motor = m;
+  };
+  r.write = [](const Scenario& s) {
+    if (s.uav.motor_auto) {
+      // Written as `auto` so that reloading with another payload.type re-picks the motor.
+      const MotorSpec m = auto_motor(s.payload.type);
+      Written w = written("auto");
+      w.note = "resolved: " + m.name + " " + motor_coefficients_text(m);
+      return w;
+    }
+    for (const auto& m : known_motors()) {
+      if (s.uav.motor.name == m.name && s.uav.motor.c1_w_per_kg2 == m.c1_w_per_kg2 &&
+          s.uav.motor.c2_w_per_kg == m.c2_w_per_kg && s.uav.motor.c3_w == m.c3_w) {
+        return written(m.name);
+      }
+    }
+    return written(motor_coefficients_text(s.uav.motor));
+  };
+  r.check = [](const Scenario&) { return std::vector<Finding>{}; };
+  return r;
+}
+
+/// `ground_nodes.positions_m`: a list of [x, y]; overrides random placement.
+inline Row positions_row() {
+  const std::string expected = "a list of [x, y] positions";
+  Row r{"ground_nodes.positions_m",
+        expected,
+        "GN positions [x, y], m; when listed they replace random placement and "
+        "ground_nodes.count follows the list",
+        {},
+        {},
+        {}};
+  r.read = [expected](const YAML::Node& n, Scenario& s, ItemLines& lines) {
+    if (!n.IsSequence()) throw ValueError{"", "expected " + expected + ", got " + describe(n)};
+    if (n.size() == 0) throw ValueError{"", "expected at least 1 [x, y] position, got []"};
+    std::vector<Eigen::Vector2d> positions;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string suffix = "[" + std::to_string(i) + "]";
+      positions.push_back(read_point<2>(n[i], "[x, y] (2 numbers)", suffix));
+      lines[suffix] = line_of(n[i]);
+    }
+    s.ground_nodes.positions_m = std::move(positions);
+    s.ground_nodes.positions_explicit = true;
+  };
+  r.write = [](const Scenario& s) {
+    Written w;
+    for (const auto& p : s.ground_nodes.positions_m) w.items.push_back(point_text(p));
+    if (w.items.empty()) w.value = "[]";
+    if (!s.ground_nodes.positions_explicit) {
+      // Placed positions stay derived from the seed on reload (a Monte Carlo run that
+      // changes `seed` must move them); uncommenting pins them.
+      w.commented = true;
+      w.note = "these were placed from `seed`; uncomment to pin them";
+    }
+    return w;
+  };
+  r.check = [](const Scenario&) { return std::vector<Finding>{}; };
+  return r;
+}
+
+/// Every key, in file order.
+inline const std::vector<Row>& schema() {
+  static const std::vector<Row> rows = [] {
+    const std::vector<std::string> planner_algorithms = {"hover", "circle", "rhombus", "spiral",
+                                                         "alg1"};
+    std::vector<Row> t;
+    t.push_back(unsigned64(SKYRELAY_FIELD(seed),
+                           "seed of every random draw (GN placement: derive_seed(seed, 0))"));
+
+    t.push_back(real(SKYRELAY_FIELD(area.side_m), positive(),
+                     "L: side of the square area [-L/2, L/2]^2 centred on the BS, m (Sec. V)"));
+
+    t.push_back(
+        integer(SKYRELAY_FIELD(ground_nodes.count), integer_in(1, 1'000'000),
+                "K: number of GNs (Table II); follows positions_m when only that is given"));
+    t.push_back(positions_row());
+    t.push_back(real(SKYRELAY_FIELD(ground_nodes.height_m), non_negative(),
+                     "GN antenna height, m (paper: 0)"));
+
+    t.push_back(point<3>(SKYRELAY_FIELD(base_station.position_m),
+                         "l_BS = [x, y, H_BS], m; the UAV's charging station (Table II)"));
+
+    t.push_back(real(SKYRELAY_FIELD(uav.altitude_m), positive(), "H_u: flight altitude, m"));
+    t.push_back(
+        real(SKYRELAY_FIELD(uav.mass_kg), positive(), "U_w: frame *with* battery, kg (Table I)"));
+    t.push_back(real(SKYRELAY_FIELD(uav.battery_weight_kg), non_negative(),
+                     "B_w: battery, kg; informational, already part of mass_kg"));
+    t.push_back(real(SKYRELAY_FIELD(uav.max_speed_kmh), positive(), "v_max, km/h"));
+    t.push_back(real(SKYRELAY_FIELD(uav.max_thrust_kg), positive(), "T_max, kg"));
+    t.push_back(real(SKYRELAY_FIELD(uav.battery_wh), positive(), "B_c: battery capacity, Wh"));
+    t.push_back(motor_row());
+    t.push_back(
+        real(SKYRELAY_FIELD(uav.drag_coefficient), non_negative(), "C_d: drag shape coefficient"));
+    t.push_back(
+        real(SKYRELAY_FIELD(uav.frame_area_m2), positive(),
+             "A_UAV: frame area, m^2 (0.5 m x 0.5 m); bounds RIS elements and FDR antennas"));
+    t.push_back(real(SKYRELAY_FIELD(uav.navigation_power_w), non_negative(),
+                     "P_tr: navigation electronics, W"));
+
+    t.push_back(real(SKYRELAY_FIELD(environment.air_density_kgpm3), positive(),
+                     "rho_a: air density, kg/m^3"));
+    t.push_back(real(SKYRELAY_FIELD(environment.wind_speed_mps), non_negative(),
+                     "v_a: average wind speed, m/s (light air)"));
+    t.push_back(real(SKYRELAY_FIELD(environment.gravity_mps2), positive(), "g, m/s^2"));
+
+    t.push_back(choice<PayloadType>(SKYRELAY_FIELD(payload.type),
+                                    {{"ris", PayloadType::ris}, {"fdr", PayloadType::fdr}},
+                                    "ris (reconfigurable intelligent surface) or fdr "
+                                    "(full-duplex decode-and-forward relay)"));
+    t.push_back(integer(SKYRELAY_FIELD(payload.elements), integer_at_least(0),
+                        "M: RIS elements of lambda/10 x lambda/10; 1..max_ris_elements (1600)"));
+    t.push_back(real(SKYRELAY_FIELD(payload.element_weight_kg), non_negative(),
+                     "E_w: weight per RIS element, kg"));
+    t.push_back(real(SKYRELAY_FIELD(payload.element_power_w), non_negative(),
+                     "P_e: power per RIS element, W (Table I's P_n)"));
+    t.push_back(real(SKYRELAY_FIELD(payload.controller_power_w), non_negative(),
+                     "P_ct: RIS controller power, W (Table I's P_c)"));
+    t.push_back(integer(SKYRELAY_FIELD(payload.antennas), integer_at_least(0),
+                        "A_n = A_t + A_r: FDR antennas, split evenly; 2..max_fdr_antennas (12)"));
+    t.push_back(real(SKYRELAY_FIELD(payload.antenna_weight_kg), non_negative(),
+                     "A_w: weight per FDR antenna, kg"));
+    t.push_back(real(SKYRELAY_FIELD(payload.transceiver_power_w), non_negative(),
+                     "P_R^C: transceiver power per FDR antenna, W"));
+    t.push_back(real(SKYRELAY_FIELD(payload.pa_inverse_efficiency), at_least(1.0),
+                     "alpha: inverse of the power amplifier's drain efficiency"));
+    t.push_back(real(SKYRELAY_FIELD(payload.relay_max_power_dbm), any_number(),
+                     "P_max: FDR maximum transmit power, dBm"));
+    t.push_back(real(SKYRELAY_FIELD(payload.sic_db), at_most(0.0),
+                     "omega: residual self-interference after SIC, dB"));
+
+    t.push_back(real(
+        SKYRELAY_FIELD(radio.noise_power_dbm), any_number(),
+        "sigma^2, dBm; the captions' dB read as dBW (MODEL_NOTES): Figs. 3-4 -114, Figs. 5-7 -84"));
+    t.push_back(real(SKYRELAY_FIELD(radio.bandwidth_hz), positive(), "B, Hz"));
+    t.push_back(real(SKYRELAY_FIELD(radio.gn_tx_power_dbm), any_number(), "P_t: GN power, dBm"));
+    t.push_back(real(SKYRELAY_FIELD(radio.snr_threshold_db), any_number(),
+                     "gamma_thr, dB (not given in the paper)"));
+    t.push_back(real(SKYRELAY_FIELD(radio.wavelength_m), positive(), "lambda, m"));
+    t.push_back(real(SKYRELAY_FIELD(radio.reference_distance_m), positive(), "d_0, m"));
+    t.push_back(real(SKYRELAY_FIELD(radio.path_loss_exponent), positive(), "n_p"));
+    t.push_back(real(SKYRELAY_FIELD(radio.gn_antenna_gain_db), any_number(), "G_t, dB"));
+    t.push_back(real(SKYRELAY_FIELD(radio.bs_antenna_gain_db), any_number(), "G_r, dB"));
+
+    t.push_back(choice(SKYRELAY_FIELD(planner.algorithm), planner_algorithms,
+                       "trajectory: hover, a benchmark shape, or Algorithm 1"));
+    t.push_back(choice(SKYRELAY_FIELD(planner.schedule), {"benchmark", "optimal"},
+                       "TDMA schedule: nearest-first floor(N/K) slots each, or optimised"));
+    t.push_back(choice(SKYRELAY_FIELD(planner.power_model), {"paper", "kinematic"},
+                       "power model the planner budgets with"));
+    t.push_back(real(SKYRELAY_FIELD(planner.slot_s), positive(), "delta_t: slot length, s"));
+    t.push_back(integer(SKYRELAY_FIELD(planner.outer_iterations), integer_at_least(1),
+                        "iter_1 of Algorithm 1"));
+    t.push_back(integer(SKYRELAY_FIELD(planner.inner_iterations), integer_at_least(1),
+                        "iter_2 of Algorithm 1"));
+
+    t.push_back(choice(SKYRELAY_FIELD(physics.engine), {"kinematic", "bullet"},
+                       "kinematic playback of the plan, or Bullet rigid-body dynamics"));
+    t.push_back(real(SKYRELAY_FIELD(physics.step_s), positive(),
+                     "simulation step, s; the radio is evaluated every step"));
+    t.push_back(real(SKYRELAY_FIELD(physics.log_rate_hz), positive(),
+                     "rate of the logged time series, Hz (at most 1 / step_s)"));
+    return t;
+  }();
+  return rows;
+}
+
+/// One-line comments written above each section by to_yaml.
+inline const std::vector<std::pair<std::string, std::string>>& section_docs() {
+  static const std::vector<std::pair<std::string, std::string>> docs = {
+      {"area", "the square area served"},
+      {"ground_nodes", "GNs (uplink transmitters)"},
+      {"base_station", "the BS, also the UAV's take-off and landing point"},
+      {"uav", "the vehicle and its power model (Table I)"},
+      {"environment", "air and gravity (Table I)"},
+      {"payload", "RIS or FDR (Tables I-II)"},
+      {"radio", "links (Table II)"},
+      {"planner", "trajectory and schedule"},
+      {"physics", "co-simulation"},
+  };
+  return docs;
+}
+
+/// A violated relation between keys. keys.front() is the key named in the error; the
+/// loader points at the line where it was set, or else where the last of the others was.
+struct CrossFinding {
+  std::vector<std::string> keys;
+  std::string message;
+};
+
+struct CrossCheck {
+  std::function<std::vector<CrossFinding>(const Scenario&)> check;
+};
+
+/// Payload weight R_w,d: M E_w (RIS) or A_n A_w (FDR), kg.
+inline double payload_weight_kg(const Scenario& s) {
+  return s.payload.type == PayloadType::ris ? s.payload.elements * s.payload.element_weight_kg
+                                            : s.payload.antennas * s.payload.antenna_weight_kg;
+}
+
+/// Relations between keys; run after every row's own check passed and GNs are placed.
+inline const std::vector<CrossCheck>& cross_checks() {
+  using F = std::vector<CrossFinding>;
+  static const std::vector<CrossCheck> checks = {
+      {[](const Scenario& s) {
+        F out;
+        if (s.payload.type != PayloadType::ris) return out;
+        const int max_elements = max_ris_elements(s);
+        if (s.payload.elements < 1 || s.payload.elements > max_elements) {
+          out.push_back(
+              {{"payload.elements", "payload.type", "uav.frame_area_m2", "radio.wavelength_m"},
+               "expected 1 to " + std::to_string(max_elements) +
+                   " RIS elements (max_ris_elements: lambda/10 x lambda/10 elements on "
+                   "uav.frame_area_m2 = " +
+                   format_double(s.uav.frame_area_m2) +
+                   " at radio.wavelength_m = " + format_double(s.radio.wavelength_m) +
+                   "), got payload.elements = " + std::to_string(s.payload.elements)});
+        }
+        return out;
+      }},
+      {[](const Scenario& s) {
+        F out;
+        if (s.payload.type != PayloadType::fdr) return out;
+        const int max_antennas = max_fdr_antennas(s);
+        if (s.payload.antennas < 2 || s.payload.antennas > max_antennas) {
+          out.push_back(
+              {{"payload.antennas", "payload.type", "uav.frame_area_m2", "radio.wavelength_m"},
+               "expected 2 (one to transmit, one to receive) to " + std::to_string(max_antennas) +
+                   " FDR antennas (max_fdr_antennas: lambda/2 spacing along the diagonal "
+                   "of uav.frame_area_m2 = " +
+                   format_double(s.uav.frame_area_m2) +
+                   " at radio.wavelength_m = " + format_double(s.radio.wavelength_m) +
+                   "), got payload.antennas = " + std::to_string(s.payload.antennas)});
+        }
+        return out;
+      }},
+      {[](const Scenario& s) {
+        F out;
+        const double payload_kg = payload_weight_kg(s);
+        const double total_kg = s.uav.mass_kg + payload_kg;
+        if (total_kg >= s.uav.max_thrust_kg) {
+          const bool ris = s.payload.type == PayloadType::ris;
+          const std::string count_key = ris ? "payload.elements" : "payload.antennas";
+          const std::string weight_key =
+              ris ? "payload.element_weight_kg" : "payload.antenna_weight_kg";
+          out.push_back(
+              {{count_key, weight_key, "uav.mass_kg", "uav.max_thrust_kg", "payload.type"},
+               "expected frame + payload below uav.max_thrust_kg = " +
+                   format_double(s.uav.max_thrust_kg) + " kg, got uav.mass_kg " +
+                   format_double(s.uav.mass_kg) + " kg + payload " + format_double(payload_kg) +
+                   " kg (" + count_key + " x " + weight_key + ") = " + format_double(total_kg) +
+                   " kg: the UAV cannot lift off"});
+        }
+        return out;
+      }},
+      {[](const Scenario& s) {
+        F out;
+        // The fitted thrust power must be positive where the UAV actually hovers.
+        const double w = s.uav.mass_kg + payload_weight_kg(s);
+        const MotorSpec& m = s.uav.motor;
+        const double p = m.c1_w_per_kg2 * w * w + m.c2_w_per_kg * w + m.c3_w;
+        if (!(p > 0.0)) {
+          out.push_back(
+              {{"uav.motor", "uav.mass_kg", "payload.type"},
+               "expected a motor fit with positive thrust power at the hover weight W = " +
+                   format_double(w) + " kg, got c1 W^2 + c2 W + c3 = " + format_double(p) + " W"});
+        }
+        return out;
+      }},
+      {[](const Scenario& s) {
+        F out;
+        if (s.uav.battery_weight_kg >= s.uav.mass_kg) {
+          out.push_back(
+              {{"uav.battery_weight_kg", "uav.mass_kg"},
+               "expected the battery to be part of uav.mass_kg = " + format_double(s.uav.mass_kg) +
+                   " kg, got uav.battery_weight_kg = " + format_double(s.uav.battery_weight_kg) +
+                   " kg"});
+        }
+        return out;
+      }},
+      {[](const Scenario& s) {
+        F out;
+        const Eigen::Vector3d& bs = s.base_station.position_m;
+        const double half = s.area.side_m / 2.0;
+        if (std::abs(bs.x()) > half || std::abs(bs.y()) > half) {
+          out.push_back({{"base_station.position_m", "area.side_m"},
+                         "expected the BS inside the area [-" + format_double(half) + ", " +
+                             format_double(half) + "]^2 m (area.side_m = " +
+                             format_double(s.area.side_m) + "), got " + point_text(bs)});
+        }
+        if (bs.z() < 0.0) {
+          out.push_back({{"base_station.position_m"},
+                         "expected a BS height z >= 0 m, got " + point_text(bs)});
+        }
+        return out;
+      }},
+      {[](const Scenario& s) {
+        F out;
+        const double bs_height_m = s.base_station.position_m.z();
+        if (s.uav.altitude_m <= bs_height_m) {
+          out.push_back({{"uav.altitude_m", "base_station.position_m"},
+                         "expected an altitude above the BS height " + format_double(bs_height_m) +
+                             " m (base_station.position_m z), got " +
+                             format_double(s.uav.altitude_m)});
+        }
+        if (s.uav.altitude_m <= s.ground_nodes.height_m) {
+          out.push_back({{"uav.altitude_m", "ground_nodes.height_m"},
+                         "expected an altitude above the GN height ground_nodes.height_m = " +
+                             format_double(s.ground_nodes.height_m) + " m, got " +
+                             format_double(s.uav.altitude_m)});
+        }
+        return out;
+      }},
+      {[](const Scenario& s) {
+        F out;
+        const double half = s.area.side_m / 2.0;
+        const auto& positions = s.ground_nodes.positions_m;
+        for (std::size_t i = 0; i < positions.size(); ++i) {
+          if (std::abs(positions[i].x()) > half || std::abs(positions[i].y()) > half) {
+            out.push_back({{"ground_nodes.positions_m[" + std::to_string(i) + "]", "area.side_m"},
+                           "expected a GN inside the area [-" + format_double(half) + ", " +
+                               format_double(half) +
+                               "]^2 m (area.side_m = " + format_double(s.area.side_m) + "), got " +
+                               point_text(positions[i])});
+          }
+        }
+        return out;
+      }},
+      {[](const Scenario& s) {
+        F out;
+        if (s.physics.step_s > s.planner.slot_s) {
+          out.push_back({{"physics.step_s", "planner.slot_s"},
+                         "expected a step no longer than planner.slot_s = " +
+                             format_double(s.planner.slot_s) + " s, got " +
+                             format_double(s.physics.step_s)});
+        }
+        // Relative tolerance: 1 / 1e-3 may be 999.9999999999999 in floating point.
+        if (s.physics.log_rate_hz * s.physics.step_s > 1.0 + 1e-9) {
+          out.push_back({{"physics.log_rate_hz", "physics.step_s"},
+                         "expected at most one log sample per step, 1 / physics.step_s = " +
+                             format_double(1.0 / s.physics.step_s) + " Hz, got " +
+                             format_double(s.physics.log_rate_hz)});
+        }
+        return out;
+      }},
+  };
+  return checks;
+}
+
+}  // namespace skyrelay::scenarios::detail

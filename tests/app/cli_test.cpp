@@ -1,0 +1,112 @@
+// Drives the skyrelay binary as a user would: exit codes, messages, files written.
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include "skyrelay/cosim/h5.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = -1;
+  std::string out;  // stdout and stderr together
+};
+
+Result sh(const std::string& args) {
+  const std::string cmd = std::string(SKYRELAY_BIN) + " " + args + " 2>&1";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), static_cast<int>(buf.size()), p)) r.out += buf.data();
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("skyrelay_cli_test_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+const char* kFast = "--set physics.step_s=0.01 --set physics.log_rate_hz=5";
+
+TEST(Cli, HelpDocumentsEveryCommandAndExitsZero) {
+  const Result r = sh("--help");
+  EXPECT_EQ(r.code, 0);
+  for (const char* word : {"run", "scenario", "info"}) EXPECT_NE(r.out.find(word), std::string::npos);
+  const Result run_help = sh("run --help");
+  EXPECT_EQ(run_help.code, 0);
+  for (const char* word : {"--set", "--out", "--json"}) {
+    EXPECT_NE(run_help.out.find(word), std::string::npos) << word;
+  }
+}
+
+TEST(Cli, BadUsageExitsTwo) {
+  EXPECT_EQ(sh("").code, 2);
+  EXPECT_EQ(sh("run --no-such-flag").code, 2);
+  EXPECT_EQ(sh("frobnicate").code, 2);
+}
+
+TEST(Cli, BadScenarioExitsTwoNamingTheKeyAndWritesNothing) {
+  const fs::path dir = temp_dir("bad");
+  const Result r = sh("run --set uav.mass_kg=-1 --out " + (dir / "out").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("uav.mass_kg"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "out" / "run.h5"));
+  fs::remove_all(dir);
+}
+
+TEST(Cli, InfeasibleRequestExitsOneWithAClearMessage) {
+  const Result r = sh(std::string("run --set uav.battery_wh=0.01 ") + kFast + " --out " +
+                      (temp_dir("infeasible") / "out").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("cannot"), std::string::npos) << r.out;
+}
+
+TEST(Cli, RunWritesLogAndJsonSummary) {
+  const fs::path dir = temp_dir("run");
+  const Result r = sh(std::string("run --json ") + kFast + " --out " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(r.out.front(), '{');
+  EXPECT_NE(r.out.find("\"r_min_mbit\""), std::string::npos);
+  EXPECT_NE(r.out.find("\"slots\": 223"), std::string::npos) << r.out;
+  ASSERT_TRUE(fs::exists(dir / "run.h5"));
+  const Result info = sh("info " + (dir / "run.h5").string());
+  EXPECT_EQ(info.code, 0);
+  EXPECT_NE(info.out.find("r_min"), std::string::npos) << info.out;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, ScenarioShowRoundTripsThroughRun) {
+  const fs::path dir = temp_dir("show");
+  const Result shown = sh("scenario show --set payload.type=ris --set payload.elements=1000");
+  ASSERT_EQ(shown.code, 0) << shown.out;
+  EXPECT_NE(shown.out.find("elements: 1000"), std::string::npos) << shown.out;
+  {
+    std::ofstream f(dir / "resolved.yaml");
+    f << shown.out;
+  }
+  const Result again = sh("scenario show " + (dir / "resolved.yaml").string());
+  ASSERT_EQ(again.code, 0) << again.out;
+  EXPECT_EQ(again.out, shown.out);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, MissingFileExitsTwo) {
+  const Result r = sh("run /no/such/scenario.yaml");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("scenario.yaml"), std::string::npos) << r.out;
+}
+
+}  // namespace

@@ -1,0 +1,81 @@
+// The flyable reference through the planner's slot waypoints.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <skyrelay/common/rng.hpp>
+#include <skyrelay/physics/reference.hpp>
+#include <vector>
+
+namespace sp = skyrelay::physics;
+using Eigen::Vector3d;
+
+TEST(Reference, ReferenceHoverHasZeroVelocity) {
+  const Vector3d q(12.5, -3.25, 100.0);
+  const sp::Reference ref(std::vector<Vector3d>(30, q), 1.0, 5.0);
+  EXPECT_DOUBLE_EQ(ref.duration_s(), 29.0);  // no stretching needed
+  for (double t = -1.0; t < 31.0; t += 0.0137) {
+    const auto s = ref.sample(t);
+    EXPECT_EQ(s.p_world_m, q) << "t = " << t;
+    EXPECT_EQ(s.v_world_mps, Vector3d::Zero()) << "t = " << t;
+    EXPECT_EQ(s.a_world_mps2, Vector3d::Zero()) << "t = " << t;
+  }
+}
+
+TEST(Reference, ReferenceAccelerationWithinLimit) {
+  // Slot waypoints up to 17 m/s apart (the paper's v_max) in random directions: far more than
+  // the limit would allow if passed on time.
+  skyrelay::Rng rng(42);
+  std::vector<Vector3d> q{Vector3d(0, 0, 100)};
+  for (int n = 1; n < 40; ++n) {
+    const double heading = rng.uniform(0.0, 6.283185307179586);
+    const double step = rng.uniform(0.0, 17.2);
+    q.push_back(q.back() + step * Vector3d(std::cos(heading), std::sin(heading), 0.0));
+  }
+  const double a_max = 4.0;
+  const sp::Reference ref(q, 1.0, a_max);
+  EXPECT_GT(ref.duration_s(), ref.planned_duration_s());  // it had to stretch
+  EXPECT_LE(ref.peak_accel_mps2(), a_max * (1.0 + 1e-9));
+  double peak = 0.0;
+  for (double t = 0.0; t <= ref.duration_s(); t += 1e-3) {
+    peak = std::max(peak, ref.sample(t).a_world_mps2.norm());
+  }
+  EXPECT_LE(peak, a_max * (1.0 + 1e-9));
+  EXPECT_GT(peak, 0.9 * a_max);  // and it is not needlessly timid
+}
+
+TEST(Reference, PassesEveryWaypointAtItsKnotTimeAndClosesTheLoop) {
+  std::vector<Vector3d> q;
+  for (int n = 0; n < 20; ++n) q.emplace_back(10.0 * n, 5.0 * std::sin(0.3 * n), 100.0);
+  const sp::Reference ref(q, 1.0, 5.0);
+  const auto& times = ref.waypoint_times_s();
+  ASSERT_EQ(times.size(), q.size() + 1);  // closing knot back to q[0] appended
+  for (std::size_t n = 0; n < q.size(); ++n) {
+    EXPECT_NEAR((ref.sample(times[n]).p_world_m - q[n]).norm(), 0.0, 1e-9) << n;
+    if (n > 0) {
+      EXPECT_GE(times[n] - times[n - 1], 1.0 - 1e-12);  // only ever slowed down
+    }
+  }
+  const auto end = ref.sample(ref.duration_s() - 1e-9);
+  EXPECT_NEAR((end.p_world_m - q[0]).norm(), 0.0, 1e-6);
+  EXPECT_NEAR(end.v_world_mps.norm(), 0.0, 1e-6);
+  EXPECT_NEAR(ref.sample(1e-9).v_world_mps.norm(), 0.0, 1e-6);  // starts at rest
+  // C2 into the holds: no step in acceleration (commanded attitude) at either end.
+  EXPECT_NEAR(ref.sample(1e-9).a_world_mps2.norm(), 0.0, 1e-6);
+  EXPECT_NEAR(end.a_world_mps2.norm(), 0.0, 1e-6);
+}
+
+TEST(Reference, GentlePlanKeepsItsSlotTiming) {
+  // 2 m per 1 s slot on a big circle. Starting from rest the spline needs ~3 d / h = 6 m/s^2 in
+  // the first slot, within a 10 m/s^2 limit, so no slot is stretched.
+  std::vector<Vector3d> q;
+  const int n_slots = 60;
+  const double radius = 2.0 * n_slots / (2.0 * 3.141592653589793);
+  for (int n = 0; n < n_slots; ++n) {
+    const double th = 2.0 * 3.141592653589793 * n / n_slots;
+    q.emplace_back(radius * std::cos(th), radius * std::sin(th), 100.0);
+  }
+  const sp::Reference ref(q, 1.0, 10.0);
+  EXPECT_DOUBLE_EQ(ref.duration_s(), ref.planned_duration_s());
+  EXPECT_DOUBLE_EQ(ref.duration_s(), 60.0);
+}

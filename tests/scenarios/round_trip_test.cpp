@@ -1,0 +1,281 @@
+// to_yaml writes every key, and loading its output reproduces the scenario exactly.
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "skyrelay/scenarios/scenario.hpp"
+
+namespace skyrelay::scenarios {
+namespace {
+
+/// Names of the fields of Scenario that differ between a and b, compared exactly
+/// (doubles with ==, no tolerance). Lists every field of the struct.
+std::vector<std::string> differing_fields(const Scenario& a, const Scenario& b) {
+  std::vector<std::string> out;
+#define SKYRELAY_COMPARE(field) \
+  if (!(a.field == b.field)) out.push_back(#field)
+  SKYRELAY_COMPARE(seed);
+  SKYRELAY_COMPARE(area.side_m);
+  SKYRELAY_COMPARE(ground_nodes.count);
+  SKYRELAY_COMPARE(ground_nodes.positions_m);
+  SKYRELAY_COMPARE(ground_nodes.height_m);
+  SKYRELAY_COMPARE(ground_nodes.positions_explicit);
+  SKYRELAY_COMPARE(base_station.position_m);
+  SKYRELAY_COMPARE(uav.altitude_m);
+  SKYRELAY_COMPARE(uav.mass_kg);
+  SKYRELAY_COMPARE(uav.battery_weight_kg);
+  SKYRELAY_COMPARE(uav.max_speed_kmh);
+  SKYRELAY_COMPARE(uav.max_thrust_kg);
+  SKYRELAY_COMPARE(uav.battery_wh);
+  SKYRELAY_COMPARE(uav.motor.name);
+  SKYRELAY_COMPARE(uav.motor.c1_w_per_kg2);
+  SKYRELAY_COMPARE(uav.motor.c2_w_per_kg);
+  SKYRELAY_COMPARE(uav.motor.c3_w);
+  SKYRELAY_COMPARE(uav.motor_auto);
+  SKYRELAY_COMPARE(uav.drag_coefficient);
+  SKYRELAY_COMPARE(uav.frame_area_m2);
+  SKYRELAY_COMPARE(uav.navigation_power_w);
+  SKYRELAY_COMPARE(environment.air_density_kgpm3);
+  SKYRELAY_COMPARE(environment.wind_speed_mps);
+  SKYRELAY_COMPARE(environment.gravity_mps2);
+  SKYRELAY_COMPARE(payload.type);
+  SKYRELAY_COMPARE(payload.elements);
+  SKYRELAY_COMPARE(payload.element_weight_kg);
+  SKYRELAY_COMPARE(payload.element_power_w);
+  SKYRELAY_COMPARE(payload.controller_power_w);
+  SKYRELAY_COMPARE(payload.antennas);
+  SKYRELAY_COMPARE(payload.antenna_weight_kg);
+  SKYRELAY_COMPARE(payload.transceiver_power_w);
+  SKYRELAY_COMPARE(payload.pa_inverse_efficiency);
+  SKYRELAY_COMPARE(payload.relay_max_power_dbm);
+  SKYRELAY_COMPARE(payload.sic_db);
+  SKYRELAY_COMPARE(radio.noise_power_dbm);
+  SKYRELAY_COMPARE(radio.bandwidth_hz);
+  SKYRELAY_COMPARE(radio.gn_tx_power_dbm);
+  SKYRELAY_COMPARE(radio.snr_threshold_db);
+  SKYRELAY_COMPARE(radio.wavelength_m);
+  SKYRELAY_COMPARE(radio.reference_distance_m);
+  SKYRELAY_COMPARE(radio.path_loss_exponent);
+  SKYRELAY_COMPARE(radio.gn_antenna_gain_db);
+  SKYRELAY_COMPARE(radio.bs_antenna_gain_db);
+  SKYRELAY_COMPARE(planner.algorithm);
+  SKYRELAY_COMPARE(planner.schedule);
+  SKYRELAY_COMPARE(planner.power_model);
+  SKYRELAY_COMPARE(planner.slot_s);
+  SKYRELAY_COMPARE(planner.outer_iterations);
+  SKYRELAY_COMPARE(planner.inner_iterations);
+  SKYRELAY_COMPARE(physics.engine);
+  SKYRELAY_COMPARE(physics.step_s);
+  SKYRELAY_COMPARE(physics.log_rate_hz);
+#undef SKYRELAY_COMPARE
+  return out;
+}
+
+constexpr std::size_t kFieldCount = 53;
+
+void expect_same(const Scenario& a, const Scenario& b) {
+  const auto differ = differing_fields(a, b);
+  EXPECT_TRUE(differ.empty()) << "fields differ: " << testing::PrintToString(differ);
+}
+
+void expect_round_trip(const Scenario& s) {
+  const std::string text = to_yaml(s);
+  SCOPED_TRACE(text);
+  Scenario back;
+  ASSERT_NO_THROW(back = load_scenario(text, "resolved.yaml"));
+  expect_same(back, s);
+  EXPECT_EQ(to_yaml(back), text);  // and the text is a fixed point
+}
+
+/// A valid scenario in which every field differs from the built-in default, with
+/// doubles that need all 17 digits.
+Scenario every_field_changed() {
+  Scenario s = load_scenario("", "base.yaml");
+  s.seed = std::numeric_limits<std::uint64_t>::max();
+  s.area.side_m = 1000.0 / 3.0;
+  s.ground_nodes.positions_m = {{0.1 + 0.2, -1.0 / 7.0}, {-166.0, 166.66666666666666}, {5e-300, 0}};
+  s.ground_nodes.count = 3;
+  s.ground_nodes.positions_explicit = true;
+  s.ground_nodes.height_m = 1.5;
+  s.base_station.position_m = {std::nextafter(1.0, 2.0), -2.0, 14.999999999999998};
+  s.uav.altitude_m = 123.456789012345;
+  s.uav.mass_kg = 3.3;
+  s.uav.battery_weight_kg = 1.4;
+  s.uav.max_speed_kmh = 61.9;
+  s.uav.max_thrust_kg = 16.5;
+  s.uav.battery_wh = 44.4;
+  s.uav.motor = {"custom", 4.5, -46.25, 700.125};
+  s.uav.motor_auto = false;
+  s.uav.drag_coefficient = 0.0051;
+  s.uav.frame_area_m2 = 0.26;
+  s.uav.navigation_power_w = 2.0;
+  s.environment.air_density_kgpm3 = 1.2;
+  s.environment.wind_speed_mps = 0.0;
+  s.environment.gravity_mps2 = 9.81;
+  s.payload.type = PayloadType::ris;
+  s.payload.elements = 1234;
+  s.payload.element_weight_kg = 3.5e-3;
+  s.payload.element_power_w = 2.5e-6;
+  s.payload.controller_power_w = 0.06;
+  s.payload.antennas = 7;
+  s.payload.antenna_weight_kg = 9e-3;
+  s.payload.transceiver_power_w = 1.25;
+  s.payload.pa_inverse_efficiency = 2.0;
+  s.payload.relay_max_power_dbm = -3.0;
+  s.payload.sic_db = -100.0;
+  s.radio.noise_power_dbm = -84.0;
+  s.radio.bandwidth_hz = 2e6;
+  s.radio.gn_tx_power_dbm = 3.0;
+  s.radio.snr_threshold_db = 1.0;
+  s.radio.wavelength_m = 0.12;
+  s.radio.reference_distance_m = 1.1;
+  s.radio.path_loss_exponent = 2.2;
+  s.radio.gn_antenna_gain_db = 1.0;
+  s.radio.bs_antenna_gain_db = -1.0;
+  s.planner.algorithm = "alg1";
+  s.planner.schedule = "benchmark";
+  s.planner.power_model = "kinematic";
+  s.planner.slot_s = 0.5;
+  s.planner.outer_iterations = 5;
+  s.planner.inner_iterations = 6;
+  s.physics.engine = "bullet";
+  s.physics.step_s = 2e-3;
+  s.physics.log_rate_hz = 50.0;
+  return s;
+}
+
+TEST(ScenarioRoundTrip, RoundTripReproducesScenario) {
+  {
+    SCOPED_TRACE("built-in defaults");
+    expect_round_trip(load_scenario("", "empty.yaml"));
+  }
+  {
+    SCOPED_TRACE("embedded default");
+    expect_round_trip(load_default_scenario());
+  }
+  {
+    SCOPED_TRACE("every field changed");
+    const Scenario changed = every_field_changed();
+    // The round trip would prove nothing for a field left at its default.
+    EXPECT_EQ(differing_fields(changed, load_scenario("", "empty.yaml")).size(), kFieldCount);
+    expect_round_trip(changed);
+  }
+  {
+    SCOPED_TRACE("named motor, RIS");
+    expect_round_trip(
+        load_scenario("payload: {type: ris}\nuav: {motor: AT4130_KV230}\n", "t.yaml"));
+  }
+}
+
+TEST(ScenarioRoundTrip, PlacedPositionsStayDerivedFromSeed) {
+  const Scenario s = load_scenario("seed: 5\n", "t.yaml");
+  const std::string text = to_yaml(s);
+  // Written out for the reader, as a comment, so reloading with another seed re-places.
+  EXPECT_NE(text.find("  # positions_m:\n  #   - [" +
+                      std::string(text.substr(text.find("#   - [") + 7, 3))),
+            std::string::npos)
+      << text;
+  const Scenario reseeded = load_scenario(text, "resolved.yaml", {"seed=6"});
+  EXPECT_FALSE(reseeded.ground_nodes.positions_explicit);
+  EXPECT_NE(reseeded.ground_nodes.positions_m, s.ground_nodes.positions_m);
+  EXPECT_EQ(reseeded.ground_nodes.positions_m,
+            load_scenario("seed: 6\n", "t.yaml").ground_nodes.positions_m);
+}
+
+TEST(ScenarioRoundTrip, ToYamlWritesEveryKeyInNestedSections) {
+  const YAML::Node root = YAML::Load(to_yaml(every_field_changed()));
+  const std::vector<std::string> keys = {"seed",
+                                         "area.side_m",
+                                         "ground_nodes.count",
+                                         "ground_nodes.positions_m",
+                                         "ground_nodes.height_m",
+                                         "base_station.position_m",
+                                         "uav.altitude_m",
+                                         "uav.mass_kg",
+                                         "uav.battery_weight_kg",
+                                         "uav.max_speed_kmh",
+                                         "uav.max_thrust_kg",
+                                         "uav.battery_wh",
+                                         "uav.motor",
+                                         "uav.drag_coefficient",
+                                         "uav.frame_area_m2",
+                                         "uav.navigation_power_w",
+                                         "environment.air_density_kgpm3",
+                                         "environment.wind_speed_mps",
+                                         "environment.gravity_mps2",
+                                         "payload.type",
+                                         "payload.elements",
+                                         "payload.element_weight_kg",
+                                         "payload.element_power_w",
+                                         "payload.controller_power_w",
+                                         "payload.antennas",
+                                         "payload.antenna_weight_kg",
+                                         "payload.transceiver_power_w",
+                                         "payload.pa_inverse_efficiency",
+                                         "payload.relay_max_power_dbm",
+                                         "payload.sic_db",
+                                         "radio.noise_power_dbm",
+                                         "radio.bandwidth_hz",
+                                         "radio.gn_tx_power_dbm",
+                                         "radio.snr_threshold_db",
+                                         "radio.wavelength_m",
+                                         "radio.reference_distance_m",
+                                         "radio.path_loss_exponent",
+                                         "radio.gn_antenna_gain_db",
+                                         "radio.bs_antenna_gain_db",
+                                         "planner.algorithm",
+                                         "planner.schedule",
+                                         "planner.power_model",
+                                         "planner.slot_s",
+                                         "planner.outer_iterations",
+                                         "planner.inner_iterations",
+                                         "physics.engine",
+                                         "physics.step_s",
+                                         "physics.log_rate_hz"};
+  std::size_t leaves = 0;
+  for (const auto& section : root) leaves += section.second.IsMap() ? section.second.size() : 1;
+  EXPECT_EQ(leaves, keys.size());
+  for (const auto& key : keys) {
+    const auto dot = key.find('.');
+    const YAML::Node node =
+        dot == std::string::npos ? root[key] : root[key.substr(0, dot)][key.substr(dot + 1)];
+    EXPECT_TRUE(node.IsDefined() && !node.IsNull()) << key;
+  }
+  ASSERT_EQ(root["ground_nodes"]["positions_m"].size(), 3u);
+  EXPECT_EQ(root["ground_nodes"]["positions_m"][1][1].as<double>(), 166.66666666666666);
+  EXPECT_EQ(root["uav"]["motor"]["c2_w_per_kg"].as<double>(), -46.25);
+}
+
+TEST(ScenarioRoundTrip, MotorWrittenAsNameMapOrAuto) {
+  // The motor's line, and the comment line above it (where a long doc goes).
+  const auto motor_lines = [](const std::string& yaml) {
+    const std::string text = to_yaml(load_scenario(yaml, "t.yaml"));
+    const auto at = text.find("\n  motor: ");
+    const auto above = text.rfind('\n', at - 1);
+    return text.substr(above + 1, text.find('\n', at + 1) - above - 1);
+  };
+  const std::string named = motor_lines("uav: {motor: MN505S_KV320}\n");
+  EXPECT_NE(named.find("\n  motor: MN505S_KV320"), std::string::npos) << named;
+  const std::string custom =
+      motor_lines("uav: {motor: {c1_w_per_kg2: 1, c2_w_per_kg: 2, c3_w: 3.5}}\n");
+  EXPECT_NE(custom.find("\n  motor: {c1_w_per_kg2: 1, c2_w_per_kg: 2, c3_w: 3.5}"),
+            std::string::npos)
+      << custom;
+  // `auto` stays auto (reloading with another payload re-picks), the choice is shown.
+  const std::string automatic = motor_lines("");
+  EXPECT_NE(automatic.find("\n  motor: auto"), std::string::npos) << automatic;
+  EXPECT_NE(automatic.find("resolved: AT4130_KV230"), std::string::npos) << automatic;
+}
+
+TEST(ScenarioRoundTrip, ToYamlStartsWithAComment) {
+  const std::string text = to_yaml(load_default_scenario());
+  EXPECT_EQ(text.rfind("# skyrelay scenario, fully resolved", 0), 0u);
+}
+
+}  // namespace
+}  // namespace skyrelay::scenarios
