@@ -43,6 +43,7 @@ sp::WindModel wind(bool turbulence) {
 void BM_FullLoopStep(benchmark::State& state) {
   auto model = fdr_vehicle();
   model.inflow_model = state.range(1) != 0;
+  model.battery_energy_j = 1e15;  // millions of steps: a depleted battery would make step() free
   sp::Simulator sim(model, {}, wind(state.range(0) != 0), circle_reference(220), 1);
   for (auto _ : state) {
     sim.step();

@@ -15,6 +15,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
+def text(value):
+    """skyrelay writes fixed-length strings, which h5py returns as bytes."""
+    return value.decode() if isinstance(value, (bytes, np.bytes_)) else str(value)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("log")
@@ -33,13 +38,9 @@ def main():
         bits = f["/radio/gn_bits"][()]
         plan = f["/plan"].attrs
         title = "%s, %s / %s schedule, N = %d, r_min = %.2f Mbit" % (
-            f.attrs["payload"], plan["algorithm"], plan["schedule"], plan["slots"],
+            text(f.attrs["payload"]), text(plan["algorithm"]), text(plan["schedule"]), plan["slots"],
             f["/radio"].attrs["r_min_bits"] / 1e6)
-        scen = f.attrs["scenario"]
-        side = None
-        for line in scen.splitlines():
-            if line.strip().startswith("side_m:"):
-                side = float(line.split(":")[1])
+        side = f["/scenario"].attrs["area_side_m"]
 
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 5.2), gridspec_kw={"width_ratios": [1, 1.3]})
     if side:

@@ -71,6 +71,10 @@ void write_run_log(const std::filesystem::path& file, const RunRecord& r) {
   w.write("/scenario/gn_position_m", flatten(r.gn_world_m), fixed({k, 3}, "m", "ground nodes, world frame"));
   const std::vector<double> bs{r.bs_world_m.x(), r.bs_world_m.y(), r.bs_world_m.z()};
   w.write("/scenario/bs_position_m", bs, fixed({3}, "m", "base station, world frame"));
+  w.attr("/scenario", "area_side_m", r.area_side_m);
+  w.attr("/scenario", "altitude_m", r.altitude_m);
+  w.attr("/scenario", "payload", r.payload);
+  w.attr("/scenario", "payload_size", static_cast<std::int64_t>(r.payload_size));
 
   w.write("/plan/position_m", flatten(plan.position_m), fixed({n, 3}, "m", "slot waypoints q[n]"));
   w.write("/plan/served_gn", plan.served_gn, fixed({n}, "1", "GN served in slot n, -1 = idle"));

@@ -72,6 +72,10 @@ RunRecord run(const scenarios::Scenario& s) {
   const planner::Problem problem = scenarios::planner_problem(s);
   r.gn_world_m = problem.gn_world_m;
   r.bs_world_m = problem.bs_world_m;
+  r.area_side_m = s.area.side_m;
+  r.altitude_m = s.uav.altitude_m;
+  r.payload_size =
+      s.payload.type == scenarios::PayloadType::ris ? s.payload.elements : s.payload.antennas;
   r.battery_j = problem.power.battery_j;
 
   const auto t_plan = Clock::now();

@@ -48,13 +48,17 @@ std::vector<T> clamped_second_derivatives(const std::vector<double>& t, const st
   return m;
 }
 
-// First guess of the waypoint segment durations, before the spline is checked: a speed profile
-// over the knots, capped by the plan's own knot speeds |(d_{k-1} + d_k) / 2| (rest at both ends),
+// First guess of the waypoint segment durations, before the spline is checked (a heuristic: the
+// guarantee comes from the check). Knot speeds w_k are capped by the plan's own speeds, the mean
+// of |d_{k-1}| and |d_k| where the path turns by less than 90 degrees and |(d_{k-1} + d_k) / 2|
+// where it doubles back (the vehicle must nearly stop there), with rest at both ends; they are
 // limited forward and backward by w_{k+1}^2 <= w_k^2 + 2 a L_k at half the acceleration limit (a
-// smooth ramp peaks above its mean), and each segment given L_k / mean(w) but at least slot_s
-// and at most the rest-to-rest time sqrt(6 L_k / a). Without it the spline is asked to leave rest
-// at cruise speed, and the local stretching that then fixes the acceleration leaves a speed
-// overshoot and dip behind.
+// smooth ramp peaks above its mean). A segment then gets L_k / mean(w_k, w_{k+1}), never less
+// than slot_s, and when neither end moves faster than the mean speed of a rest-to-rest move
+// (sqrt(a L / 6)) at most that move's time sqrt(6 L / a). Without this the spline is asked to
+// leave rest at cruise speed, and the local stretching that then fixes the acceleration leaves a
+// speed overshoot and dip behind. Plans that are flyable as timed keep their slot timing except
+// in the first and last slot (leaving and reaching rest).
 std::vector<double> initial_durations(const std::vector<Eigen::Vector3d>& q, double slot_s,
                                       double max_accel_mps2) {
   const std::size_t segments = q.size() - 1;
@@ -66,7 +70,10 @@ std::vector<double> initial_durations(const std::vector<Eigen::Vector3d>& q, dou
     length[k] = (q[k + 1] - q[k]).norm();
   }
   std::vector<double> w(q.size(), 0.0);  // knot speeds; 0 at both ends
-  for (std::size_t k = 1; k < segments; ++k) w[k] = (0.5 * (d[k - 1] + d[k])).norm();
+  for (std::size_t k = 1; k < segments; ++k) {
+    w[k] = d[k - 1].dot(d[k]) > 0.0 ? 0.5 * (d[k - 1].norm() + d[k].norm())
+                                    : (0.5 * (d[k - 1] + d[k])).norm();
+  }
   for (std::size_t k = 0; k < segments; ++k) {
     w[k + 1] = std::min(w[k + 1], std::sqrt(w[k] * w[k] + 2.0 * a * length[k]));
   }
@@ -76,10 +83,12 @@ std::vector<double> initial_durations(const std::vector<Eigen::Vector3d>& q, dou
   std::vector<double> h(segments, slot_s);
   for (std::size_t k = 0; k < segments; ++k) {
     if (length[k] == 0.0) continue;
-    const double rest_to_rest = std::sqrt(6.0 * length[k] / a);
     const double mean = 0.5 * (w[k] + w[k + 1]);
-    const double by_speed = mean > 0.0 ? length[k] / mean : rest_to_rest;
-    h[k] = std::max(slot_s, std::min(by_speed, rest_to_rest));
+    const double rest_to_rest = std::sqrt(6.0 * length[k] / a);
+    double hk = mean > 0.0 ? length[k] / mean : rest_to_rest;
+    if (std::max(w[k], w[k + 1]) < std::sqrt(a * length[k] / 6.0)) hk = std::min(hk, rest_to_rest);
+    // Keep the plan's slot when it is flyable as timed (no stretch by rounding alone).
+    if (hk > slot_s * (1.0 + 1e-9)) h[k] = hk;
   }
   return h;
 }

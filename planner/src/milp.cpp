@@ -125,8 +125,7 @@ ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slo
   r.served_gn.assign(static_cast<std::size_t>(n_count), -1);
   const ColumnModel m = build(rate_bps, slot_s);
 
-  std::vector<double> lp_x;
-  const double lp_unit = lp_bound_unit(m, &lp_x);
+  const double lp_unit = lp_bound_unit(m, nullptr);
   r.upper_bound_bits = std::max(lp_unit, 0.0) * kBitsPerUnit;
 
   // With a zero LP bound (some GN has no usable slot) every schedule is optimal;
@@ -153,6 +152,11 @@ ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slo
                   m.row_ub.data());
   Cbc_setObjSense(mip.get(), -1.0);
   for (int c = 0; c + 1 < m.cols; ++c) Cbc_setInteger(mip.get(), c);
+  Cbc_setLogLevel(mip.get(), 0);
+  Cbc_setParameter(mip.get(), "log", "0");
+  Cbc_setParameter(mip.get(), "slog", "0");
+  Cbc_setMaximumSeconds(mip.get(), std::max(options.time_limit_s, 0.01));
+  Cbc_setAllowableFractionGap(mip.get(), std::max(options.relative_gap, 0.0));
   Cbc_solve(mip.get());
   const double* x = Cbc_getColSolution(mip.get());
   const bool have_solution = x != nullptr && Cbc_bestSolution(mip.get()) != nullptr;

@@ -54,4 +54,38 @@ std::vector<double> slot_speeds_mps(const std::vector<Eigen::Vector3d>& q_world_
   return v;
 }
 
+double kinematic_weight_kg(const PowerParams& p, const Eigen::Vector3d& a_world_mps2,
+                           const Eigen::Vector3d& v_world_mps) {
+  const double mass_kg = p.frame_weight_kg + p.payload_weight_kg;
+  const Eigen::Vector3d wind(p.wind_speed_mps * std::cos(p.wind_direction_rad),
+                             p.wind_speed_mps * std::sin(p.wind_direction_rad), 0.0);
+  const Eigen::Vector3d v_rel = v_world_mps - wind;
+  const Eigen::Vector3d drag_n =
+      -0.5 * p.air_density_kgpm3 * p.drag_coefficient * p.frame_area_m2 * v_rel.norm() * v_rel;
+  const Eigen::Vector3d gravity(0.0, 0.0, -p.gravity_mps2);
+  const Eigen::Vector3d thrust_n = mass_kg * (a_world_mps2 - gravity) - drag_n;
+  return thrust_n.norm() / p.gravity_mps2;
+}
+
+std::vector<double> slot_thrust_powers_w(const PowerParams& p, PowerModelKind kind,
+                                         const std::vector<Eigen::Vector3d>& q_world_m) {
+  const std::size_t n = q_world_m.size();
+  std::vector<double> out(n, 0.0);
+  if (kind == PowerModelKind::paper) {
+    const std::vector<double> v = slot_speeds_mps(q_world_m, p.slot_s);
+    for (std::size_t i = 0; i < n; ++i) out[i] = thrust_power_w(p, v[i]);
+    return out;
+  }
+  const double dt = p.slot_s;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d& prev = q_world_m[(i + n - 1) % n];
+    const Eigen::Vector3d& next = q_world_m[(i + 1) % n];
+    const Eigen::Vector3d v = (q_world_m[i] - prev) / dt;
+    const Eigen::Vector3d a = (next - 2.0 * q_world_m[i] + prev) / (dt * dt);
+    const double w = kinematic_weight_kg(p, a, v);
+    out[i] = p.motor.c1_w_per_kg2 * w * w + p.motor.c2_w_per_kg * w + p.motor.c3_w;
+  }
+  return out;
+}
+
 }  // namespace skyrelay::planner

@@ -65,9 +65,10 @@ TEST(Reference, PassesEveryWaypointAtItsKnotTimeAndClosesTheLoop) {
   EXPECT_NEAR(end.a_world_mps2.norm(), 0.0, 1e-6);
 }
 
-TEST(Reference, GentlePlanKeepsItsSlotTiming) {
-  // 2 m per 1 s slot on a big circle. Starting from rest the spline needs ~3 d / h = 6 m/s^2 in
-  // the first slot, within a 10 m/s^2 limit, so no slot is stretched.
+TEST(Reference, GentlePlanKeepsItsSlotTimingBetweenTakeOffAndLanding) {
+  // 2 m per 1 s slot on a big circle: flyable as timed, so every interior slot keeps exactly its
+  // 1 s. Leaving rest and coming back to rest at 2 m/s without overshooting the plan's speed
+  // takes twice as long: the first and last slot get 2 s.
   std::vector<Vector3d> q;
   const int n_slots = 60;
   const double radius = 2.0 * n_slots / (2.0 * 3.141592653589793);
@@ -75,7 +76,15 @@ TEST(Reference, GentlePlanKeepsItsSlotTiming) {
     const double th = 2.0 * 3.141592653589793 * n / n_slots;
     q.emplace_back(radius * std::cos(th), radius * std::sin(th), 100.0);
   }
-  const sp::Reference ref(q, 1.0, 10.0);
-  EXPECT_DOUBLE_EQ(ref.duration_s(), ref.planned_duration_s());
-  EXPECT_DOUBLE_EQ(ref.duration_s(), 60.0);
+  const sp::Reference ref(q, 1.0, 5.0);
+  const auto& t = ref.waypoint_times_s();
+  ASSERT_EQ(t.size(), 61u);
+  EXPECT_NEAR(t[1], 2.0, 1e-12);
+  for (std::size_t n = 2; n < t.size() - 1; ++n) EXPECT_NEAR(t[n] - t[n - 1], 1.0, 1e-12) << n;
+  EXPECT_NEAR(ref.duration_s(), 62.0, 1e-12);
+  double v_max = 0.0;
+  for (double s = 0.0; s < ref.duration_s(); s += 0.01) {
+    v_max = std::max(v_max, ref.sample(s).v_world_mps.norm());
+  }
+  EXPECT_LT(v_max, 2.0 * 1.01);
 }

@@ -90,3 +90,58 @@ TEST(Power, PowerGrowsWithSpeed) {
 
 }  // namespace
 }  // namespace skyrelay::planner
+
+namespace skyrelay::planner {
+namespace {
+
+TEST(KinematicPower, HoverInWindIsPaperHoverWithDragSideways) {
+  // At rest in the mean wind the thrust balances weight and a horizontal wind drag:
+  // |(F_d, m g)| = m g + O(F_d^2). The paper adds the drag weight D_w to the weight
+  // instead, so the kinematic hover lies between P_th(W - D_w) and P_th(W) and within
+  // 1e-4 of the paper's hover power.
+  PowerParams p;
+  p.motor = motor_at4130_kv230();
+  p.payload_weight_kg = 0.096;
+  const std::vector<Eigen::Vector3d> q(5, Eigen::Vector3d(0, 0, 100));
+  const std::vector<double> kin = slot_thrust_powers_w(p, PowerModelKind::kinematic, q);
+  PowerParams no_drag = p;
+  no_drag.wind_speed_mps = 0.0;
+  for (double w : kin) {
+    EXPECT_LT(w, thrust_power_w(p, 0.0));
+    EXPECT_GT(w, thrust_power_w(no_drag, 0.0) - 1e-9);
+    EXPECT_NEAR(w / thrust_power_w(p, 0.0), 1.0, 1e-4);
+  }
+}
+
+TEST(KinematicPower, ConstantSpeedCostsOnlyWeightAndDrag) {
+  PowerParams p;
+  p.motor = motor_mn505s_kv320();
+  p.wind_speed_mps = 0.0;
+  const double v = 10.0;
+  const double m = p.frame_weight_kg + p.payload_weight_kg;
+  const double drag_n = 0.5 * p.air_density_kgpm3 * p.drag_coefficient * p.frame_area_m2 * v * v;
+  EXPECT_NEAR(kinematic_weight_kg(p, Eigen::Vector3d::Zero(), {v, 0, 0}),
+              std::hypot(m * p.gravity_mps2, drag_n) / p.gravity_mps2, 1e-12);
+  // The paper's speed term charges far more at the same speed (MODEL_NOTES: S_w).
+  EXPECT_GT(total_weight_kg(p, v), kinematic_weight_kg(p, Eigen::Vector3d::Zero(), {v, 0, 0}) + 1.0);
+}
+
+TEST(KinematicPower, AccelerationAddsThrust) {
+  PowerParams p;
+  p.wind_speed_mps = 0.0;
+  const double m = p.frame_weight_kg + p.payload_weight_kg;
+  // Climbing acceleration of g doubles the thrust.
+  EXPECT_NEAR(kinematic_weight_kg(p, {0, 0, p.gravity_mps2}, Eigen::Vector3d::Zero()), 2 * m, 1e-12);
+  // Square loop: corners accelerate, so slots there cost more than straight slots.
+  std::vector<Eigen::Vector3d> q;
+  for (int i = 0; i < 4; ++i) q.emplace_back(10.0 * i, 0, 100);
+  for (int i = 0; i < 4; ++i) q.emplace_back(40.0, 10.0 * i, 100);
+  for (int i = 0; i < 4; ++i) q.emplace_back(40.0 - 10.0 * i, 40, 100);
+  for (int i = 0; i < 4; ++i) q.emplace_back(0, 40.0 - 10.0 * i, 100);
+  p.motor = motor_mn505s_kv320();
+  const std::vector<double> w = slot_thrust_powers_w(p, PowerModelKind::kinematic, q);
+  EXPECT_GT(w[4], w[2]);  // turning at (40, 0)
+}
+
+}  // namespace
+}  // namespace skyrelay::planner

@@ -2,7 +2,8 @@
 // The run log: OUT/run.h5, readable by h5py and MATLAB. Layout (every dataset has a
 // `units` attribute; time series are chunked and compressed):
 //   /            attrs skyrelay_version, scenario (resolved YAML), seed, engine
-//   /scenario    gn_position_m (K,3), bs_position_m (3)
+//   /scenario    gn_position_m (K,3), bs_position_m (3); attrs area_side_m, altitude_m,
+//                payload ("ris" | "fdr"), payload_size (RIS elements or FDR antennas)
 //   /plan        position_m (N,3), served_gn (N, -1 = idle), slot_power_w, slot_rate_bps,
 //                slot_speed_mps, slot_relay_power_w, slot_snr_db (N), gn_bits (K);
 //                attrs slots, slot_s, r_min_bits, energy_j, algorithm, schedule, ...

@@ -34,6 +34,9 @@ struct RunRecord {
   std::uint64_t seed = 0;
   std::vector<Eigen::Vector3d> gn_world_m;
   Eigen::Vector3d bs_world_m = Eigen::Vector3d::Zero();
+  double area_side_m = 0.0;
+  double altitude_m = 0.0;
+  int payload_size = 0;  ///< RIS elements or FDR antennas
   std::string payload;  ///< "ris" | "fdr"
   planner::Plan plan;
   std::string engine;   ///< flight engine name

@@ -32,6 +32,7 @@ struct PowerParams {
   double max_speed_mps = 62.0 / 3.6; ///< v_max
   double air_density_kgpm3 = 1.225;  ///< rho_a
   double wind_speed_mps = 2.5;       ///< v_a (average wind)
+  double wind_direction_rad = 0.0;   ///< direction the wind blows towards, from +x (kinematic model)
   double drag_coefficient = 0.005;   ///< C_d
   double frame_area_m2 = 0.25;       ///< A_UAV
   double gravity_mps2 = 9.8;         ///< g
@@ -55,6 +56,25 @@ double thrust_power_w(const PowerParams& p, double speed_mps);
 /// Power of one slot, eq. (14): P_th + P_c,d + P_tr, with the FDR's transmit
 /// power relay_power_w of that slot (0 for an idle relay or the RIS).
 double slot_power_w(const PowerParams& p, double speed_mps, double relay_power_w);
+
+/// Which analytic model prices a slot's thrust: the paper's eqs. (17)-(20), or the
+/// physics-consistent kinematic model below.
+enum class PowerModelKind { paper, kinematic };
+
+/// Kinematic thrust weight of a body with acceleration a and velocity v (world frame):
+/// the thrust vector the rotors must produce, T = m (a - g) - F_drag(v - wind), with
+/// F_drag = -1/2 rho C_d A |v_rel| v_rel and g = (0, 0, -g), expressed as a weight
+/// |T| / g in kg. (The exact vector form; the bound m|a - g| + |F_drag| is never smaller.)
+double kinematic_weight_kg(const PowerParams& p, const Eigen::Vector3d& a_world_mps2,
+                           const Eigen::Vector3d& v_world_mps);
+
+/// Thrust power of every slot of a closed trajectory (N waypoints), W.
+/// paper: eq. (17) at the slot's average speed, eq. (20).
+/// kinematic: eq. (17)'s motor fit at W_eff = kinematic_weight_kg(a[n], v[n]) with
+/// v[n] = (q[n] - q[n-1]) / dt and a[n] = (q[n+1] - 2 q[n] + q[n-1]) / dt^2 (indices
+/// modulo N: the loop is closed).
+std::vector<double> slot_thrust_powers_w(const PowerParams& p, PowerModelKind kind,
+                                         const std::vector<Eigen::Vector3d>& q_world_m);
 
 /// eq. (1): N = floor(B_c / (P delta_t)) for an average power P. 0 if P > B_c / delta_t.
 int slots_for_power(const PowerParams& p, double average_power_w);

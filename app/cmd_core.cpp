@@ -1,0 +1,93 @@
+// skyrelay run | scenario show | info
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "skyrelay/cosim/log.hpp"
+#include "skyrelay/cosim/run.hpp"
+#include "skyrelay/scenarios/scenario.hpp"
+
+namespace skyrelay::app {
+namespace {
+
+namespace sc = skyrelay::scenarios;
+
+sc::Scenario load(const std::string& file, const std::vector<std::string>& sets) {
+  return file.empty() ? sc::load_default_scenario(sets) : sc::load_scenario_file(file, sets);
+}
+
+}  // namespace
+
+void add_set_option(CLI::App* sub, std::vector<std::string>& sets) {
+  sub->add_option("--set", sets,
+                  "Override a key: dotted.key=value (value parsed as YAML); repeatable")
+      ->type_name("KEY=VALUE");
+}
+
+Command add_run_command(CLI::App& app) {
+  struct Opts {
+    std::string file, out_dir = "out";
+    std::vector<std::string> sets;
+    bool json = false, quiet = false;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand(
+      "run", "Plan, fly and log a scenario (the embedded default if no FILE); writes OUT/run.h5");
+  sub->add_option("FILE", o->file, "Scenario YAML file (keys absent from it keep their defaults)")
+      ->check(CLI::ExistingFile);
+  add_set_option(sub, o->sets);
+  sub->add_option("--out", o->out_dir, "Output folder for run.h5")->capture_default_str();
+  sub->add_flag("--json", o->json, "Print the summary as one JSON object on stdout");
+  sub->add_flag("-q,--quiet", o->quiet, "Print nothing on success");
+  return {sub, [o] {
+            const sc::Scenario scenario = load(o->file, o->sets);  // validated before any work
+            const std::filesystem::path log_path = std::filesystem::path(o->out_dir) / "run.h5";
+            if (!o->quiet && !o->json) {
+              std::cerr << "skyrelay: running "
+                        << (o->file.empty() ? "the embedded default scenario" : o->file) << " -> "
+                        << log_path.string() << "\n";
+            }
+            const cosim::RunRecord record = cosim::run(scenario);
+            cosim::write_run_log(log_path, record);
+            if (o->json) {
+              std::cout << cosim::summary_json(record, log_path) << "\n";
+            } else if (!o->quiet) {
+              std::cout << cosim::summary_text(record) << "log              " << log_path.string()
+                        << "\n";
+            }
+            return 0;
+          }};
+}
+
+Command add_scenario_command(CLI::App& app) {
+  struct Opts {
+    std::string file;
+    std::vector<std::string> sets;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand("scenario", "Inspect scenario files");
+  sub->require_subcommand(1);
+  CLI::App* show = sub->add_subcommand(
+      "show", "Print the fully resolved scenario (every key, with defaults and GN positions)");
+  show->add_option("FILE", o->file, "Scenario YAML file (default: the embedded default scenario)")
+      ->check(CLI::ExistingFile);
+  add_set_option(show, o->sets);
+  return {sub, [o] {
+            std::cout << sc::to_yaml(load(o->file, o->sets));
+            return 0;
+          }};
+}
+
+Command add_info_command(CLI::App& app) {
+  auto file = std::make_shared<std::string>();
+  CLI::App* sub = app.add_subcommand("info", "Print a human summary of a run log");
+  sub->add_option("RUN_H5", *file, "HDF5 log written by skyrelay")->required()->check(CLI::ExistingFile);
+  return {sub, [file] {
+            std::cout << cosim::describe_log(*file);
+            return 0;
+          }};
+}
+
+}  // namespace skyrelay::app

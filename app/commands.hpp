@@ -1,0 +1,25 @@
+#pragma once
+// Each subcommand lives in its own file and registers itself here; main() parses,
+// runs the chosen one and maps exceptions to exit codes.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace skyrelay::app {
+
+struct Command {
+  CLI::App* sub = nullptr;
+  std::function<int()> run;  ///< returns the exit code; throws on failure
+};
+
+Command add_run_command(CLI::App& app);
+Command add_scenario_command(CLI::App& app);
+Command add_info_command(CLI::App& app);
+
+/// Adds the repeatable `--set KEY=VALUE` option.
+void add_set_option(CLI::App* sub, std::vector<std::string>& sets);
+
+}  // namespace skyrelay::app
