@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "render_job.hpp"
 #include "skyrelay/cosim/log.hpp"
 #include "skyrelay/cosim/run.hpp"
 #include "skyrelay/scenarios/scenario.hpp"
@@ -56,6 +57,12 @@ Command add_run_command(CLI::App& app) {
             } else if (!o->quiet) {
               std::cout << cosim::summary_text(record) << "log              " << log_path.string()
                         << "\n";
+            }
+            if (scenario.render.enabled) {
+              const auto& r = scenario.render;
+              RenderJob job{log_path, o->out_dir, r.camera, r.width_px, r.height_px, r.fps,
+                            r.speed, {}, {}, r.video, {}, 4, o->quiet || o->json};
+              if (const int rc = run_render_job(job, std::cerr); rc != 0) return rc;
             }
             return 0;
           }};

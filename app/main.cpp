@@ -27,6 +27,9 @@ int main(int argc, char** argv) {
       app::add_run_command(cli),
       app::add_scenario_command(cli),
       app::add_info_command(cli),
+      app::add_sweep_command(cli),
+      app::add_render_command(cli),
+      app::add_validate_command(cli),
   };
 
   try {

@@ -4,10 +4,11 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
-#include <skyrelay/physics/motor.hpp>
-#include <skyrelay/physics/rigid_body.hpp>
-#include <skyrelay/physics/simulator.hpp>
 #include <vector>
+
+#include "skyrelay/physics/motor.hpp"
+#include "skyrelay/physics/rigid_body.hpp"
+#include "skyrelay/physics/simulator.hpp"
 
 namespace sp = skyrelay::physics;
 using Eigen::Vector3d;
@@ -51,7 +52,11 @@ void BM_FullLoopStep(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_FullLoopStep)->ArgNames({"turbulence", "inflow"})->Args({0, 0})->Args({1, 0})->Args({1, 1});
+BENCHMARK(BM_FullLoopStep)
+    ->ArgNames({"turbulence", "inflow"})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({1, 1});
 
 void BM_BareBulletStep(benchmark::State& state) {
   const auto model = fdr_vehicle();

@@ -11,6 +11,8 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "skyrelay/common/rng.hpp"
 #include "skyrelay/planner/plan.hpp"
@@ -20,16 +22,29 @@
 
 namespace {
 
+// Results go into the label (the counters of the installed benchmark build print garbage).
+std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0, double d = 0.0) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, f, a, b, c, d);
+  return buf;
+}
+
+double spread_of(const benchmark::State& state, int arg) {
+  return static_cast<double>(state.range(arg)) / 100.0;
+}
+
 using namespace skyrelay;
 using namespace skyrelay::planner;
 
-Problem reference_problem() {
+// spread = 1: the layout; spread < 1 shrinks the same layout towards the BS
+// (spread 0.6: GNs in [-225, 225]^2, every GN reachable by the benchmark shapes).
+Problem reference_problem(double spread = 1.0) {
   Problem pr;
   Rng rng(1);
   for (int k = 0; k < 10; ++k) {
     const double x = rng.uniform(-375.0, 375.0);
     const double y = rng.uniform(-375.0, 375.0);
-    pr.gn_world_m.emplace_back(x, y, 0.0);
+    pr.gn_world_m.emplace_back(spread * x, spread * y, 0.0);
   }
   pr.area_side_m = 750.0;
   pr.link.payload = radio::Payload::fdr;
@@ -45,58 +60,63 @@ Problem reference_problem() {
 }
 
 void BM_MilpSchedule(benchmark::State& state) {
-  const Problem pr = reference_problem();
+  const Problem pr = reference_problem(spread_of(state, 1));
   const int n = static_cast<int>(state.range(0));
   const Plan init = benchmark_plan(pr, Shape::spiral, n, ScheduleKind::benchmark);
   Eigen::MatrixXd rate, relay;
   link_tables(pr, init.position_m, rate, relay);
   ScheduleResult r;
   for (auto _ : state) {
-    r = optimal_schedule_milp(rate, 1.0, {});
-    benchmark::DoNotOptimize(r.r_min_bits);
+    r = optimal_schedule_milp(rate, 1.0, PlannerOptions{}.milp);
+    benchmark::ClobberMemory();
   }
-  state.counters["r_min_Mbit"] = r.r_min_bits / 1e6;
-  state.counters["gap"] = r.gap;
+  state.SetLabel(fmt("r_min %.3f Mbit, LP bound %.3f Mbit, gap %.4f", r.r_min_bits / 1e6,
+                     r.upper_bound_bits / 1e6, r.gap) +
+                 " " + r.status);
 }
-BENCHMARK(BM_MilpSchedule)->Arg(60)->Arg(120)->Arg(220)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MilpSchedule)->ArgsProduct({{60, 120, 220}, {100, 60}})->Unit(benchmark::kMillisecond);
 
 void BM_ScaStep(benchmark::State& state) {
-  const Problem pr = reference_problem();
+  const Problem pr = reference_problem(spread_of(state, 1));
   const int n = static_cast<int>(state.range(0));
   const Plan init = benchmark_plan(pr, Shape::spiral, n, ScheduleKind::optimal);
   ScaResult r;
   for (auto _ : state) {
     r = sca_trajectory(pr, init.position_m, init.served_gn, 1, ScaOptions{});
-    benchmark::DoNotOptimize(r.r_min_bits);
+    benchmark::ClobberMemory();
   }
-  state.counters["r_min_before_Mbit"] = init.summary.r_min_bits / 1e6;
-  state.counters["r_min_after_Mbit"] = r.r_min_bits / 1e6;
-  state.counters["evals"] = r.trace.empty() ? 0 : r.trace.front().evaluations;
+  state.SetLabel(fmt("r_min %.3f -> %.3f Mbit, %.0f evaluations", init.summary.r_min_bits / 1e6,
+                     r.r_min_bits / 1e6, r.trace.empty() ? 0.0 : r.trace.front().evaluations));
 }
-BENCHMARK(BM_ScaStep)->Arg(60)->Arg(120)->Arg(220)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ScaStep)->ArgsProduct({{60, 120, 220}, {100, 60}})->Unit(benchmark::kMillisecond);
 
 void run_alg1(benchmark::State& state, NSearch search) {
-  const Problem pr = reference_problem();
+  const Problem pr = reference_problem(spread_of(state, 0));
   PlannerOptions o;
   o.algorithm = Algorithm::alg1;
   o.n_search = search;
   Plan p;
   for (auto _ : state) {
     p = make_plan(pr, o);
-    benchmark::DoNotOptimize(p.summary.r_min_bits);
+    benchmark::ClobberMemory();
   }
-  state.counters["r_min_Mbit"] = p.summary.r_min_bits / 1e6;
-  state.counters["N"] = p.summary.slots;
-  state.counters["candidates"] = p.summary.candidates;
-  state.counters["sca_steps"] = p.summary.sca_steps;
+  state.SetLabel(fmt("r_min %.3f Mbit, N %.0f, %.0f candidates, %.0f SCA steps",
+                     p.summary.r_min_bits / 1e6, p.summary.slots, p.summary.candidates,
+                     p.summary.sca_steps) +
+                 ", init " + p.summary.init);
 }
-void BM_Alg1Fast(benchmark::State& state) { run_alg1(state, NSearch::fast); }
-void BM_Alg1Exhaustive(benchmark::State& state) { run_alg1(state, NSearch::exhaustive); }
-BENCHMARK(BM_Alg1Fast)->Iterations(1)->Unit(benchmark::kSecond);
-BENCHMARK(BM_Alg1Exhaustive)->Iterations(1)->Unit(benchmark::kSecond);
+void BM_Alg1Fast(benchmark::State& state) {
+  run_alg1(state, NSearch::fast);
+}
+void BM_Alg1Exhaustive(benchmark::State& state) {
+  run_alg1(state, NSearch::exhaustive);
+}
+// Arg: GN spread in percent (100: the layout).
+BENCHMARK(BM_Alg1Fast)->Arg(100)->Arg(60)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_Alg1Exhaustive)->Arg(100)->Arg(60)->Iterations(1)->Unit(benchmark::kSecond);
 
 void run_benchmark_shape(benchmark::State& state, Algorithm a, ScheduleKind s) {
-  const Problem pr = reference_problem();
+  const Problem pr = reference_problem(spread_of(state, 1));
   PlannerOptions o;
   o.algorithm = a;
   o.schedule = s;
@@ -104,11 +124,10 @@ void run_benchmark_shape(benchmark::State& state, Algorithm a, ScheduleKind s) {
   Plan p;
   for (auto _ : state) {
     p = make_plan(pr, o);
-    benchmark::DoNotOptimize(p.summary.r_min_bits);
+    benchmark::ClobberMemory();
   }
-  state.counters["r_min_Mbit"] = p.summary.r_min_bits / 1e6;
-  state.counters["N"] = p.summary.slots;
-  state.counters["size_m"] = p.summary.size_m;
+  state.SetLabel(fmt("r_min %.3f Mbit, N %.0f, size %.1f m", p.summary.r_min_bits / 1e6,
+                     p.summary.slots, p.summary.size_m));
 }
 void BM_ShapeBenchmarkSchedule(benchmark::State& state) {
   run_benchmark_shape(state, static_cast<Algorithm>(state.range(0)), ScheduleKind::benchmark);
@@ -116,9 +135,15 @@ void BM_ShapeBenchmarkSchedule(benchmark::State& state) {
 void BM_ShapeOptimalSchedule(benchmark::State& state) {
   run_benchmark_shape(state, static_cast<Algorithm>(state.range(0)), ScheduleKind::optimal);
 }
-// Arg: 1 circle, 2 rhombus, 3 spiral (Algorithm enum order).
-BENCHMARK(BM_ShapeBenchmarkSchedule)->DenseRange(1, 3)->Iterations(1)->Unit(benchmark::kSecond);
-BENCHMARK(BM_ShapeOptimalSchedule)->DenseRange(1, 3)->Iterations(1)->Unit(benchmark::kSecond);
+// Args: 1 circle, 2 rhombus, 3 spiral (Algorithm enum order); GN spread in percent.
+BENCHMARK(BM_ShapeBenchmarkSchedule)
+    ->ArgsProduct({{1, 2, 3}, {100, 60}})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond);
+BENCHMARK(BM_ShapeOptimalSchedule)
+    ->ArgsProduct({{1, 2, 3}, {100, 60}})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond);
 
 }  // namespace
 

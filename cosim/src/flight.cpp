@@ -33,4 +33,13 @@ void KinematicFlight::step() {
   state_.energy_j = energy_j;
 }
 
+double KinematicFlight::duration_s() const {
+  return static_cast<double>(plan_.position_m.size()) * plan_.slot_s;
+}
+
+int KinematicFlight::slot_at(double t_s) const {
+  const auto n_count = static_cast<int>(plan_.position_m.size());
+  return std::clamp(static_cast<int>(std::floor(t_s / plan_.slot_s)), 0, std::max(0, n_count - 1));
+}
+
 }  // namespace skyrelay::cosim

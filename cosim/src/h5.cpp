@@ -16,6 +16,7 @@
 #include "skyrelay/cosim/h5.hpp"
 
 #include <hdf5.h>
+#include <hdf5_hl.h>  // dimension scales (H5DS)
 #include <unistd.h>
 
 #include <algorithm>
@@ -269,6 +270,11 @@ struct TypeTraits<std::int32_t> {
   static hid_t file_type() { return H5T_STD_I32LE; }
   static hid_t mem_type() { return H5T_NATIVE_INT32; }
 };
+template <>
+struct TypeTraits<std::uint64_t> {
+  static hid_t file_type() { return H5T_STD_U64LE; }
+  static hid_t mem_type() { return H5T_NATIVE_UINT64; }
+};
 
 // Chunks of at most 4096 rows and 1 MiB: small enough to stay inside HDF5's default 1 MiB
 // per-dataset chunk cache and to let readers slice a time window cheaply, big enough for
@@ -342,6 +348,9 @@ struct H5Writer::Impl {
 
   template <typename T>
   void write(const std::string& path, std::span<const T> data, const DatasetSpec& spec);
+  /// Common part of every dataset write: checks, creation; returns the open dataset.
+  DatasetHandle create(const std::string& path, std::uint64_t count, const DatasetSpec& spec,
+                       hid_t file_type, std::size_t elem_bytes);
 
   /// Opens the group or dataset at `path`, creating a group (and its parents) if missing.
   ObjectHandle open_or_create(const std::string& path) {
@@ -390,14 +399,13 @@ H5Writer::H5Writer(const fs::path& final_path) : impl_(std::make_unique<Impl>())
 
 H5Writer::~H5Writer() = default;
 
-template <typename T>
-void H5Writer::Impl::write(const std::string& raw_path, std::span<const T> data,
-                           const DatasetSpec& spec) {
-  const std::string path = normalize(raw_path);
+DatasetHandle H5Writer::Impl::create(const std::string& path, std::uint64_t data_size,
+                                     const DatasetSpec& spec, hid_t file_type,
+                                     std::size_t elem_bytes) {
   require_open(path);
   if (path == "/") where.fail(path, "not a dataset path");
-  if (spec.dims.empty() || spec.dims.size() > 2) {
-    where.fail(path, "rank must be 1 or 2, got " + std::to_string(spec.dims.size()));
+  if (spec.dims.empty() || spec.dims.size() > 8) {
+    where.fail(path, "rank must be 1 to 8, got " + std::to_string(spec.dims.size()));
   }
   std::vector<hsize_t> dims(spec.dims.begin(), spec.dims.end());
   std::uint64_t count = 1;
@@ -405,30 +413,38 @@ void H5Writer::Impl::write(const std::string& raw_path, std::span<const T> data,
     if (d != 0 && count > UINT64_MAX / d) where.fail(path, "dims overflow");
     count *= d;
   }
-  if (count != data.size()) {
+  if (count != data_size) {
     where.fail(path, "dims hold " + std::to_string(count) + " values but " +
-                         std::to_string(data.size()) + " were given");
+                         std::to_string(data_size) + " were given");
   }
   if (object_exists(file.get(), path)) where.fail(path, "already exists");
   require_parents(path);
 
   std::vector<hsize_t> maxdims;
-  const PlistHandle dcpl = make_dcpl(where, path, dims, sizeof(T), spec.time_series, maxdims);
+  const PlistHandle dcpl = make_dcpl(where, path, dims, elem_bytes, spec.time_series, maxdims);
   DataspaceHandle space(
       where.check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()),
                   path, "cannot create dataspace"));
   const PlistHandle lcpl = make_lcpl(where, path);
-  DatasetHandle dset(where.check(H5Dcreate2(file.get(), path.c_str(), TypeTraits<T>::file_type(),
-                                            space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT),
+  DatasetHandle dset(where.check(H5Dcreate2(file.get(), path.c_str(), file_type, space.get(),
+                                            lcpl.get(), dcpl.get(), H5P_DEFAULT),
                                  path, "cannot create dataset"));
+  write_string_attr(where, dset.get(), path, "units", spec.units);
+  if (!spec.description.empty()) {
+    write_string_attr(where, dset.get(), path, "description", spec.description);
+  }
+  return dset;
+}
+
+template <typename T>
+void H5Writer::Impl::write(const std::string& raw_path, std::span<const T> data,
+                           const DatasetSpec& spec) {
+  const std::string path = normalize(raw_path);
+  const DatasetHandle dset = create(path, data.size(), spec, TypeTraits<T>::file_type(), sizeof(T));
   if (!data.empty()) {
     where.check(
         H5Dwrite(dset.get(), TypeTraits<T>::mem_type(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
         path, "cannot write dataset");
-  }
-  write_string_attr(where, dset.get(), path, "units", spec.units);
-  if (!spec.description.empty()) {
-    write_string_attr(where, dset.get(), path, "description", spec.description);
   }
 }
 
@@ -442,6 +458,53 @@ void H5Writer::write(const std::string& path, std::span<const std::int32_t> data
                      const DatasetSpec& spec) {
   QuietErrors quiet;
   impl_->write(path, data, spec);
+}
+
+void H5Writer::write(const std::string& path, std::span<const std::uint64_t> data,
+                     const DatasetSpec& spec) {
+  QuietErrors quiet;
+  impl_->write(path, data, spec);
+}
+
+void H5Writer::write_strings(const std::string& raw_path, std::span<const std::string> data,
+                             const DatasetSpec& spec) {
+  QuietErrors quiet;
+  Impl& m = *impl_;
+  const std::string path = normalize(raw_path);
+  std::size_t longest = 0;
+  for (const std::string& v : data) longest = std::max(longest, v.size());
+  const DatatypeHandle type = make_string_type(m.where, path, longest);
+  const std::size_t width = longest + 1;
+  const DatasetHandle dset = m.create(path, data.size(), spec, type.get(), width);
+  if (data.empty()) return;
+  std::vector<char> buf(data.size() * width, '\0');
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    std::memcpy(buf.data() + i * width, data[i].data(), data[i].size());
+  }
+  m.where.check(H5Dwrite(dset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), path,
+                "cannot write dataset");
+}
+
+void H5Writer::attach_scale(const std::string& raw_dataset, unsigned dim,
+                            const std::string& raw_scale) {
+  QuietErrors quiet;
+  Impl& m = *impl_;
+  const std::string path = normalize(raw_dataset);
+  const std::string scale_path = normalize(raw_scale);
+  m.require_open(path);
+  if (!object_exists(m.file.get(), path)) m.where.fail(path, "no such dataset");
+  if (!object_exists(m.file.get(), scale_path)) m.where.fail(scale_path, "no such dataset");
+  const DatasetHandle dset(m.where.check(H5Dopen2(m.file.get(), path.c_str(), H5P_DEFAULT), path,
+                                         "cannot open dataset"));
+  const DatasetHandle scale(m.where.check(H5Dopen2(m.file.get(), scale_path.c_str(), H5P_DEFAULT),
+                                          scale_path, "cannot open dataset"));
+  if (m.where.check(H5DSis_scale(scale.get()), scale_path, "cannot query dimension scale") <= 0) {
+    const auto parts = split_path(scale_path);
+    m.where.check(H5DSset_scale(scale.get(), parts.back().c_str()), scale_path,
+                  "cannot make a dimension scale");
+  }
+  m.where.check(H5DSattach_scale(dset.get(), scale.get(), dim), path,
+                "cannot attach dimension scale " + scale_path);
 }
 
 void H5Writer::attr(const std::string& object_path, const std::string& name, double value) {
@@ -597,6 +660,54 @@ std::vector<double> H5Reader::read_double(const std::string& path) const {
 std::vector<std::int32_t> H5Reader::read_int(const std::string& path) const {
   QuietErrors quiet;
   return impl_->read<std::int32_t>(path, H5T_NATIVE_INT32);
+}
+
+std::vector<std::uint64_t> H5Reader::read_uint64(const std::string& path) const {
+  QuietErrors quiet;
+  return impl_->read<std::uint64_t>(path, H5T_NATIVE_UINT64);
+}
+
+std::vector<std::string> H5Reader::read_strings(const std::string& raw_path) const {
+  QuietErrors quiet;
+  const Where& where = impl_->where;
+  const std::string path = normalize(raw_path);
+  const DatasetHandle dset = impl_->open_dataset(path);
+  const DatatypeHandle type(where.check(H5Dget_type(dset.get()), path, "cannot get type"));
+  if (H5Tget_class(type.get()) != H5T_STRING) where.fail(path, "dataset is not strings");
+  const DataspaceHandle space(where.check(H5Dget_space(dset.get()), path, "cannot get space"));
+  const auto n = static_cast<std::size_t>(
+      where.check(H5Sget_simple_extent_npoints(space.get()), path, "cannot get size"));
+  std::vector<std::string> out(n);
+  if (n == 0) return out;
+  const H5T_cset_t cset = H5Tget_cset(type.get());
+  DatatypeHandle mem(where.check(H5Tcopy(H5T_C_S1), path, "cannot create string type"));
+  where.check(H5Tset_cset(mem.get(), cset), path, "cannot set charset");
+  if (where.check(H5Tis_variable_str(type.get()), path, "cannot get type") > 0) {
+    where.check(H5Tset_size(mem.get(), H5T_VARIABLE), path, "cannot size string type");
+    std::vector<char*> raw(n, nullptr);
+    where.check(H5Dread(dset.get(), mem.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()), path,
+                "cannot read dataset");
+    try {
+      for (std::size_t i = 0; i < n; ++i) out[i] = raw[i] != nullptr ? raw[i] : "";
+    } catch (...) {
+      reclaim_vlen(mem.get(), space.get(), raw.data());
+      throw;
+    }
+    reclaim_vlen(mem.get(), space.get(), raw.data());
+    return out;
+  }
+  const std::size_t width = H5Tget_size(type.get());
+  if (width == 0) where.fail_h5(path, "cannot get string size");
+  where.check(H5Tset_size(mem.get(), width), path, "cannot size string type");
+  where.check(H5Tset_strpad(mem.get(), H5T_STR_NULLPAD), path, "cannot set string padding");
+  std::vector<char> buf(n * width, '\0');
+  where.check(H5Dread(dset.get(), mem.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), path,
+              "cannot read dataset");
+  for (std::size_t i = 0; i < n; ++i) {
+    const char* p = buf.data() + i * width;
+    out[i].assign(p, strnlen(p, width));
+  }
+  return out;
 }
 
 bool H5Reader::has_attr(const std::string& raw_path, const std::string& name) const {

@@ -134,6 +134,18 @@ void write_run_log(const std::filesystem::path& file, const RunRecord& r) {
   w.attr("/sim", "battery_j", r.battery_j);
   if (r.battery_depleted_at_s >= 0) w.attr("/sim", "battery_depleted_at_s", r.battery_depleted_at_s);
 
+  // Physics-vs-model energy, slot by slot: what the flight drew against eq. (14) x delta_t.
+  std::vector<double> model_j(plan.slot_power_w.size());
+  for (std::size_t i = 0; i < model_j.size(); ++i) model_j[i] = plan.slot_power_w[i] * plan.slot_s;
+  w.write("/validation/slot_energy_sim_j", r.slot_energy_flown_j,
+          fixed({r.slot_energy_flown_j.size()}, "J", "energy drawn while flying slot n"));
+  w.write("/validation/slot_energy_model_j", model_j,
+          fixed({n}, "J", "planned P_d[n] delta_t of the analytic model"));
+  w.attr("/validation", "energy_sim_j", r.flown_energy_j);
+  w.attr("/validation", "energy_model_j", ps.energy_j);
+  w.attr("/validation", "rel_error", ps.energy_j > 0 ? (r.flown_energy_j - ps.energy_j) / ps.energy_j : 0.0);
+  w.attr("/validation", "power_model", r.power_model);
+
   std::vector<std::int32_t> served(tr.served_gn.begin(), tr.served_gn.end());
   w.write("/radio/served_gn", served, series(t, 0, "1", "-1 = idle"));
   w.write("/radio/snr_db", tr.snr_db, series(t, 0, "dB", "served GN's SNR, NaN = idle"));

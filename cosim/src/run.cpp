@@ -21,14 +21,8 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-std::unique_ptr<FlightEngine> make_engine(const scenarios::Scenario& s, const planner::Plan& plan) {
-  if (s.physics.engine == "kinematic") return std::make_unique<KinematicFlight>(plan, s.physics.step_s);
-  throw scenarios::ScenarioError("physics.engine: '" + s.physics.engine +
-                                 "' is not available in this build (available: kinematic)");
-}
-
 // Steps per slot must be whole: the radio and the schedule switch at slot boundaries.
-long steps_per_slot(const scenarios::Scenario& s) {
+void check_steps_divide_slot(const scenarios::Scenario& s) {
   const double ratio = s.planner.slot_s / s.physics.step_s;
   const double whole = std::round(ratio);
   if (whole < 1.0 || std::abs(ratio - whole) > 1e-9 * ratio) {
@@ -37,16 +31,26 @@ long steps_per_slot(const scenarios::Scenario& s) {
         << " s, got " << s.physics.step_s << " s";
     throw scenarios::ScenarioError(msg.str());
   }
-  return static_cast<long>(whole);
+  if (s.physics.engine == "bullet") {
+    const double per_update = 1.0 / (s.physics.controller_rate_hz * s.physics.step_s);
+    if (per_update < 1.0 - 1e-9 || std::abs(per_update - std::round(per_update)) > 1e-9 * per_update) {
+      std::ostringstream msg;
+      msg << "physics.controller_rate_hz: expected a rate whose period is a whole number of "
+             "physics.step_s = "
+          << s.physics.step_s << " s, got " << s.physics.controller_rate_hz << " Hz";
+      throw scenarios::ScenarioError(msg.str());
+    }
+  }
 }
 
-void record(Trace& tr, const FlightSample& f, int served, const radio::LinkSample* link) {
+void record(Trace& tr, const FlightSample& f, double extra_energy_j, int served,
+            const radio::LinkSample* link) {
   tr.time_s.push_back(f.t_s);
   tr.position_m.push_back(f.p_world_m);
   tr.velocity_mps.push_back(f.v_world_mps);
   tr.reference_position_m.push_back(f.reference_p_world_m);
   tr.power_w.push_back(f.power_w);
-  tr.energy_j.push_back(f.energy_j);
+  tr.energy_j.push_back(f.energy_j + extra_energy_j);
   const Eigen::Quaterniond& q = f.q_world_body;
   tr.attitude_wxyz.emplace_back(q.w(), q.x(), q.y(), q.z());
   tr.body_rate_radps.push_back(f.omega_body_radps);
@@ -61,7 +65,18 @@ void record(Trace& tr, const FlightSample& f, int served, const radio::LinkSampl
 }  // namespace
 
 RunRecord run(const scenarios::Scenario& s) {
-  const long per_slot = steps_per_slot(s);
+  check_steps_divide_slot(s);  // before planning: validate inputs before any work
+  const planner::Problem problem = scenarios::planner_problem(s);
+  const auto t_plan = Clock::now();
+  planner::Plan plan = planner::make_plan(problem, scenarios::planner_options(s));
+  const double wall_plan_s = seconds_since(t_plan);
+  RunRecord r = fly_plan(s, std::move(plan));
+  r.wall_time_plan_s = wall_plan_s;
+  return r;
+}
+
+RunRecord fly_plan(const scenarios::Scenario& s, planner::Plan plan) {
+  check_steps_divide_slot(s);
   const long decimation =
       std::max(1L, std::lround(1.0 / (s.physics.log_rate_hz * s.physics.step_s)));
 
@@ -73,46 +88,57 @@ RunRecord run(const scenarios::Scenario& s) {
   r.gn_world_m = problem.gn_world_m;
   r.bs_world_m = problem.bs_world_m;
   r.area_side_m = s.area.side_m;
+  r.power_model = s.planner.power_model;
   r.altitude_m = s.uav.altitude_m;
   r.payload_size =
       s.payload.type == scenarios::PayloadType::ris ? s.payload.elements : s.payload.antennas;
   r.battery_j = problem.power.battery_j;
+  r.plan = std::move(plan);
 
-  const auto t_plan = Clock::now();
-  r.plan = planner::make_plan(problem, scenarios::planner_options(s));
-  r.wall_time_plan_s = seconds_since(t_plan);
-
-  // Fly: the radio is evaluated at every step for the GN of the current slot, from the
+  // Fly: the radio is evaluated at every step for the GN of the slot being flown, from the
   // flown position; delivered bits are integrated with the rectangle rule.
   const auto t_fly = Clock::now();
-  std::unique_ptr<FlightEngine> engine = make_engine(s, r.plan);
+  std::unique_ptr<FlightEngine> engine = make_flight_engine(s, r.plan);
   r.engine = engine->name();
   r.rigid_body = engine->rigid_body();
   const double dt = s.physics.step_s;
-  const long total_steps = static_cast<long>(r.plan.position_m.size()) * per_slot;
+  // The rigid body's payload power is the fixed part; the FDR's transmit power at the true
+  // distances is added here, step by step (eq. (16)).
+  const double relay_factor = r.rigid_body ? problem.power.relay_power_factor : 0.0;
+  const auto total_steps = static_cast<long>(std::llround(engine->duration_s() / dt));
+  const auto n_slots = r.plan.position_m.size();
+  r.slot_energy_flown_j.assign(n_slots, 0.0);
   r.flown_gn_bits = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(problem.gn_world_m.size()));
+  double relay_energy_j = 0.0;
   long i = 0;
   for (; i < total_steps; ++i) {
     const FlightSample& f = engine->state();
     if (f.battery_depleted) {
-      r.battery_depleted_at_s = f.t_s;
+      r.battery_depleted_at_s = f.depleted_at_s >= 0 ? f.depleted_at_s : f.t_s;
       break;
     }
-    const int served = r.plan.served_gn[static_cast<std::size_t>(i / per_slot)];
+    const int slot = engine->slot_at(f.t_s + 0.5 * dt);
+    const int served = r.plan.served_gn[static_cast<std::size_t>(slot)];
     radio::LinkSample link;
     if (served >= 0) {
       link = radio::evaluate(problem.link, problem.gn_world_m[static_cast<std::size_t>(served)],
                              f.p_world_m, problem.bs_world_m);
       r.flown_gn_bits[served] += link.rate_bps * dt;
     }
-    if (i % decimation == 0) record(r.trace, f, served, served >= 0 ? &link : nullptr);
+    if (i % decimation == 0) {
+      record(r.trace, f, relay_energy_j, served, served >= 0 ? &link : nullptr);
+    }
+    const double energy_before_j = f.energy_j + relay_energy_j;
+    relay_energy_j += relay_factor * link.relay_power_w * dt;
     engine->step();
+    r.slot_energy_flown_j[static_cast<std::size_t>(slot)] +=
+        engine->state().energy_j + relay_energy_j - energy_before_j;
   }
   // Final state at touch-down (or depletion), so the log ends where the flight ends.
-  record(r.trace, engine->state(), -1, nullptr);
+  record(r.trace, engine->state(), relay_energy_j, -1, nullptr);
   r.steps = i;
   r.flight_time_s = engine->state().t_s;
-  r.flown_energy_j = engine->state().energy_j;
+  r.flown_energy_j = engine->state().energy_j + relay_energy_j;
   r.flown_r_min_bits = r.flown_gn_bits.size() > 0 ? r.flown_gn_bits.minCoeff() : 0.0;
   r.wall_time_fly_s = seconds_since(t_fly);
   return r;

@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <skyrelay/common/units.hpp>
+
+#include "skyrelay/common/units.hpp"
 
 namespace skyrelay::physics {
 
@@ -38,7 +39,10 @@ MomentumInflow momentum_inflow(double thrust_n, double disc_area_m2, double air_
   double v = hi;
   for (int it = 0; it < 60; ++it) {
     const double fv = f(v);
-    if (fv > 0.0) hi = v; else lo = v;
+    if (fv > 0.0)
+      hi = v;
+    else
+      lo = v;
     const double d = df(v);
     double next = (d > 0.0) ? v - fv / d : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
@@ -61,7 +65,9 @@ Eigen::Vector3d WindModel::mean_world_mps() const {
 
 namespace {
 constexpr double kFtPerM = 1.0 / 0.3048;
-double altitude_ft(double altitude_m) { return std::clamp(altitude_m * kFtPerM, 10.0, 1000.0); }
+double altitude_ft(double altitude_m) {
+  return std::clamp(altitude_m * kFtPerM, 10.0, 1000.0);
+}
 }  // namespace
 
 Eigen::Vector3d DrydenTurbulence::sigma_mps(double w20_mps, double altitude_m) {

@@ -1,13 +1,15 @@
 #include "skyrelay/physics/controller.hpp"
 
-#include <algorithm>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 namespace skyrelay::physics {
 
 namespace {
-Eigen::Vector3d vee(const Eigen::Matrix3d& s) { return {s(2, 1), s(0, 2), s(1, 0)}; }
+Eigen::Vector3d vee(const Eigen::Matrix3d& s) {
+  return {s(2, 1), s(0, 2), s(1, 0)};
+}
 }  // namespace
 
 GeometricController::GeometricController(const ControllerGains& gains, double mass_kg,
@@ -23,7 +25,8 @@ ControlCommand GeometricController::update(const ReferenceSample& ref,
   const Eigen::Vector3d e_p = p_world_m - ref.p_world_m;
   const Eigen::Vector3d e_v = v_world_mps - ref.v_world_mps;
   integral_ms_ += e_p * dt_s;
-  integral_ms_ = integral_ms_.cwiseMax(-gains_.integral_limit_ms).cwiseMin(gains_.integral_limit_ms);
+  integral_ms_ =
+      integral_ms_.cwiseMax(-gains_.integral_limit_ms).cwiseMin(gains_.integral_limit_ms);
 
   Eigen::Vector3d a = -gains_.position_1ps2 * e_p - gains_.velocity_1ps * e_v -
                       gains_.integral_1ps3 * integral_ms_ + ref.a_world_mps2;

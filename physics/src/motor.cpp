@@ -23,17 +23,20 @@ void MotorCurve::finalize() {
   const auto& x = table_thrust_n;
   const auto& y = table_power_w;
   if (x.size() != y.size()) {
-    throw std::invalid_argument("motor curve '" + name + "': thrust and power columns differ in length");
+    throw std::invalid_argument("motor curve '" + name +
+                                "': thrust and power columns differ in length");
   }
-  if (x.size() < 2) throw std::invalid_argument("motor curve '" + name + "': needs at least 2 rows");
+  if (x.size() < 2)
+    throw std::invalid_argument("motor curve '" + name + "': needs at least 2 rows");
   for (std::size_t i = 0; i < x.size(); ++i) {
     if (!std::isfinite(x[i]) || !std::isfinite(y[i])) {
       throw std::invalid_argument("motor curve '" + name + "': non-finite value in row " +
                                   std::to_string(i));
     }
     if (i > 0 && !(x[i] > x[i - 1])) {
-      throw std::invalid_argument("motor curve '" + name + "': thrust must increase strictly (row " +
-                                  std::to_string(i) + ")");
+      throw std::invalid_argument("motor curve '" + name +
+                                  "': thrust must increase strictly (row " + std::to_string(i) +
+                                  ")");
     }
   }
   const std::size_t n = x.size();
@@ -103,7 +106,9 @@ MotorCurve MotorCurve::tabulate_fit(std::string name, std::string source, const 
   return c;
 }
 
-std::filesystem::path default_motor_dir() { return std::filesystem::path(SKYRELAY_MOTOR_DIR); }
+std::filesystem::path default_motor_dir() {
+  return std::filesystem::path(SKYRELAY_MOTOR_DIR);
+}
 
 std::vector<std::string> available_motor_names(const std::filesystem::path& dir) {
   std::vector<std::string> names;

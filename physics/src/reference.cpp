@@ -12,8 +12,8 @@ constexpr int kLocalRounds = 200;          // local-stretch rounds before the un
 constexpr double kMaxLocalStretch = 1.25;  // per round: small steps keep the neighbours stable
 
 // Clamped cubic spline (zero end velocities) on knot times t: second derivatives M_k from
-//   2 h0 M0 + h0 M1 = 6 d0,   h_{k-1} M_{k-1} + 2 (h_{k-1} + h_k) M_k + h_k M_{k+1} = 6 (d_k - d_{k-1}),
-//   h_{S-1} M_{S-1} + 2 h_{S-1} M_S = -6 d_{S-1},
+//   2 h0 M0 + h0 M1 = 6 d0,   h_{k-1} M_{k-1} + 2 (h_{k-1} + h_k) M_k + h_k M_{k+1} = 6 (d_k -
+//   d_{k-1}), h_{S-1} M_{S-1} + 2 h_{S-1} M_S = -6 d_{S-1},
 // d_k the secant velocity of segment k. Tridiagonal, diagonally dominant: Thomas algorithm.
 // Templated on the value type: Vector3d for positions, double for the unit responses.
 template <class T>

@@ -11,8 +11,12 @@
 namespace skyrelay::physics {
 
 namespace {
-btVector3 to_bt(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-Eigen::Vector3d to_eigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+btVector3 to_bt(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
+Eigen::Vector3d to_eigen(const btVector3& v) {
+  return {v.x(), v.y(), v.z()};
+}
 }  // namespace
 
 // Every Bullet object lives here, declared in construction order so that the members are
@@ -28,7 +32,8 @@ struct RigidBody::World {
   double mass_kg = 0.0;
 
   ~World() {
-    if (world && body) world->removeRigidBody(body.get());  // the world must not outlive a dangling pointer
+    if (world && body)
+      world->removeRigidBody(body.get());  // the world must not outlive a dangling pointer
   }
 };
 
@@ -92,7 +97,9 @@ Eigen::Vector3d RigidBody::p_world_m() const {
   return to_eigen(world_->body->getWorldTransform().getOrigin());
 }
 
-Eigen::Vector3d RigidBody::v_world_mps() const { return to_eigen(world_->body->getLinearVelocity()); }
+Eigen::Vector3d RigidBody::v_world_mps() const {
+  return to_eigen(world_->body->getLinearVelocity());
+}
 
 Eigen::Quaterniond RigidBody::q_world_body() const {
   const btQuaternion q = world_->body->getWorldTransform().getRotation();
@@ -112,6 +119,8 @@ Eigen::Vector3d RigidBody::omega_body_radps() const {
   return to_eigen(b.getWorldTransform().getBasis().transpose() * b.getAngularVelocity());
 }
 
-double RigidBody::mass_kg() const { return world_->mass_kg; }
+double RigidBody::mass_kg() const {
+  return world_->mass_kg;
+}
 
 }  // namespace skyrelay::physics

@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <skyrelay/common/units.hpp>
-#include <skyrelay/physics/mixer.hpp>
-#include <skyrelay/physics/rigid_body.hpp>
 #include <stdexcept>
+
+#include "skyrelay/common/units.hpp"
+#include "skyrelay/physics/mixer.hpp"
+#include "skyrelay/physics/rigid_body.hpp"
 
 namespace skyrelay::physics {
 
@@ -126,9 +127,9 @@ struct Simulator::Impl {
     mixer.wrench(mean_thrust, collective, torque_body);
 
     const Eigen::Vector3d v_rel_world = v - wind;
-    Eigen::Vector3d force_world = R.col(2) * collective +
-                                  body_drag_n(v_rel_world, model.air_density_kgpm3,
-                                              model.drag_coefficient, model.frame_area_m2);
+    Eigen::Vector3d force_world =
+        R.col(2) * collective + body_drag_n(v_rel_world, model.air_density_kgpm3,
+                                            model.drag_coefficient, model.frame_area_m2);
     if (model.rotor_drag_coefficient_spm > 0.0) {
       force_world += R * rotor_drag_body_n(R.transpose() * v_rel_world, collective,
                                            model.rotor_drag_coefficient_spm);
@@ -146,8 +147,7 @@ struct Simulator::Impl {
 
     const double p_prev = state.power_w;
     const double motors_prev = motors_power_w;
-    const Eigen::Vector3d v_rel_body =
-        state.q_world_body.conjugate() * (state.v_world_mps - wind);
+    const Eigen::Vector3d v_rel_body = state.q_world_body.conjugate() * (state.v_world_mps - wind);
     const double motors_now = update_power(v_rel_body);
     const double e_prev = state.energy_j;
     state.energy_j += 0.5 * (p_prev + state.power_w) * dt;
@@ -168,24 +168,32 @@ struct Simulator::Impl {
   }
 };
 
-Simulator::Simulator(const VehicleModel& model, const ControllerGains& gains,
-                     const WindModel& wind, Reference reference, std::uint64_t seed)
+Simulator::Simulator(const VehicleModel& model, const ControllerGains& gains, const WindModel& wind,
+                     Reference reference, std::uint64_t seed)
     : impl_(std::make_unique<Impl>(model, gains, wind, std::move(reference), seed)) {}
 
 Simulator::~Simulator() = default;
 Simulator::Simulator(Simulator&&) noexcept = default;
 Simulator& Simulator::operator=(Simulator&&) noexcept = default;
 
-void Simulator::step() { impl_->step(); }
+void Simulator::step() {
+  impl_->step();
+}
 
 void Simulator::run_until(double t_s) {
   const double half = 0.5 * impl_->model.physics_step_s;
   while (!impl_->state.battery_depleted && impl_->state.t_s < t_s - half) impl_->step();
 }
 
-const VehicleState& Simulator::state() const { return impl_->state; }
-const Reference& Simulator::reference() const { return impl_->reference; }
-const VehicleModel& Simulator::model() const { return impl_->model; }
+const VehicleState& Simulator::state() const {
+  return impl_->state;
+}
+const Reference& Simulator::reference() const {
+  return impl_->reference;
+}
+const VehicleModel& Simulator::model() const {
+  return impl_->model;
+}
 
 double Simulator::motor_power_w(double thrust_n, const Eigen::Vector3d& v_rel_body_mps) const {
   return impl_->motor_power(thrust_n, v_rel_body_mps);

@@ -6,7 +6,9 @@
 
 namespace skyrelay::physics {
 
-double VehicleModel::arm_length_m() const { return frame_side_m / std::sqrt(2.0); }
+double VehicleModel::arm_length_m() const {
+  return frame_side_m / std::sqrt(2.0);
+}
 
 Eigen::Vector3d VehicleModel::inertia_kgm2() const {
   if (inertia_diag_kgm2) return *inertia_diag_kgm2;
@@ -17,7 +19,8 @@ Eigen::Vector3d VehicleModel::inertia_kgm2() const {
 
 double VehicleModel::level_accel_limit_mps2(double thrust_fraction) const {
   const double a_thrust = thrust_fraction * max_thrust_n / mass_kg();
-  return a_thrust > gravity_mps2 ? std::sqrt(a_thrust * a_thrust - gravity_mps2 * gravity_mps2) : 0.0;
+  return a_thrust > gravity_mps2 ? std::sqrt(a_thrust * a_thrust - gravity_mps2 * gravity_mps2)
+                                 : 0.0;
 }
 
 void VehicleModel::validate() const {
@@ -28,7 +31,8 @@ void VehicleModel::validate() const {
   require(payload_mass_kg >= 0.0, "payload_mass_kg must be >= 0");
   require(frame_side_m > 0.0, "frame_side_m must be > 0");
   require(frame_height_m > 0.0, "frame_height_m must be > 0");
-  require(!inertia_diag_kgm2 || inertia_diag_kgm2->minCoeff() > 0.0, "inertia_diag_kgm2 must be > 0");
+  require(!inertia_diag_kgm2 || inertia_diag_kgm2->minCoeff() > 0.0,
+          "inertia_diag_kgm2 must be > 0");
   require(max_thrust_n > 0.0, "max_thrust_n must be > 0");
   require(motor_time_constant_s >= 0.0, "motor_time_constant_s must be >= 0");
   require(yaw_moment_coefficient_m > 0.0, "yaw_moment_coefficient_m must be > 0");

@@ -51,11 +51,21 @@ Alg1Outcome alg1_for_slots(const Problem& problem, const PlannerOptions& options
   Alg1Outcome out;
   std::vector<Shape> shapes;
   switch (options.init) {
-    case Init::hover: shapes = {Shape::hover}; break;
-    case Init::circle: shapes = {Shape::circle}; break;
-    case Init::rhombus: shapes = {Shape::rhombus}; break;
-    case Init::spiral: shapes = {Shape::spiral}; break;
-    case Init::best: shapes = {Shape::hover, Shape::circle, Shape::rhombus, Shape::spiral}; break;
+    case Init::hover:
+      shapes = {Shape::hover};
+      break;
+    case Init::circle:
+      shapes = {Shape::circle};
+      break;
+    case Init::rhombus:
+      shapes = {Shape::rhombus};
+      break;
+    case Init::spiral:
+      shapes = {Shape::spiral};
+      break;
+    case Init::best:
+      shapes = {Shape::hover, Shape::circle, Shape::rhombus, Shape::spiral};
+      break;
   }
   // Step 3 and the first PA.2 of step 5: Q_init with its optimal schedule A^0.
   bool have = false;
@@ -128,7 +138,8 @@ int search_slots(int n_lo, int n_hi, NSearch mode, const std::function<double(in
   constexpr int kGrid = 7;
   std::vector<int> grid;
   for (int g = 0; g < kGrid; ++g) {
-    grid.push_back(n_lo + static_cast<int>(std::lround(static_cast<double>(g) * (n_hi - n_lo) / (kGrid - 1))));
+    grid.push_back(
+        n_lo + static_cast<int>(std::lround(static_cast<double>(g) * (n_hi - n_lo) / (kGrid - 1))));
   }
   int gi = 0;
   for (int g = 0; g < kGrid; ++g) {
@@ -175,12 +186,14 @@ void check_servable(const Problem& problem) {
     for (int i = 0; i <= 200; ++i) probe(bs + (g.head<2>() - bs) * (i / 200.0));
     for (int i = 0; i < kGrid; ++i) {
       for (int j = 0; j < kGrid; ++j) {
-        probe(Eigen::Vector2d(-half + 2.0 * half * i / (kGrid - 1), -half + 2.0 * half * j / (kGrid - 1)));
+        probe(Eigen::Vector2d(-half + 2.0 * half * i / (kGrid - 1),
+                              -half + 2.0 * half * j / (kGrid - 1)));
       }
     }
     if (!(best_snr >= problem.link.params.snr_threshold)) {
       std::ostringstream msg;
-      msg << "GN " << k << " at (" << g.x() << ", " << g.y() << ") m cannot be served: its best SNR "
+      msg << "GN " << k << " at (" << g.x() << ", " << g.y()
+          << ") m cannot be served: its best SNR "
           << "from any position of the area at " << problem.altitude_m << " m is "
           << linear_to_db(best_snr) << " dB, below the threshold of "
           << linear_to_db(problem.link.params.snr_threshold) << " dB";
@@ -195,17 +208,21 @@ Plan plan_benchmark(const Problem& problem, const PlannerOptions& options, int s
   slot_range(problem, n_lo, n_hi);
   std::map<int, Plan> plans;
   std::map<int, double> trace;
-  const int best = search_slots(n_lo, n_hi, options.n_search, [&](int n) {
-    Plan p = benchmark_plan(problem, shape, n, options.schedule, options.milp);
-    const double r = p.summary.r_min_bits;
-    plans.emplace(n, std::move(p));
-    return r;
-  }, trace);
+  const int best = search_slots(
+      n_lo, n_hi, options.n_search,
+      [&](int n) {
+        Plan p = benchmark_plan(problem, shape, n, options.schedule, options.milp);
+        const double r = p.summary.r_min_bits;
+        plans.emplace(n, std::move(p));
+        return r;
+      },
+      trace);
   Plan plan = std::move(plans.at(best));
   fill_sweep(plan, trace);
   std::ostringstream t;
-  t << to_string(shape) << ": best of " << trace.size() << " slot counts (" << to_string(options.n_search)
-    << " search), size " << plan.summary.size_m << " m uses the battery";
+  t << to_string(shape) << ": best of " << trace.size() << " slot counts ("
+    << to_string(options.n_search) << " search), size " << plan.summary.size_m
+    << " m uses the battery";
   plan.summary.termination = t.str();
   return plan;
 }
@@ -216,19 +233,23 @@ Plan plan_alg1(const Problem& problem, const PlannerOptions& options) {
   slot_range(problem, n_lo, n_hi);
   std::map<int, Alg1Outcome> runs;
   std::map<int, double> trace;
-  const int best = search_slots(n_lo, n_hi, options.n_search, [&](int n) {
-    Alg1Outcome o = alg1_for_slots(problem, options, n);
-    const double r = o.plan.summary.r_min_bits;
-    // Keep only what can still win: plans are large.
-    runs.emplace(n, std::move(o));
-    return r;
-  }, trace);
+  const int best = search_slots(
+      n_lo, n_hi, options.n_search,
+      [&](int n) {
+        Alg1Outcome o = alg1_for_slots(problem, options, n);
+        const double r = o.plan.summary.r_min_bits;
+        // Keep only what can still win: plans are large.
+        runs.emplace(n, std::move(o));
+        return r;
+      },
+      trace);
   Alg1Outcome& o = runs.at(best);
   Plan plan = std::move(o.plan);
   fill_sweep(plan, trace);
   plan.summary.iterations = o.outer;
   plan.summary.termination = "alg1: " + o.termination + "; N by " + to_string(options.n_search) +
-                             " search over [" + std::to_string(n_lo) + ", " + std::to_string(n_hi) + "]";
+                             " search over [" + std::to_string(n_lo) + ", " + std::to_string(n_hi) +
+                             "]";
   plan.summary.size_m = 0.0;
   return plan;
 }

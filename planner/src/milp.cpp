@@ -99,8 +99,7 @@ double lp_bound_unit(const ColumnModel& m, std::vector<double>* solution) {
   if (!lp) throw std::runtime_error("Clp_newModel failed");
   Clp_setLogLevel(lp.get(), 0);
   Clp_loadProblem(lp.get(), m.cols, m.rows, m.start.data(), m.index.data(), m.value.data(),
-                  m.col_lb.data(), m.col_ub.data(), m.obj.data(), m.row_lb.data(),
-                  m.row_ub.data());
+                  m.col_lb.data(), m.col_ub.data(), m.obj.data(), m.row_lb.data(), m.row_ub.data());
   Clp_setOptimizationDirection(lp.get(), -1.0);
   Clp_initialSolve(lp.get());
   if (!Clp_isProvenOptimal(lp.get())) {
@@ -148,8 +147,7 @@ ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slo
   CbcPtr mip(Cbc_newModel());
   if (!mip) throw std::runtime_error("Cbc_newModel failed");
   Cbc_loadProblem(mip.get(), m.cols, m.rows, m.start.data(), m.index.data(), m.value.data(),
-                  m.col_lb.data(), m.col_ub.data(), m.obj.data(), m.row_lb.data(),
-                  m.row_ub.data());
+                  m.col_lb.data(), m.col_ub.data(), m.obj.data(), m.row_lb.data(), m.row_ub.data());
   Cbc_setObjSense(mip.get(), -1.0);
   for (int c = 0; c + 1 < m.cols; ++c) Cbc_setInteger(mip.get(), c);
   Cbc_setLogLevel(mip.get(), 0);

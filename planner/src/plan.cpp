@@ -61,6 +61,10 @@ void evaluate_plan(const Problem& problem, Plan& plan) {
   const std::size_t n_count = plan.position_m.size();
   const auto k_count = static_cast<Eigen::Index>(problem.gn_world_m.size());
   plan.slot_speed_mps = slot_speeds_mps(plan.position_m, plan.slot_s);
+  const std::vector<double> kinematic_thrust_w =
+      problem.power.model == PowerModelKind::kinematic
+          ? slot_thrust_powers_w(problem.power, PowerModelKind::kinematic, plan.position_m)
+          : std::vector<double>{};
   plan.slot_relay_power_w.assign(n_count, 0.0);
   plan.slot_snr.assign(n_count, 0.0);
   plan.slot_rate_bps.assign(n_count, 0.0);
@@ -79,7 +83,11 @@ void evaluate_plan(const Problem& problem, Plan& plan) {
       plan.gn_bits[k] += s.rate_bps * plan.slot_s;
     }
     plan.slot_power_w[n] =
-        slot_power_w(problem.power, plan.slot_speed_mps[n], plan.slot_relay_power_w[n]);
+        problem.power.model == PowerModelKind::paper
+            ? slot_power_w(problem.power, plan.slot_speed_mps[n], plan.slot_relay_power_w[n])
+            : kinematic_thrust_w[n] + problem.power.payload_fixed_power_w +
+                  problem.power.relay_power_factor * plan.slot_relay_power_w[n] +
+                  problem.power.navigation_power_w;
     energy_j += plan.slot_power_w[n] * plan.slot_s;
   }
   PlanSummary& sum = plan.summary;
@@ -156,6 +164,11 @@ Plan make_plan(const Problem& problem, const PlannerOptions& options) {
       plan = detail::plan_benchmark(problem, options, static_cast<int>(Shape::spiral));
       break;
     case Algorithm::alg1:
+      if (problem.power.model != PowerModelKind::paper) {
+        throw PlanError(
+            "planner.power_model 'kinematic' is not available for planner.algorithm 'alg1' yet: "
+            "the SCA's energy constraint is the paper model's (use planner.power_model: paper)");
+      }
       plan = detail::plan_alg1(problem, options);
       break;
   }

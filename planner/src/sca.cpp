@@ -59,8 +59,8 @@ ScaSubproblem::ScaSubproblem(const Problem& problem, const std::vector<Eigen::Ve
   if (n_ctrl_ >= 2) {
     std::vector<int> knot(static_cast<std::size_t>(n_ctrl_));
     for (int j = 0; j < n_ctrl_; ++j) {
-      knot[static_cast<std::size_t>(j)] = static_cast<int>(
-          std::lround(static_cast<double>(j) * (n_slots_ - 1) / (n_ctrl_ - 1)));
+      knot[static_cast<std::size_t>(j)] =
+          static_cast<int>(std::lround(static_cast<double>(j) * (n_slots_ - 1) / (n_ctrl_ - 1)));
     }
     int j = 0;
     for (int n = 0; n < n_slots_; ++n) {
@@ -84,8 +84,8 @@ ScaSubproblem::ScaSubproblem(const Problem& problem, const std::vector<Eigen::Ve
     if (k < 0) continue;
     ++served_count;
     const Eigen::Vector3d& gk = problem.gn_world_m[static_cast<std::size_t>(k)];
-    const radio::LinkSample s = radio::evaluate(lm, gk, q0_[static_cast<std::size_t>(n)],
-                                                problem.bs_world_m);
+    const radio::LinkSample s =
+        radio::evaluate(lm, gk, q0_[static_cast<std::size_t>(n)], problem.bs_world_m);
     if (!(s.rate_bps > 0.0)) continue;  // outage: contributes 0, a valid lower bound
     const Eigen::Vector2d qxy = q0_[static_cast<std::size_t>(n)].head<2>();
     SlotBound sb;
@@ -116,7 +116,8 @@ ScaSubproblem::ScaSubproblem(const Problem& problem, const std::vector<Eigen::Ve
       if (u2_reach > u2_max) thresh_.push_back({n, k, 0.0, 1.0 / u2_max, 1.0});
     } else {
       const double m = lm.ris.elements;
-      const double a = lp.gn_tx_power_w / lp.noise_power_w * lp.gain_tx * lp.gain_rx * c0 * c0 * m * m;
+      const double a =
+          lp.gn_tx_power_w / lp.noise_power_w * lp.gain_tx * lp.gain_rx * c0 * c0 * m * m;
       const double w0 = std::log(sb.u1_0) + std::log(sb.u2_0);
       const double g = a * std::exp(-p * w0);
       double f, dg;
@@ -167,7 +168,8 @@ Eigen::Vector2d ScaSubproblem::move_m(const double* x, int n) const {
   const int j = seg_[static_cast<std::size_t>(n)];
   const double w = w_[static_cast<std::size_t>(n)];
   Eigen::Vector2d d = Eigen::Vector2d::Zero();
-  if (j >= 1 && j <= n_ctrl_ - 2) d += (1.0 - w) * Eigen::Vector2d(x[2 * (j - 1)], x[2 * (j - 1) + 1]);
+  if (j >= 1 && j <= n_ctrl_ - 2)
+    d += (1.0 - w) * Eigen::Vector2d(x[2 * (j - 1)], x[2 * (j - 1) + 1]);
   if (j + 1 >= 1 && j + 1 <= n_ctrl_ - 2) d += w * Eigen::Vector2d(x[2 * j], x[2 * j + 1]);
   return d * scale_m_;
 }
@@ -220,7 +222,8 @@ Eigen::VectorXd ScaSubproblem::surrogate_bits(const double* x) const {
   std::vector<double> c(static_cast<std::size_t>(n_con_));
   constraints(x, c.data(), nullptr);
   Eigen::VectorXd bits(k_count_);
-  for (int k = 0; k < k_count_; ++k) bits[k] = (x[n_var_ - 1] - c[static_cast<std::size_t>(k)]) * 1e6;
+  for (int k = 0; k < k_count_; ++k)
+    bits[k] = (x[n_var_ - 1] - c[static_cast<std::size_t>(k)]) * 1e6;
   return bits;
 }
 
@@ -258,7 +261,8 @@ void ScaSubproblem::constraints(const double* x, double* c, double* jac) const {
     }
     c[sb.k] -= val * mbit_per_unit_rate_;
     if (jac) {
-      const Eigen::Vector2d g = -mbit_per_unit_rate_ * (g1 * 2.0 * (qn - gk) + g2 * 2.0 * (qn - bs));
+      const Eigen::Vector2d g =
+          -mbit_per_unit_rate_ * (g1 * 2.0 * (qn - gk) + g2 * 2.0 * (qn - bs));
       add_slot_grad(jac + static_cast<std::size_t>(sb.k) * nv, sb.n, g);
     }
   }
@@ -289,8 +293,8 @@ void ScaSubproblem::constraints(const double* x, double* c, double* jac) const {
       const double v = len / pw.slot_s;
       e_j += slot_power_w(pw, v, 0.0) * pw.slot_s;
       if (r) {
-        const double dp_dv = (2.0 * pw.motor.c1_w_per_kg2 * total_weight_kg(pw, v) +
-                              pw.motor.c2_w_per_kg) * sw;
+        const double dp_dv =
+            (2.0 * pw.motor.c1_w_per_kg2 * total_weight_kg(pw, v) + pw.motor.c2_w_per_kg) * sw;
         const Eigen::Vector2d g = dp_dv * d / len / pw.battery_j;  // d(E/B)/d(d), delta_t cancels
         add_slot_grad(r, n, g);
         add_slot_grad(r, prev, -g);
@@ -418,7 +422,8 @@ std::string trajectory_violation(const Problem& problem,
 ScaResult sca_trajectory(const Problem& problem, const std::vector<Eigen::Vector3d>& q_init,
                          const std::vector<int>& served_gn, int max_steps,
                          const ScaOptions& options) {
-  if (served_gn.size() != q_init.size()) throw PlanError("SCA: schedule and trajectory differ in N");
+  if (served_gn.size() != q_init.size())
+    throw PlanError("SCA: schedule and trajectory differ in N");
   const std::string why = trajectory_violation(problem, q_init, served_gn);
   if (!why.empty()) throw PlanError("SCA: the initial trajectory is infeasible (" + why + ")");
   ScaResult res;

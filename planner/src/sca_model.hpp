@@ -11,9 +11,8 @@
 //   [N-1 speed rows, C2] [1 energy row, C3/C4]
 //   [C7 threshold rows and C6 box rows of the slots that the trust region lets reach them]
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "skyrelay/planner/plan.hpp"
 
@@ -41,7 +40,7 @@ class ScaSubproblem {
   Eigen::VectorXd surrogate_bits(const double* x) const;
 
  private:
-  struct Branch {           // f0 + a1 (u1 - u1_0) + a2 (u2 - u2_0), bit/s/Hz
+  struct Branch {  // f0 + a1 (u1 - u1_0) + a2 (u2 - u2_0), bit/s/Hz
     double f0 = 0.0, a1 = 0.0, a2 = 0.0;
   };
   struct SlotBound {
@@ -49,7 +48,7 @@ class ScaSubproblem {
     Branch b[2];
     double u1_0 = 0.0, u2_0 = 0.0;
   };
-  struct LinearInU {        // a1 u1 + a2 u2 - c <= 0 (C7 of one slot)
+  struct LinearInU {  // a1 u1 + a2 u2 - c <= 0 (C7 of one slot)
     int n = 0, k = 0;
     double a1 = 0.0, a2 = 0.0, c = 0.0;
   };
@@ -68,8 +67,8 @@ class ScaSubproblem {
   std::vector<Eigen::Vector3d> q0_;
   int n_slots_ = 0, n_ctrl_ = 0, n_var_ = 0, n_con_ = 0, k_count_ = 0;
   double scale_m_ = 1.0;
-  std::vector<int> seg_;     // control interval j of slot n
-  std::vector<double> w_;    // weight of control j+1 at slot n
+  std::vector<int> seg_;   // control interval j of slot n
+  std::vector<double> w_;  // weight of control j+1 at slot n
   std::vector<SlotBound> slots_;
   std::vector<LinearInU> thresh_;
   std::vector<BoxRow> box_;

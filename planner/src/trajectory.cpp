@@ -52,10 +52,14 @@ std::vector<Eigen::Vector2d> path_polyline(Shape shape, double size_m,
 
 std::string to_string(Shape s) {
   switch (s) {
-    case Shape::hover: return "hover";
-    case Shape::circle: return "circle";
-    case Shape::rhombus: return "rhombus";
-    case Shape::spiral: return "spiral";
+    case Shape::hover:
+      return "hover";
+    case Shape::circle:
+      return "circle";
+    case Shape::rhombus:
+      return "rhombus";
+    case Shape::spiral:
+      return "spiral";
   }
   return "?";
 }
@@ -131,8 +135,8 @@ Plan benchmark_plan(const Problem& problem, Shape shape, int slots, ScheduleKind
   }
   Plan plan;
   plan.slot_s = problem.power.slot_s;
-  plan.position_m = benchmark_trajectory(shape, slots, size_m, problem.bs_world_m.head<2>(),
-                                         problem.altitude_m);
+  plan.position_m =
+      benchmark_trajectory(shape, slots, size_m, problem.bs_world_m.head<2>(), problem.altitude_m);
   detail::schedule_plan(problem, plan, schedule, milp);
   plan.summary.size_m = size_m;
   plan.summary.init = to_string(shape);

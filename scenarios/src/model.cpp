@@ -41,6 +41,9 @@ planner::PowerParams power_params(const Scenario& s) {
   p.navigation_power_w = s.uav.navigation_power_w;
   p.battery_j = wh_to_j(s.uav.battery_wh);
   p.slot_s = s.planner.slot_s;
+  p.wind_direction_rad = s.environment.wind_direction_deg * kPi / 180.0;
+  p.model = s.planner.power_model == "kinematic" ? planner::PowerModelKind::kinematic
+                                                 : planner::PowerModelKind::paper;
   if (s.payload.type == PayloadType::ris) {
     p.payload_weight_kg = s.payload.elements * s.payload.element_weight_kg;  // R_w,RIS = M E_w
     p.payload_fixed_power_w =
@@ -86,6 +89,16 @@ planner::PlannerOptions planner_options(const Scenario& s) {
                                                  : planner::ScheduleKind::optimal;
   o.outer_iterations = s.planner.outer_iterations;
   o.inner_iterations = s.planner.inner_iterations;
+  const std::string& i = s.planner.init;
+  o.init = i == "hover"     ? planner::Init::hover
+           : i == "circle"  ? planner::Init::circle
+           : i == "rhombus" ? planner::Init::rhombus
+           : i == "spiral"  ? planner::Init::spiral
+                            : planner::Init::best;
+  o.n_search = s.planner.n_search == "exhaustive" ? planner::NSearch::exhaustive
+                                                  : planner::NSearch::fast;
+  o.milp.time_limit_s = s.planner.milp_time_limit_s;
+  o.milp.relative_gap = s.planner.milp_relative_gap;
   return o;
 }
 

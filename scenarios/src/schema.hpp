@@ -202,6 +202,12 @@ inline const std::vector<Row>& schema() {
     t.push_back(real(SKYRELAY_FIELD(environment.wind_speed_mps), non_negative(),
                      "v_a: average wind speed, m/s (light air)"));
     t.push_back(real(SKYRELAY_FIELD(environment.gravity_mps2), positive(), "g, m/s^2"));
+    t.push_back(real(SKYRELAY_FIELD(environment.wind_direction_deg), any_number(),
+                     "direction the mean wind blows towards, degrees from +x (physics)"));
+    t.push_back(boolean(SKYRELAY_FIELD(environment.turbulence),
+                        "seeded Dryden turbulence on top of the mean wind (physics)"));
+    t.push_back(real(SKYRELAY_FIELD(environment.turbulence_w20_mps), non_negative(),
+                     "wind speed at 20 ft that sets the Dryden intensity, m/s"));
 
     t.push_back(choice<PayloadType>(SKYRELAY_FIELD(payload.type),
                                     {{"ris", PayloadType::ris}, {"fdr", PayloadType::fdr}},
@@ -252,6 +258,14 @@ inline const std::vector<Row>& schema() {
                         "iter_1 of Algorithm 1"));
     t.push_back(integer(SKYRELAY_FIELD(planner.inner_iterations), integer_at_least(1),
                         "iter_2 of Algorithm 1"));
+    t.push_back(choice(SKYRELAY_FIELD(planner.init), {"hover", "circle", "rhombus", "spiral", "best"},
+                       "Algorithm 1's initial trajectory (best: the best benchmark)"));
+    t.push_back(choice(SKYRELAY_FIELD(planner.n_search), {"fast", "exhaustive"},
+                       "search over N in [N_min, N_max]: golden section + local, or every N"));
+    t.push_back(real(SKYRELAY_FIELD(planner.milp_time_limit_s), positive(),
+                     "time limit of each MILP schedule solve (CBC), s"));
+    t.push_back(real(SKYRELAY_FIELD(planner.milp_relative_gap), non_negative(),
+                     "relative gap at which a MILP schedule solve stops"));
 
     t.push_back(choice(SKYRELAY_FIELD(physics.engine), {"kinematic", "bullet"},
                        "kinematic playback of the plan, or Bullet rigid-body dynamics"));
@@ -259,6 +273,45 @@ inline const std::vector<Row>& schema() {
                      "simulation step, s; the radio is evaluated every step"));
     t.push_back(real(SKYRELAY_FIELD(physics.log_rate_hz), positive(),
                      "rate of the logged time series, Hz (at most 1 / step_s)"));
+    t.push_back(real(SKYRELAY_FIELD(physics.controller_rate_hz), positive(),
+                     "controller update rate, Hz (step_s times it must divide 1)"));
+    t.push_back(real(SKYRELAY_FIELD(physics.motor_time_constant_s), positive(),
+                     "first-order thrust lag of each rotor, s"));
+    t.push_back(real(SKYRELAY_FIELD(physics.yaw_moment_coefficient_m), non_negative(),
+                     "rotor reaction torque per newton of thrust, m"));
+    t.push_back(real(SKYRELAY_FIELD(physics.frame_height_m), positive(),
+                     "frame box height for the inertia, m"));
+    t.push_back(real(SKYRELAY_FIELD(physics.rotor_drag_coefficient_spm), non_negative(),
+                     "linear rotor drag k, F = -k (sum of thrust) v_rel in the rotor plane, s/m (0 = off)"));
+    t.push_back(boolean(SKYRELAY_FIELD(physics.inflow_model),
+                        "momentum-theory inflow: induced power falls with airspeed"));
+    t.push_back(real(SKYRELAY_FIELD(physics.rotor_radius_m), positive(),
+                     "rotor radius for the inflow model, m"));
+    t.push_back(real(SKYRELAY_FIELD(physics.max_reference_accel_mps2), positive(),
+                     "acceleration limit of the smoothed reference, m/s^2"));
+    t.push_back(real(SKYRELAY_FIELD(physics.gain_position_1ps2), positive(),
+                     "controller position gain k_p, 1/s^2"));
+    t.push_back(real(SKYRELAY_FIELD(physics.gain_velocity_1ps), positive(),
+                     "controller velocity gain k_v, 1/s"));
+    t.push_back(real(SKYRELAY_FIELD(physics.gain_integral_1ps3), non_negative(),
+                     "controller position-integral gain k_i, 1/s^3"));
+    t.push_back(real(SKYRELAY_FIELD(physics.gain_attitude_1ps2), positive(),
+                     "controller attitude gain k_R, 1/s^2"));
+    t.push_back(real(SKYRELAY_FIELD(physics.gain_rate_1ps), positive(),
+                     "controller body-rate gain k_omega, 1/s"));
+    t.push_back(real(SKYRELAY_FIELD(physics.max_tilt_deg), positive(),
+                     "largest commanded tilt, degrees"));
+
+    t.push_back(boolean(SKYRELAY_FIELD(render.enabled),
+                        "render the flight at the end of `skyrelay run` (frames, video into --out)"));
+    t.push_back(choice(SKYRELAY_FIELD(render.camera), {"chase", "top", "orbit"},
+                       "camera: behind the UAV, map of the area, or circling the area"));
+    t.push_back(integer(SKYRELAY_FIELD(render.width_px), integer_in(16, 8192), "frame width, px"));
+    t.push_back(integer(SKYRELAY_FIELD(render.height_px), integer_in(16, 8192), "frame height, px"));
+    t.push_back(real(SKYRELAY_FIELD(render.fps), positive(), "video frames per second"));
+    t.push_back(real(SKYRELAY_FIELD(render.speed), positive(), "flight seconds per video second"));
+    t.push_back(choice(SKYRELAY_FIELD(render.video), {"mp4", "none"},
+                       "mp4 (H.264 through the ffmpeg program) or none (PNG frames only)"));
     return t;
   }();
   return rows;
@@ -276,6 +329,7 @@ inline const std::vector<std::pair<std::string, std::string>>& section_docs() {
       {"radio", "links (Table II)"},
       {"planner", "trajectory and schedule"},
       {"physics", "co-simulation"},
+      {"render", "offscreen frames and video of the flight (docs/RENDER.md)"},
   };
   return docs;
 }

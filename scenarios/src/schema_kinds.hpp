@@ -265,6 +265,12 @@ Row choice(std::string key, Get get, const std::vector<std::string>& names, std:
   return choice<std::string>(std::move(key), get, std::move(options), std::move(doc));
 }
 
+/// A bool field: YAML true/false.
+template <class Get>
+Row boolean(std::string key, Get get, std::string doc) {
+  return choice<bool>(std::move(key), get, {{"true", true}, {"false", false}}, std::move(doc));
+}
+
 /// A fixed-size point [x, y, ...] of finite numbers; constraints live in cross checks.
 template <int N, class Get>
 Row point(std::string key, Get get, std::string doc) {

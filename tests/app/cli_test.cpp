@@ -39,7 +39,8 @@ fs::path temp_dir(const std::string& name) {
   return d;
 }
 
-const char* kFast = "--set physics.step_s=0.01 --set physics.log_rate_hz=5";
+const char* kFast =
+    "--set physics.engine=kinematic --set physics.step_s=0.01 --set physics.log_rate_hz=5";
 
 TEST(Cli, HelpDocumentsEveryCommandAndExitsZero) {
   const Result r = sh("--help");

@@ -17,7 +17,8 @@ namespace fs = std::filesystem;
 
 scenarios::Scenario small_scenario() {
   // Coarse steps keep the test fast; they divide the slot as the loop requires.
-  return scenarios::load_default_scenario({"physics.step_s=0.01", "physics.log_rate_hz=10"});
+  return scenarios::load_default_scenario(
+      {"physics.engine=kinematic", "physics.step_s=0.01", "physics.log_rate_hz=10"});
 }
 
 fs::path temp_dir(const std::string& name) {
@@ -47,6 +48,8 @@ TEST(Run, DefaultScenarioIsFig5SettingWith223Slots) {
 
 TEST(Run, StepThatDoesNotDivideTheSlotIsRejected) {
   EXPECT_THROW(run(scenarios::load_default_scenario({"physics.step_s=0.3"})), scenarios::ScenarioError);
+  // The controller must update on whole steps too.
+  EXPECT_THROW(run(scenarios::load_default_scenario({"physics.step_s=0.01"})), scenarios::ScenarioError);
 }
 
 TEST(Run, KinematicPlaybackMovesInStraightLinesBetweenWaypoints) {
@@ -107,7 +110,7 @@ TEST(Run, SameScenarioSameBits) {
 TEST(Run, RisScenarioOfTheIssueRuns) {
   const RunRecord r = run(scenarios::load_default_scenario(
       {"payload.type=ris", "payload.elements=1400", "radio.noise_power_dbm=-114",
-       "physics.step_s=0.01", "physics.log_rate_hz=10"}));
+       "physics.engine=kinematic", "physics.step_s=0.01", "physics.log_rate_hz=10"}));
   EXPECT_EQ(r.payload, "ris");
   EXPECT_EQ(r.plan.summary.slots, 174);  // 162 kJ / 930.74 W, Table I
   EXPECT_GT(r.flown_r_min_bits, 0.0);

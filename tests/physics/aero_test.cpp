@@ -1,9 +1,10 @@
 // Drag, momentum-theory inflow and Dryden turbulence.
 
+#include "skyrelay/physics/aero.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <skyrelay/physics/aero.hpp>
 
 namespace sp = skyrelay::physics;
 using Eigen::Vector3d;
@@ -43,7 +44,8 @@ TEST(Aero, InflowSolvesGlauertAndPowerPerThrustFallsWithAirspeed) {
   }
   // Fast forward flight: v_i -> v_h^2 / V.
   const auto fast = sp::momentum_inflow(thrust, area, 1.225, 0.0, 40.0);
-  EXPECT_NEAR(fast.induced_mps * 40.0 / (fast.hover_induced_mps * fast.hover_induced_mps), 1.0, 2e-3);
+  EXPECT_NEAR(fast.induced_mps * 40.0 / (fast.hover_induced_mps * fast.hover_induced_mps), 1.0,
+              2e-3);
   // Climb costs more than hover.
   const auto climb = sp::momentum_inflow(thrust, area, 1.225, 2.0, 0.0);
   EXPECT_GT(climb.ideal_power_w, climb.ideal_hover_power_w);

@@ -6,10 +6,11 @@
 
 #include <cmath>
 #include <cstring>
-#include <skyrelay/physics/motor.hpp>
-#include <skyrelay/physics/rigid_body.hpp>
-#include <skyrelay/physics/simulator.hpp>
 #include <vector>
+
+#include "skyrelay/physics/motor.hpp"
+#include "skyrelay/physics/rigid_body.hpp"
+#include "skyrelay/physics/simulator.hpp"
 
 namespace sp = skyrelay::physics;
 using Eigen::Vector3d;
@@ -31,7 +32,9 @@ sp::VehicleModel fdr_vehicle() {
   return m;
 }
 
-sp::WindModel calm() { return {}; }
+sp::WindModel calm() {
+  return {};
+}
 
 sp::WindModel light_air() {  // Table I: v_a = 2.5 m/s
   sp::WindModel w;
@@ -110,7 +113,8 @@ TEST(Flight, HoverEnergyIsPowerTimesTime) {
   EXPECT_NEAR(sim.state().motor_energy_j,
               sim.state().energy_j - 20.0 * (model.payload_power_w + model.navigation_power_w),
               1e-6 * sim.state().energy_j);
-  EXPECT_NEAR(sim.state().state_of_charge, 1.0 - sim.state().energy_j / model.battery_energy_j, 1e-12);
+  EXPECT_NEAR(sim.state().state_of_charge, 1.0 - sim.state().energy_j / model.battery_energy_j,
+              1e-12);
 }
 
 TEST(Flight, KnownDragForceAtKnownAirspeed) {
@@ -196,7 +200,8 @@ TEST(Flight, SameSeedSameBits) {
            std::memcmp(x.v_world_mps.data(), y.v_world_mps.data(), sizeof(double) * 3) == 0 &&
            std::memcmp(x.q_world_body.coeffs().data(), y.q_world_body.coeffs().data(),
                        sizeof(double) * 4) == 0 &&
-           std::memcmp(x.omega_body_radps.data(), y.omega_body_radps.data(), sizeof(double) * 3) == 0 &&
+           std::memcmp(x.omega_body_radps.data(), y.omega_body_radps.data(), sizeof(double) * 3) ==
+               0 &&
            std::memcmp(x.motor_thrust_n.data(), y.motor_thrust_n.data(), sizeof(double) * 4) == 0 &&
            std::memcmp(&x.energy_j, &y.energy_j, sizeof(double)) == 0 &&
            std::memcmp(x.wind_world_mps.data(), y.wind_world_mps.data(), sizeof(double) * 3) == 0;

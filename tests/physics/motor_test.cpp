@@ -1,15 +1,17 @@
 // Motor curves (the paper's Table I fit), the rotor lag and the mixer.
 
+#include "skyrelay/physics/motor.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <skyrelay/common/rng.hpp>
-#include <skyrelay/physics/mixer.hpp>
-#include <skyrelay/physics/motor.hpp>
 #include <stdexcept>
 #include <string>
+
+#include "skyrelay/common/rng.hpp"
+#include "skyrelay/physics/mixer.hpp"
 
 namespace sp = skyrelay::physics;
 
@@ -29,7 +31,8 @@ struct PaperRow {
   double c1, c2, c3;
 };
 // Table I of the paper, typed in here independently of the motor files.
-constexpr PaperRow kTableI[] = {{"MN505S_KV320", 4.0, 86.0, -21.2}, {"AT4130_KV230", 10.5, -46.0, 744.0}};
+constexpr PaperRow kTableI[] = {{"MN505S_KV320", 4.0, 86.0, -21.2},
+                                {"AT4130_KV230", 10.5, -46.0, 744.0}};
 
 }  // namespace
 
@@ -76,7 +79,8 @@ TEST(Motor, UnknownMotorNameListsAvailableOnes) {
 TEST(Motor, TabulatedFitIsExactBetweenNodes) {
   const sp::PaperPowerFit fit{10.5, -46.0, 744.0, 9.8, 4};
   const auto curve = sp::MotorCurve::tabulate_fit("x", "test", fit, 41.65, 3.0);
-  for (double t = 0.0; t < 41.65; t += 0.37) EXPECT_NEAR(curve.power_w(t), fit.per_motor_power_w(t), 1e-9);
+  for (double t = 0.0; t < 41.65; t += 0.37)
+    EXPECT_NEAR(curve.power_w(t), fit.per_motor_power_w(t), 1e-9);
 }
 
 TEST(Motor, MotorLagIsFirstOrder) {

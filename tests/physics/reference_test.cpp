@@ -1,11 +1,13 @@
 // The flyable reference through the planner's slot waypoints.
 
+#include "skyrelay/physics/reference.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <skyrelay/common/rng.hpp>
-#include <skyrelay/physics/reference.hpp>
 #include <vector>
+
+#include "skyrelay/common/rng.hpp"
 
 namespace sp = skyrelay::physics;
 using Eigen::Vector3d;

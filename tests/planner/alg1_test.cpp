@@ -1,1 +1,87 @@
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "detail.hpp"
+#include "planner_fixture.hpp"
+#include "skyrelay/planner/sca.hpp"
+#include "skyrelay/planner/trajectory.hpp"
+
+namespace skyrelay::planner {
+namespace {
+
+TEST(Alg1, FastSearchFindsTheMaximumOfNearUnimodalFunctions) {
+  for (int peak : {12, 57, 140, 199}) {
+    auto f = [&](int n) {
+      return 100.0 - std::abs(n - peak) * 0.7 + 0.05 * std::sin(3.0 * n);  // small ripples
+    };
+    std::map<int, double> fast, full;
+    const int a = detail::search_slots(10, 200, NSearch::fast, f, fast);
+    const int b = detail::search_slots(10, 200, NSearch::exhaustive, f, full);
+    EXPECT_EQ(a, b) << peak;
+    EXPECT_LT(fast.size(), 40u);
+    EXPECT_EQ(full.size(), 191u);
+  }
+}
+
+TEST(Alg1, ImprovesOnItsInitialTrajectoriesAndFillsTheTraces) {
+  const Problem pr = testing::small_fdr_problem();
+  PlannerOptions o;
+  o.algorithm = Algorithm::alg1;
+  o.n_search = NSearch::exhaustive;
+  o.outer_iterations = 4;
+  o.inner_iterations = 6;
+  const Plan p = make_plan(pr, o);
+  EXPECT_EQ(p.summary.algorithm, "alg1");
+  EXPECT_GT(p.summary.r_min_bits, 0.0);
+  EXPECT_LE(p.summary.energy_j, pr.power.battery_j);
+  EXPECT_EQ(trajectory_violation(pr, p.position_m, p.served_gn), "");
+  ASSERT_FALSE(p.iterations_r_min_bits.empty());
+  for (std::size_t i = 1; i < p.iterations_r_min_bits.size(); ++i) {
+    EXPECT_GE(p.iterations_r_min_bits[i], p.iterations_r_min_bits[i - 1]);
+  }
+  EXPECT_NEAR(p.iterations_r_min_bits.back(), p.summary.r_min_bits, 1e-6);
+  EXPECT_EQ(p.n_sweep_slots.size(),
+            static_cast<std::size_t>(p.summary.max_slots - 2 + 1) -
+                static_cast<std::size_t>(std::max(p.summary.min_slots, 2) - 2));
+  // Better than or equal to every benchmark initial trajectory at the chosen N.
+  for (Shape s : {Shape::hover, Shape::circle, Shape::rhombus, Shape::spiral}) {
+    const Plan b = benchmark_plan(pr, s, p.summary.slots, ScheduleKind::optimal, o.milp);
+    EXPECT_GE(p.summary.r_min_bits, b.summary.r_min_bits - 1e-6) << to_string(s);
+  }
+  EXPECT_FALSE(p.summary.termination.empty());
+  EXPECT_GE(p.summary.wall_time_s, 0.0);
+
+  // The fast search reaches the exhaustive sweep's best N (or one as good).
+  o.n_search = NSearch::fast;
+  const Plan f = make_plan(pr, o);
+  EXPECT_GE(f.summary.r_min_bits, 0.99 * p.summary.r_min_bits);
+  EXPECT_LE(f.summary.candidates, p.summary.candidates);
+}
+
+TEST(Alg1, InfeasibleRequestsThrowPlanError) {
+  PlannerOptions o;
+  o.algorithm = Algorithm::alg1;
+  Problem tiny = testing::small_fdr_problem(1.0);  // one hover slot: no flight fits
+  try {
+    make_plan(tiny, o);
+    ADD_FAILURE() << "expected PlanError";
+  } catch (const PlanError& e) {
+    EXPECT_NE(std::string(e.what()).find("battery"), std::string::npos) << e.what();
+  }
+  Problem far = testing::small_fdr_problem();
+  far.gn_world_m.push_back({370.0, -370.0, 0.0});
+  far.area_side_m = 200.0;  // the area ends long before that GN's service region
+  try {
+    make_plan(far, o);
+    ADD_FAILURE() << "expected PlanError";
+  } catch (const PlanError& e) {
+    EXPECT_NE(std::string(e.what()).find("GN 3"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find("nan"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace skyrelay::planner

@@ -1,1 +1,139 @@
+#include "skyrelay/planner/sca.hpp"
+
 #include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "planner_fixture.hpp"
+#include "sca_model.hpp"
+#include "skyrelay/common/rng.hpp"
+#include "skyrelay/planner/trajectory.hpp"
+
+namespace skyrelay::planner {
+namespace {
+
+void check_gradients(const Problem& pr, const ScaOptions& opt) {
+  const Plan init = benchmark_plan(pr, Shape::rhombus, 24, ScheduleKind::optimal);
+  const detail::ScaSubproblem sub(pr, init.position_m, init.served_gn, opt);
+  const int n = sub.dimension(), m = sub.constraint_count();
+  ASSERT_GT(n, 1);
+  std::vector<double> lo, hi;
+  sub.bounds(lo, hi);
+  Rng rng(5);
+  std::vector<double> x = sub.start();
+  for (int i = 0; i + 1 < n; ++i)
+    x[static_cast<std::size_t>(i)] =
+        0.5 * rng.uniform(lo[static_cast<std::size_t>(i)], hi[static_cast<std::size_t>(i)]);
+  std::vector<double> c(static_cast<std::size_t>(m)), jac(static_cast<std::size_t>(m * n));
+  sub.constraints(x.data(), c.data(), jac.data());
+  const double h = 1e-6;
+  std::vector<double> cp(c.size()), cm(c.size());
+  for (int j = 0; j < n; ++j) {
+    std::vector<double> xp = x, xm = x;
+    xp[static_cast<std::size_t>(j)] += h;
+    xm[static_cast<std::size_t>(j)] -= h;
+    sub.constraints(xp.data(), cp.data(), nullptr);
+    sub.constraints(xm.data(), cm.data(), nullptr);
+    for (int i = 0; i < m; ++i) {
+      const double fd =
+          (cp[static_cast<std::size_t>(i)] - cm[static_cast<std::size_t>(i)]) / (2 * h);
+      const double an = jac[static_cast<std::size_t>(i * n + j)];
+      EXPECT_NEAR(an, fd, 1e-5 * std::max(1.0, std::abs(fd))) << "row " << i << " var " << j;
+    }
+  }
+  std::vector<double> g(static_cast<std::size_t>(n));
+  sub.objective(x.data(), g.data());
+  EXPECT_DOUBLE_EQ(g.back(), -1.0);
+}
+
+TEST(Sca, GradientsMatchFiniteDifferencesFdr) {
+  ScaOptions opt;
+  opt.control_points = 8;
+  check_gradients(testing::small_fdr_problem(), opt);
+  opt.rate_bound = RateBound::high_snr;
+  check_gradients(testing::small_fdr_problem(), opt);
+}
+
+TEST(Sca, GradientsMatchFiniteDifferencesRis) {
+  Problem pr = testing::small_fdr_problem();
+  pr.link.payload = radio::Payload::ris;
+  pr.link.params.noise_power_w = std::pow(10.0, -11.4) * 1e-3;  // -114 dBm
+  pr.link.ris.elements = 1400;
+  ScaOptions opt;
+  opt.control_points = 8;
+  check_gradients(pr, opt);
+}
+
+TEST(Sca, SurrogateIsTightAtTheCurrentPointAndBelowTheTruth) {
+  const Problem pr = testing::small_fdr_problem();
+  const Plan init = benchmark_plan(pr, Shape::circle, 24, ScheduleKind::optimal);
+  ScaOptions opt;
+  opt.softmin_sharpness = 1e4;
+  const detail::ScaSubproblem sub(pr, init.position_m, init.served_gn, opt);
+  std::vector<double> x = sub.start();
+  EXPECT_NEAR(sub.surrogate_bits(x.data()).minCoeff(), init.summary.r_min_bits,
+              1e-3 * init.summary.r_min_bits);
+  // Any move: the surrogate stays below the true bits (it is a global under-estimator).
+  Rng rng(11);
+  std::vector<double> lo, hi;
+  sub.bounds(lo, hi);
+  for (int trial = 0; trial < 5; ++trial) {
+    for (std::size_t i = 0; i + 1 < x.size(); ++i) x[i] = rng.uniform(lo[i], hi[i]);
+    const auto q = sub.positions(x.data());
+    const Eigen::VectorXd sur = sub.surrogate_bits(x.data());
+    Plan p = init;
+    p.position_m = q;
+    evaluate_plan(pr, p);
+    // Only where the threshold rows hold does the bound apply; check slot-wise instead.
+    std::vector<double> c(static_cast<std::size_t>(sub.constraint_count()));
+    sub.constraints(x.data(), c.data(), nullptr);
+    bool c7_ok = true;
+    for (std::size_t i = static_cast<std::size_t>(pr.gn_world_m.size()) + q.size(); i < c.size();
+         ++i) {
+      c7_ok = c7_ok && c[i] <= 0.0;
+    }
+    if (!c7_ok) continue;
+    for (Eigen::Index k = 0; k < sur.size(); ++k) EXPECT_LE(sur[k], p.gn_bits[k] + 1e-6);
+  }
+}
+
+TEST(Sca, StepsNeverLowerTheTrueRminAndStayFeasible) {
+  const Problem pr = testing::small_fdr_problem();
+  for (Shape s : {Shape::hover, Shape::circle, Shape::spiral}) {
+    const Plan init = benchmark_plan(pr, s, 22, ScheduleKind::optimal);
+    const ScaResult r = sca_trajectory(pr, init.position_m, init.served_gn, 10, ScaOptions{});
+    EXPECT_GE(r.r_min_bits, init.summary.r_min_bits) << to_string(s);
+    double last = init.summary.r_min_bits;
+    for (const ScaStepReport& st : r.trace) {
+      EXPECT_GE(st.r_min_after_bits, st.r_min_before_bits);
+      EXPECT_GE(st.r_min_before_bits, last);
+      last = st.r_min_after_bits;
+    }
+    EXPECT_EQ(trajectory_violation(pr, r.position_m, init.served_gn), "") << to_string(s);
+    EXPECT_NEAR(r.r_min_bits, true_r_min_bits(pr, r.position_m, init.served_gn), 1e-9);
+    EXPECT_FALSE(r.termination.empty());
+  }
+}
+
+TEST(Sca, ImprovesTheSpiralBenchmark) {
+  // With P_u fixed at the Remark 1 value of the previous iterate (the paper's PQ.4-FDR),
+  // a hover above the BS is a fixed point (both hop bounds cannot rise together), so
+  // the test starts from the spiral, whose waypoints are off the GN-BS segments.
+  const Problem pr = testing::small_fdr_problem();
+  const Plan init = benchmark_plan(pr, Shape::spiral, 22, ScheduleKind::optimal);
+  ASSERT_GT(init.summary.r_min_bits, 0.0);
+  const ScaResult r = sca_trajectory(pr, init.position_m, init.served_gn, 20, ScaOptions{});
+  EXPECT_GT(r.r_min_bits, init.summary.r_min_bits);
+  EXPECT_GT(r.steps, 0);
+}
+
+TEST(Sca, RejectsAnInfeasibleStart) {
+  const Problem pr = testing::small_fdr_problem();
+  const Plan init = benchmark_plan(pr, Shape::circle, 20, ScheduleKind::benchmark);
+  auto q = init.position_m;
+  q[5].x() += 500.0;  // a jump beyond v_max
+  EXPECT_THROW(sca_trajectory(pr, q, init.served_gn, 3, ScaOptions{}), PlanError);
+}
+
+}  // namespace
+}  // namespace skyrelay::planner

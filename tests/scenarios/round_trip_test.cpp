@@ -72,11 +72,39 @@ std::vector<std::string> differing_fields(const Scenario& a, const Scenario& b) 
   SKYRELAY_COMPARE(physics.engine);
   SKYRELAY_COMPARE(physics.step_s);
   SKYRELAY_COMPARE(physics.log_rate_hz);
+  SKYRELAY_COMPARE(environment.wind_direction_deg);
+  SKYRELAY_COMPARE(environment.turbulence);
+  SKYRELAY_COMPARE(environment.turbulence_w20_mps);
+  SKYRELAY_COMPARE(planner.init);
+  SKYRELAY_COMPARE(planner.n_search);
+  SKYRELAY_COMPARE(planner.milp_time_limit_s);
+  SKYRELAY_COMPARE(planner.milp_relative_gap);
+  SKYRELAY_COMPARE(physics.controller_rate_hz);
+  SKYRELAY_COMPARE(physics.motor_time_constant_s);
+  SKYRELAY_COMPARE(physics.yaw_moment_coefficient_m);
+  SKYRELAY_COMPARE(physics.frame_height_m);
+  SKYRELAY_COMPARE(physics.rotor_drag_coefficient_spm);
+  SKYRELAY_COMPARE(physics.inflow_model);
+  SKYRELAY_COMPARE(physics.rotor_radius_m);
+  SKYRELAY_COMPARE(physics.max_reference_accel_mps2);
+  SKYRELAY_COMPARE(physics.gain_position_1ps2);
+  SKYRELAY_COMPARE(physics.gain_velocity_1ps);
+  SKYRELAY_COMPARE(physics.gain_integral_1ps3);
+  SKYRELAY_COMPARE(physics.gain_attitude_1ps2);
+  SKYRELAY_COMPARE(physics.gain_rate_1ps);
+  SKYRELAY_COMPARE(physics.max_tilt_deg);
+  SKYRELAY_COMPARE(render.enabled);
+  SKYRELAY_COMPARE(render.camera);
+  SKYRELAY_COMPARE(render.width_px);
+  SKYRELAY_COMPARE(render.height_px);
+  SKYRELAY_COMPARE(render.fps);
+  SKYRELAY_COMPARE(render.speed);
+  SKYRELAY_COMPARE(render.video);
 #undef SKYRELAY_COMPARE
   return out;
 }
 
-constexpr std::size_t kFieldCount = 53;
+constexpr std::size_t kFieldCount = 81;
 
 void expect_same(const Scenario& a, const Scenario& b) {
   const auto differ = differing_fields(a, b);
@@ -143,9 +171,37 @@ Scenario every_field_changed() {
   s.planner.slot_s = 0.5;
   s.planner.outer_iterations = 5;
   s.planner.inner_iterations = 6;
-  s.physics.engine = "bullet";
+  s.physics.engine = "kinematic";
   s.physics.step_s = 2e-3;
   s.physics.log_rate_hz = 50.0;
+  s.environment.wind_direction_deg = 45.5;
+  s.environment.turbulence = true;
+  s.environment.turbulence_w20_mps = 5.5;
+  s.planner.init = "spiral";
+  s.planner.n_search = "exhaustive";
+  s.planner.milp_time_limit_s = 2.5;
+  s.planner.milp_relative_gap = 0.01;
+  s.physics.controller_rate_hz = 250.0;
+  s.physics.motor_time_constant_s = 0.03;
+  s.physics.yaw_moment_coefficient_m = 0.02;
+  s.physics.frame_height_m = 0.2;
+  s.physics.rotor_drag_coefficient_spm = 0.01;
+  s.physics.inflow_model = true;
+  s.physics.rotor_radius_m = 0.2;
+  s.physics.max_reference_accel_mps2 = 3.5;
+  s.physics.gain_position_1ps2 = 5.0;
+  s.physics.gain_velocity_1ps = 4.0;
+  s.physics.gain_integral_1ps3 = 0.25;
+  s.physics.gain_attitude_1ps2 = 100.0;
+  s.physics.gain_rate_1ps = 15.0;
+  s.physics.max_tilt_deg = 45.0;
+  s.render.enabled = true;
+  s.render.camera = "top";
+  s.render.width_px = 640;
+  s.render.height_px = 360;
+  s.render.fps = 25.0;
+  s.render.speed = 5.0;
+  s.render.video = "none";
   return s;
 }
 
@@ -236,7 +292,35 @@ TEST(ScenarioRoundTrip, ToYamlWritesEveryKeyInNestedSections) {
                                          "planner.inner_iterations",
                                          "physics.engine",
                                          "physics.step_s",
-                                         "physics.log_rate_hz"};
+                                         "physics.log_rate_hz",
+                                         "environment.wind_direction_deg",
+                                         "environment.turbulence",
+                                         "environment.turbulence_w20_mps",
+                                         "planner.init",
+                                         "planner.n_search",
+                                         "planner.milp_time_limit_s",
+                                         "planner.milp_relative_gap",
+                                         "physics.controller_rate_hz",
+                                         "physics.motor_time_constant_s",
+                                         "physics.yaw_moment_coefficient_m",
+                                         "physics.frame_height_m",
+                                         "physics.rotor_drag_coefficient_spm",
+                                         "physics.inflow_model",
+                                         "physics.rotor_radius_m",
+                                         "physics.max_reference_accel_mps2",
+                                         "physics.gain_position_1ps2",
+                                         "physics.gain_velocity_1ps",
+                                         "physics.gain_integral_1ps3",
+                                         "physics.gain_attitude_1ps2",
+                                         "physics.gain_rate_1ps",
+                                         "physics.max_tilt_deg",
+                                         "render.enabled",
+                                         "render.camera",
+                                         "render.width_px",
+                                         "render.height_px",
+                                         "render.fps",
+                                         "render.speed",
+                                         "render.video"};
   std::size_t leaves = 0;
   for (const auto& section : root) leaves += section.second.IsMap() ? section.second.size() : 1;
   EXPECT_EQ(leaves, keys.size());

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "skyrelay/planner/plan.hpp"
+#include "skyrelay/scenarios/scenario.hpp"
 
 namespace skyrelay::cosim {
 
@@ -27,6 +28,7 @@ struct FlightSample {
   std::array<double, 4> motor_thrust_n{};
   std::array<double, 4> motor_power_w{};
   bool battery_depleted = false;
+  double depleted_at_s = -1.0;  ///< when the battery emptied, -1 while it lasts
 };
 
 class FlightEngine {
@@ -40,7 +42,17 @@ class FlightEngine {
   virtual const FlightSample& state() const = 0;
   /// Advances by one step of step_s.
   virtual void step() = 0;
+  /// When the flight ends (touch-down at the start point), s. The kinematic playback takes
+  /// exactly N delta_t; a rigid body may take longer where the plan is not flyable as timed.
+  virtual double duration_s() const = 0;
+  /// The plan slot being flown at time t (whose GN is served then), in [0, N).
+  virtual int slot_at(double t_s) const = 0;
 };
+
+/// The engine that physics.engine names, flying `plan` (which must outlive it).
+/// Throws scenarios::ScenarioError for an engine this build does not have.
+std::unique_ptr<FlightEngine> make_flight_engine(const scenarios::Scenario& scenario,
+                                                 const planner::Plan& plan);
 
 /// Plays the plan back exactly: during slot n (t in [n dt, (n+1) dt)) the UAV moves
 /// in a straight line at constant speed from q[n-1] to q[n] (q[-1] := q[N-1], closed
@@ -52,6 +64,8 @@ class KinematicFlight final : public FlightEngine {
   bool rigid_body() const override { return false; }
   const FlightSample& state() const override { return state_; }
   void step() override;
+  double duration_s() const override;
+  int slot_at(double t_s) const override;
 
   /// Position, velocity and power of the playback at time t (stateless).
   static FlightSample sample_at(const planner::Plan& plan, double t_s);

@@ -22,7 +22,7 @@ class H5Error : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Layout of one dataset. dims.size() is the rank (1 or 2, row-major).
+/// Layout of one dataset. dims.size() is the rank (1 to 8, row-major).
 struct DatasetSpec {
   std::vector<std::uint64_t> dims;
   std::string units;         ///< written as the `units` attribute ("1" for dimensionless)
@@ -42,6 +42,13 @@ class H5Writer {
   /// data.size() must equal the product of spec.dims.
   void write(const std::string& path, std::span<const double> data, const DatasetSpec& spec);
   void write(const std::string& path, std::span<const std::int32_t> data, const DatasetSpec& spec);
+  void write(const std::string& path, std::span<const std::uint64_t> data, const DatasetSpec& spec);
+  /// Fixed-length UTF-8 strings, padded to the longest (h5py reads bytes; MATLAB char).
+  void write_strings(const std::string& path, std::span<const std::string> data,
+                     const DatasetSpec& spec);
+  /// Makes the rank-1 dataset `scale_path` a dimension scale (named by its last path
+  /// component) and attaches it to dimension `dim` of `dataset_path` (HDF5 DS API).
+  void attach_scale(const std::string& dataset_path, unsigned dim, const std::string& scale_path);
 
   /// Attributes on a group or dataset ("/" for the root); the object must exist
   /// (groups are created on demand).
@@ -71,6 +78,9 @@ class H5Reader {
   std::vector<std::uint64_t> dims(const std::string& path) const;
   std::vector<double> read_double(const std::string& path) const;
   std::vector<std::int32_t> read_int(const std::string& path) const;
+  std::vector<std::uint64_t> read_uint64(const std::string& path) const;
+  /// A fixed- or variable-length string dataset, padding dropped.
+  std::vector<std::string> read_strings(const std::string& path) const;
   bool has_attr(const std::string& object_path, const std::string& name) const;
   double attr_double(const std::string& object_path, const std::string& name) const;
   std::int64_t attr_int(const std::string& object_path, const std::string& name) const;

@@ -10,6 +10,8 @@
 //   /sim         time_s (T), position_m, velocity_mps, reference_position_m (T,3),
 //                power_w, energy_j (T); rigid body: attitude_wxyz (T,4),
 //                body_rate_radps (T,3), motor_thrust_n, motor_power_w (T,4)
+//   /validation  slot_energy_sim_j (N), slot_energy_model_j (N); attrs energy_sim_j,
+//                energy_model_j, rel_error (sim vs model), power_model
 //   /radio       served_gn (T), snr_db (T, NaN when idle), rate_bps, relay_power_w (T),
 //                gn_bits (K); attr r_min_bits
 

@@ -40,10 +40,12 @@ struct RunRecord {
   std::string payload;  ///< "ris" | "fdr"
   planner::Plan plan;
   std::string engine;   ///< flight engine name
+  std::string power_model;  ///< planner.power_model the plan was priced with
   bool rigid_body = false;
   Trace trace;
   Eigen::VectorXd flown_gn_bits;  ///< bits delivered in the flight, integrated every step (K)
   double flown_r_min_bits = 0.0;
+  std::vector<double> slot_energy_flown_j;  ///< energy drawn while flying each slot (N)
   double flown_energy_j = 0.0;
   double flight_time_s = 0.0;
   double battery_j = 0.0;
@@ -54,6 +56,11 @@ struct RunRecord {
 
 /// Runs a scenario end to end. Throws planner::PlanError if it cannot be planned.
 RunRecord run(const scenarios::Scenario& scenario);
+
+/// Flies a given plan (its positions, schedule and slot powers filled, e.g. by
+/// planner::evaluate_plan) with the scenario's engine, radio every step. run() is
+/// make_plan followed by this.
+RunRecord fly_plan(const scenarios::Scenario& scenario, planner::Plan plan);
 
 /// One-line-per-item human summary (what `skyrelay run` and `skyrelay info` print).
 std::string summary_text(const RunRecord& r);

@@ -4,7 +4,8 @@
 
 #include <Eigen/Core>
 #include <cstdint>
-#include <skyrelay/common/rng.hpp>
+
+#include "skyrelay/common/rng.hpp"
 
 namespace skyrelay::physics {
 
@@ -30,9 +31,9 @@ Eigen::Vector3d rotor_drag_body_n(const Eigen::Vector3d& v_rel_body_mps, double 
 /// descent faster than about v_h (vortex ring state) momentum theory does not hold and the result
 /// is only indicative; the flights simulated here are level or gently climbing.
 struct MomentumInflow {
-  double hover_induced_mps = 0.0;  ///< v_h
-  double induced_mps = 0.0;        ///< v_i
-  double ideal_power_w = 0.0;      ///< T (V_c + v_i)
+  double hover_induced_mps = 0.0;    ///< v_h
+  double induced_mps = 0.0;          ///< v_i
+  double ideal_power_w = 0.0;        ///< T (V_c + v_i)
   double ideal_hover_power_w = 0.0;  ///< T v_h
 };
 MomentumInflow momentum_inflow(double thrust_n, double disc_area_m2, double air_density_kgpm3,
@@ -80,7 +81,7 @@ class DrydenTurbulence {
 
   Rng rng_;
   double w20_mps_;
-  Eigen::Vector3d u_axis_, v_axis_;  // horizontal gust axes in the world frame
+  Eigen::Vector3d u_axis_, v_axis_;      // horizontal gust axes in the world frame
   Eigen::Vector3d normalized_{0, 0, 0};  // gust components in units of sigma
   Eigen::Vector3d gust_world_mps_{0, 0, 0};
   bool has_spare_ = false;

@@ -3,7 +3,8 @@
 // of the reference acceleration and an integral on the position error.
 
 #include <Eigen/Core>
-#include <skyrelay/physics/reference.hpp>
+
+#include "skyrelay/physics/reference.hpp"
 
 namespace skyrelay::physics {
 

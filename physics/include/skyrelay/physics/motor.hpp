@@ -34,8 +34,8 @@ struct PaperPowerFit {
 /// node is clamped to it. The result is clamped at 0 W: a motor does not return energy (the
 /// MN505S fit is negative below 0.061 kg-force per motor).
 struct MotorCurve {
-  std::string name;    ///< e.g. "MN505S_KV320"
-  std::string source;  ///< where the numbers come from
+  std::string name;                    ///< e.g. "MN505S_KV320"
+  std::string source;                  ///< where the numbers come from
   std::vector<double> table_thrust_n;  ///< strictly increasing, per motor [N]
   std::vector<double> table_power_w;   ///< electrical power at each thrust [W]
   std::optional<PaperPowerFit> fit;    ///< the fit the table was sampled from, if any
@@ -63,7 +63,8 @@ struct MotorCurve {
 std::filesystem::path default_motor_dir();
 
 /// Names (file stems) of the *.yaml motor files in `dir`, sorted.
-std::vector<std::string> available_motor_names(const std::filesystem::path& dir = default_motor_dir());
+std::vector<std::string> available_motor_names(
+    const std::filesystem::path& dir = default_motor_dir());
 
 /// Reads a motor file (YAML: name, source, optional paper_fit, table of {thrust_n, power_w}).
 /// Throws std::runtime_error naming the file and the problem.

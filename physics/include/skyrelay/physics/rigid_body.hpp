@@ -28,7 +28,8 @@ class RigidBody {
 
   /// One Bullet step of dt_s with a force through the centre of mass [N, world] and a torque
   /// [N m, world] held over the step, plus gravity.
-  void step(double dt_s, const Eigen::Vector3d& force_world_n, const Eigen::Vector3d& torque_world_nm);
+  void step(double dt_s, const Eigen::Vector3d& force_world_n,
+            const Eigen::Vector3d& torque_world_nm);
 
   /// Sets the linear [m/s, world] and angular [rad/s, body] velocity.
   void set_velocity(const Eigen::Vector3d& v_world_mps, const Eigen::Vector3d& omega_body_radps);

@@ -7,10 +7,11 @@
 #include <array>
 #include <cstdint>
 #include <memory>
-#include <skyrelay/physics/aero.hpp>
-#include <skyrelay/physics/controller.hpp>
-#include <skyrelay/physics/reference.hpp>
-#include <skyrelay/physics/vehicle.hpp>
+
+#include "skyrelay/physics/aero.hpp"
+#include "skyrelay/physics/controller.hpp"
+#include "skyrelay/physics/reference.hpp"
+#include "skyrelay/physics/vehicle.hpp"
 
 namespace skyrelay::physics {
 
@@ -23,14 +24,14 @@ struct VehicleState {
   Eigen::Vector3d omega_body_radps = Eigen::Vector3d::Zero();
   std::array<double, 4> motor_thrust_n{};  ///< rotor order as in Mixer
   std::array<double, 4> motor_power_w{};   ///< electrical, per motor
-  double power_w = 0.0;         ///< motors + payload + navigation [W]
-  double energy_j = 0.0;        ///< integral of power_w since t = 0 (trapezoidal)
-  double motor_energy_j = 0.0;  ///< the motors' share of energy_j
-  double state_of_charge = 1.0; ///< 1 - energy / battery, >= 0
+  double power_w = 0.0;                    ///< motors + payload + navigation [W]
+  double energy_j = 0.0;                   ///< integral of power_w since t = 0 (trapezoidal)
+  double motor_energy_j = 0.0;             ///< the motors' share of energy_j
+  double state_of_charge = 1.0;            ///< 1 - energy / battery, >= 0
   bool battery_depleted = false;
   double depletion_time_s = -1.0;  ///< when energy reached the battery, -1 before that
-  Eigen::Vector3d p_ref_world_m = Eigen::Vector3d::Zero();  ///< reference at t_s
-  Eigen::Vector3d wind_world_mps = Eigen::Vector3d::Zero(); ///< mean + gust at t_s
+  Eigen::Vector3d p_ref_world_m = Eigen::Vector3d::Zero();   ///< reference at t_s
+  Eigen::Vector3d wind_world_mps = Eigen::Vector3d::Zero();  ///< mean + gust at t_s
 };
 
 /// Time base: physics steps of model.physics_step_s (default 1 kHz); the controller runs every
@@ -45,7 +46,9 @@ struct VehicleState {
 ///
 /// Start: at the reference's initial point, at rest, level, motors already at hover thrust.
 /// When the integrated energy reaches model.battery_energy_j the step is the last one:
-/// depletion_time_s is interpolated inside it and step() does nothing afterwards.
+/// depletion_time_s is interpolated inside it (energy is quadratic over a step), step() does
+/// nothing afterwards, and energy_j keeps the full last step (at most one step's energy over).
+/// Turbulence draws from skyrelay::Rng seeded with derive_seed(seed, 0).
 ///
 /// Determinism: the same model, gains, wind, reference and seed give bit-identical states.
 class Simulator {

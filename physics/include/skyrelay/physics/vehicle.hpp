@@ -4,32 +4,33 @@
 
 #include <Eigen/Core>
 #include <optional>
-#include <skyrelay/physics/motor.hpp>
+
+#include "skyrelay/physics/motor.hpp"
 
 namespace skyrelay::physics {
 
 struct VehicleModel {
   // Mass and geometry.
-  double frame_mass_kg = 3.25;    ///< U_w: frame with its battery (MODEL_NOTES)
-  double payload_mass_kg = 0.0;   ///< RIS elements or FDR antennas (R_w)
-  double frame_side_m = 0.5;      ///< square frame; rotors at its corners (arm = side / sqrt 2)
-  double frame_height_m = 0.15;   ///< box height, for the inertia only
+  double frame_mass_kg = 3.25;   ///< U_w: frame with its battery (MODEL_NOTES)
+  double payload_mass_kg = 0.0;  ///< RIS elements or FDR antennas (R_w)
+  double frame_side_m = 0.5;     ///< square frame; rotors at its corners (arm = side / sqrt 2)
+  double frame_height_m = 0.15;  ///< box height, for the inertia only
   /// Principal moments [kg m^2] about body x, y, z. Unset: a uniform box frame_side x
   /// frame_side x frame_height of the total mass.
   std::optional<Eigen::Vector3d> inertia_diag_kgm2;
 
   // Rotors.
-  double max_thrust_n = 17.0 * 9.8;        ///< T_max, all four rotors together
-  double motor_time_constant_s = 0.05;     ///< first-order thrust lag of each rotor
-  double yaw_moment_coefficient_m = 0.016; ///< reaction torque per newton of thrust
-  double rotor_radius_m = 0.19;            ///< 15-inch propeller; used by the inflow model only
-  MotorCurve motor;                        ///< electrical power of one motor vs its thrust
+  double max_thrust_n = 17.0 * 9.8;         ///< T_max, all four rotors together
+  double motor_time_constant_s = 0.05;      ///< first-order thrust lag of each rotor
+  double yaw_moment_coefficient_m = 0.016;  ///< reaction torque per newton of thrust
+  double rotor_radius_m = 0.19;             ///< 15-inch propeller; used by the inflow model only
+  MotorCurve motor;                         ///< electrical power of one motor vs its thrust
 
   // Aerodynamics.
-  double drag_coefficient = 0.005;         ///< C_d (Table I)
-  double frame_area_m2 = 0.25;             ///< A_UAV (Table I), used in every direction
-  double air_density_kgpm3 = 1.225;        ///< rho_a
-  double rotor_drag_coefficient_spm = 0.0; ///< linear rotor drag, see rotor_drag_body_n()
+  double drag_coefficient = 0.005;          ///< C_d (Table I)
+  double frame_area_m2 = 0.25;              ///< A_UAV (Table I), used in every direction
+  double air_density_kgpm3 = 1.225;         ///< rho_a
+  double rotor_drag_coefficient_spm = 0.0;  ///< linear rotor drag, see rotor_drag_body_n()
   /// Off (default): motor power is the motor curve of thrust alone, the paper's assumption.
   /// On: the curve is read as the hover characteristic and the change of ideal induced power
   /// with airspeed is added, P = max(0, P_curve(T) - (T v_h - T (V_c + v_i)) / inflow_efficiency)
@@ -40,8 +41,8 @@ struct VehicleModel {
   double inflow_efficiency = 0.5;
 
   // Electrical.
-  double payload_power_w = 0.0;     ///< P_c,d: RIS or FDR consumption
-  double navigation_power_w = 0.0;  ///< P_tr
+  double payload_power_w = 0.0;             ///< P_c,d: RIS or FDR consumption
+  double navigation_power_w = 0.0;          ///< P_tr
   double battery_energy_j = 45.0 * 3600.0;  ///< B_c (45 Wh)
 
   // Environment and integration.

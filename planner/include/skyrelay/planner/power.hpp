@@ -23,6 +23,10 @@ MotorFit motor_mn505s_kv320();
 /// T-MOTOR AT4130 KV230 (Table I; the paper's FDR motors).
 MotorFit motor_at4130_kv230();
 
+/// Which analytic model prices a slot's thrust: the paper's eqs. (17)-(20), or the
+/// physics-consistent kinematic model below.
+enum class PowerModelKind { paper, kinematic };
+
 /// Everything the analytic power model needs. Immutable per scenario.
 struct PowerParams {
   MotorFit motor;
@@ -43,6 +47,9 @@ struct PowerParams {
   double navigation_power_w = 0.0;   ///< P_tr
   double battery_j = 45.0 * 3600.0;  ///< B_c
   double slot_s = 1.0;               ///< delta_t
+  /// planner.power_model: what evaluate_plan() prices slots with. The SCA's energy
+  /// constraint is the paper model's (Algorithm 1 with `kinematic` is refused).
+  PowerModelKind model = PowerModelKind::paper;
 };
 
 /// Wind-drag weight D_w, eq. (19), kg.
@@ -56,10 +63,6 @@ double thrust_power_w(const PowerParams& p, double speed_mps);
 /// Power of one slot, eq. (14): P_th + P_c,d + P_tr, with the FDR's transmit
 /// power relay_power_w of that slot (0 for an idle relay or the RIS).
 double slot_power_w(const PowerParams& p, double speed_mps, double relay_power_w);
-
-/// Which analytic model prices a slot's thrust: the paper's eqs. (17)-(20), or the
-/// physics-consistent kinematic model below.
-enum class PowerModelKind { paper, kinematic };
 
 /// Kinematic thrust weight of a body with acceleration a and velocity v (world frame):
 /// the thrust vector the rotors must produce, T = m (a - g) - F_drag(v - wind), with

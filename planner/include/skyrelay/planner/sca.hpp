@@ -13,10 +13,9 @@
 // it is accepted only if it is feasible and does not lower the true r_min (it is
 // shortened by halving otherwise), so r_min never decreases along the SCA.
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "skyrelay/planner/plan.hpp"
 
@@ -24,12 +23,12 @@ namespace skyrelay::planner {
 
 struct ScaStepReport {
   double r_min_before_bits = 0.0;
-  double r_min_after_bits = 0.0;   ///< true r_min after the accepted step (= before if rejected)
-  double surrogate_bits = 0.0;     ///< optimum of the convex subproblem
-  double step_fraction = 0.0;      ///< accepted fraction of the subproblem's move (0: rejected)
-  int evaluations = 0;             ///< NLopt evaluations
+  double r_min_after_bits = 0.0;  ///< true r_min after the accepted step (= before if rejected)
+  double surrogate_bits = 0.0;    ///< optimum of the convex subproblem
+  double step_fraction = 0.0;     ///< accepted fraction of the subproblem's move (0: rejected)
+  int evaluations = 0;            ///< NLopt evaluations
   double wall_time_s = 0.0;
-  std::string solver_result;       ///< NLopt's return code
+  std::string solver_result;  ///< NLopt's return code
 };
 
 struct ScaResult {

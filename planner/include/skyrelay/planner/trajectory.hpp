@@ -18,10 +18,9 @@
 // point above the BS (C1), so the speed of each of the N-1 moving slots is at most
 // path_length / ((N-1) delta_t).
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "skyrelay/planner/plan.hpp"
 #include "skyrelay/planner/schedule.hpp"
@@ -52,6 +51,6 @@ double battery_exact_size_m(const Problem& problem, Shape shape, int slots);
 /// schedule (benchmark, or optimal = PA.2 by MILP), evaluated. Throws PlanError if
 /// N slots do not fit the battery.
 Plan benchmark_plan(const Problem& problem, Shape shape, int slots, ScheduleKind schedule,
-                    const MilpOptions& milp = {});
+                    const MilpOptions& milp = {0.1, 1e-3});
 
 }  // namespace skyrelay::planner

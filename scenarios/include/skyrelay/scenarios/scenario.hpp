@@ -59,6 +59,9 @@ struct Scenario {
     double air_density_kgpm3 = 1.225;  ///< rho_a
     double wind_speed_mps = 2.5;       ///< v_a
     double gravity_mps2 = 9.8;         ///< g
+    double wind_direction_deg = 0.0;   ///< direction the mean wind blows towards, from +x
+    bool turbulence = false;           ///< seeded Dryden gusts on top of the mean wind
+    double turbulence_w20_mps = 7.7;   ///< wind speed at 20 ft setting the gust intensity
   } environment;
 
   struct Payload {
@@ -94,13 +97,41 @@ struct Scenario {
     double slot_s = 1.0;              ///< delta_t
     int outer_iterations = 20;        ///< iter_1
     int inner_iterations = 20;        ///< iter_2
+    std::string init = "best";        ///< alg1 start: hover | circle | rhombus | spiral | best
+    std::string n_search = "fast";    ///< fast | exhaustive search over N
+    double milp_time_limit_s = 0.1;   ///< CBC limit per PA.2 solve
+    double milp_relative_gap = 1e-3;  ///< CBC relative gap
   } planner;
 
   struct Physics {
-    std::string engine = "kinematic";  ///< kinematic playback of the plan
-    double step_s = 1e-3;              ///< simulation step; the radio is evaluated every step
-    double log_rate_hz = 100.0;        ///< decimation of the logged time series
+    std::string engine = "bullet";  ///< bullet rigid body, or kinematic playback of the plan
+    double step_s = 1e-3;           ///< simulation step; the radio is evaluated every step
+    double log_rate_hz = 100.0;     ///< decimation of the logged time series
+    double controller_rate_hz = 500.0;
+    double motor_time_constant_s = 0.05;     ///< first-order thrust lag per rotor
+    double yaw_moment_coefficient_m = 0.016; ///< rotor reaction torque per newton of thrust
+    double frame_height_m = 0.15;            ///< box height for the inertia
+    double rotor_drag_coefficient_spm = 0.0;  ///< k of F = -k (sum T) v_rel in the rotor plane, s/m
+    bool inflow_model = false;               ///< momentum-theory induced power vs airspeed
+    double rotor_radius_m = 0.19;            ///< used by the inflow model only
+    double max_reference_accel_mps2 = 4.0;   ///< the flyable reference's acceleration limit
+    double gain_position_1ps2 = 4.0;         ///< controller k_p (per unit mass)
+    double gain_velocity_1ps = 3.6;          ///< k_v
+    double gain_integral_1ps3 = 0.5;         ///< k_i
+    double gain_attitude_1ps2 = 144.0;       ///< k_R (per unit inertia)
+    double gain_rate_1ps = 16.8;             ///< k_omega
+    double max_tilt_deg = 57.3;              ///< commanded tilt limit
   } physics;
+
+  struct Render {
+    bool enabled = false;        ///< `skyrelay run` renders the flight into --out when true
+    std::string camera = "chase";  ///< chase | top | orbit
+    int width_px = 1280;
+    int height_px = 720;
+    double fps = 30.0;           ///< video frames per second
+    double speed = 10.0;         ///< flight seconds per video second
+    std::string video = "mp4";   ///< mp4 (H.264 via ffmpeg) | none (frames only)
+  } render;
 };
 
 /// Bad scenario input. what() names the source (file or --set), line, key and what

@@ -1,0 +1,226 @@
+#include "render_job.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <mutex>
+#include <thread>
+#include <utility>
+
+#ifdef SKYRELAY_HAVE_RENDER
+#include "skyrelay/cosim/replay.hpp"
+#include "skyrelay/render/renderer.hpp"
+#endif
+
+namespace skyrelay::app {
+
+#ifndef SKYRELAY_HAVE_RENDER
+
+bool render_available() {
+  return false;
+}
+
+int run_render_job(const RenderJob&, std::ostream& log) {
+  log << "skyrelay: rendering is unavailable: this skyrelay was built without OSMesa, FreeType "
+         "or libpng (install libosmesa6-dev libfreetype-dev libpng-dev and reconfigure)\n";
+  return 1;
+}
+
+#else
+
+namespace {
+
+/// PNG writing and video encoding on a second thread, so they overlap the next frame's
+/// rendering. One frame in flight keeps memory flat.
+class FrameSink {
+ public:
+  FrameSink(std::filesystem::path frames_dir, render::VideoEncoder* video)
+      : dir_(std::move(frames_dir)), video_(video), worker_([this] { loop(); }) {}
+  ~FrameSink() { close(); }
+
+  void push(long index, const render::Image& image) {
+    std::unique_lock lock(m_);
+    cv_.wait(lock, [&] { return queue_.size() < 2 || failed_; });
+    rethrow_locked();
+    queue_.push_back({index, image});
+    cv_.notify_all();
+  }
+  /// Drains and joins; rethrows the worker's error.
+  void close() {
+    {
+      std::lock_guard lock(m_);
+      done_ = true;
+      cv_.notify_all();
+    }
+    if (worker_.joinable()) worker_.join();
+    std::lock_guard lock(m_);
+    rethrow_locked();
+  }
+
+ private:
+  struct Item {
+    long index;
+    render::Image image;
+  };
+  void rethrow_locked() {
+    if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+  }
+  void loop() {
+    for (;;) {
+      Item item;
+      {
+        std::unique_lock lock(m_);
+        cv_.wait(lock, [&] { return !queue_.empty() || done_; });
+        if (queue_.empty()) return;
+        item = std::move(queue_.front());
+        queue_.pop_front();
+        cv_.notify_all();
+      }
+      try {
+        if (!dir_.empty()) {
+          char name[32];
+          std::snprintf(name, sizeof name, "frame_%06ld.png", item.index);
+          render::write_png((dir_ / name).string(), item.image);
+        }
+        if (video_ != nullptr) video_->add(item.image);
+      } catch (...) {
+        std::lock_guard lock(m_);
+        error_ = std::current_exception();
+        failed_ = true;
+        queue_.clear();
+        cv_.notify_all();
+        return;
+      }
+    }
+  }
+
+  std::filesystem::path dir_;
+  render::VideoEncoder* video_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::deque<Item> queue_;
+  bool done_ = false, failed_ = false;
+  std::exception_ptr error_;
+  std::thread worker_;  // last: starts after everything it uses exists
+};
+
+std::string still_name(const std::string& camera, double t_s) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "still_%s_%.1fs.png", camera.c_str(), t_s);
+  return buf;
+}
+
+}  // namespace
+
+bool render_available() {
+  return true;
+}
+
+int run_render_job(const RenderJob& job, std::ostream& log) {
+  const auto camera = render::parse_camera(job.camera);
+  if (!camera) {
+    log << "skyrelay: error: --camera: expected chase, top or orbit, got " << job.camera << "\n";
+    return 2;
+  }
+  if (!(job.fps > 0) || !(job.speed > 0)) {
+    log << "skyrelay: error: --fps and --speed must be > 0\n";
+    return 2;
+  }
+  if (job.video != "mp4" && job.video != "none") {
+    log << "skyrelay: error: --video: expected mp4 or none, got " << job.video << "\n";
+    return 2;
+  }
+  const cosim::Replay replay(job.log);
+  render::RenderOptions ro;
+  ro.width_px = job.width_px;
+  ro.height_px = job.height_px;
+  ro.camera = *camera;
+  ro.msaa_samples = job.msaa_samples;
+  ro.orbit_period_s = 20.0 * job.speed;  // one turn per 20 s of video
+  cosim::SceneOptions so;
+  so.rotor_rev_per_s = 2.2 / job.speed;  // about 2 turns per video second: visible, no aliasing
+  std::filesystem::create_directories(job.out_dir);
+
+  if (job.still_s) {
+    if (*job.still_s < replay.start_s() || *job.still_s > replay.end_s()) {
+      log << "skyrelay: error: --still " << *job.still_s << " is outside the flight ["
+          << replay.start_s() << ", " << replay.end_s() << "] s\n";
+      return 2;
+    }
+    render::Renderer renderer(ro);
+    const auto path = job.out_dir / still_name(job.camera, *job.still_s);
+    render::write_png(path.string(), renderer.render(replay.scene_at(*job.still_s, so)));
+    if (!job.quiet) log << "skyrelay: wrote " << path.string() << "\n";
+    return 0;
+  }
+
+  const double from = std::max(job.from_s.value_or(replay.start_s()), replay.start_s());
+  const double to = std::min(job.to_s.value_or(replay.end_s()), replay.end_s());
+  if (!(to >= from)) {
+    log << "skyrelay: error: empty time window [" << from << ", " << to << "] s (flight "
+        << replay.start_s() << " to " << replay.end_s() << " s)\n";
+    return 2;
+  }
+  const double step_s = job.speed / job.fps;  // flight time per frame
+  const long frames = static_cast<long>(std::floor((to - from) / step_s + 1e-9)) + 1;
+
+  const auto frames_dir = job.out_dir / "frames";
+  std::filesystem::create_directories(frames_dir);
+  for (const auto& e : std::filesystem::directory_iterator(frames_dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("frame_", 0) == 0 && e.path().extension() == ".png") {
+      std::filesystem::remove(e.path());
+    }
+  }
+  std::unique_ptr<render::VideoEncoder> video;
+  const auto video_path = job.out_dir / "flight.mp4";
+  if (job.video == "mp4") {
+    const std::string ffmpeg = render::VideoEncoder::find_ffmpeg();
+    if (ffmpeg.empty()) {
+      log << "skyrelay: note: ffmpeg not found on PATH: writing PNG frames only, no "
+          << video_path.filename().string() << "\n";
+    } else {
+      video = std::make_unique<render::VideoEncoder>(ffmpeg, video_path.string(), job.width_px,
+                                                     job.height_px, job.fps);
+    }
+  }
+  if (!job.quiet) {
+    log << "skyrelay: rendering " << frames << " frames (" << job.camera << ", " << job.width_px
+        << "x" << job.height_px << ", t " << from << " to " << to << " s at " << job.speed
+        << "x) -> " << job.out_dir.string() << "\n";
+  }
+  render::Renderer renderer(ro);
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    FrameSink sink(frames_dir, video.get());
+    long next_report = frames / 10;
+    for (long i = 0; i < frames; ++i) {
+      const double t = std::min(from + static_cast<double>(i) * step_s, to);
+      sink.push(i, renderer.render(replay.scene_at(t, so)));
+      if (!job.quiet && frames >= 50 && i + 1 >= next_report && i + 1 < frames) {
+        log << "skyrelay:   " << (100 * (i + 1)) / frames << " %\n";
+        next_report += frames / 10;
+      }
+    }
+    sink.close();
+  }
+  if (video) video->finish();
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!job.quiet) {
+    log << "skyrelay: wrote " << frames << " frames to " << frames_dir.string();
+    if (video) log << " and " << video_path.string();
+    char buf[64];
+    std::snprintf(buf, sizeof buf, " in %.1f s (%.1f frames/s)\n", wall_s,
+                  static_cast<double>(frames) / std::max(wall_s, 1e-9));
+    log << buf;
+  }
+  return 0;
+}
+
+#endif
+
+}  // namespace skyrelay::app

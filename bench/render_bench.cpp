@@ -1,0 +1,116 @@
+// Frames per second of the offscreen renderer at 1280x720 (chase camera) on a real run's
+// scenes: rendering only, with PNG writing, and with H.264 encoding through ffmpeg.
+// items_per_second = frames per second (real time: llvmpipe renders on its own threads).
+
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <memory>
+
+#include "skyrelay/cosim/log.hpp"
+#include "skyrelay/cosim/replay.hpp"
+#include "skyrelay/cosim/run.hpp"
+#include "skyrelay/render/renderer.hpp"
+#include "skyrelay/scenarios/scenario.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace skyrelay;
+
+const cosim::Replay& replay() {
+  static const std::unique_ptr<cosim::Replay> r = [] {
+    const fs::path dir =
+        fs::temp_directory_path() / ("skyrelay_render_bench_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const auto sc = scenarios::load_default_scenario(
+        {"physics.engine=kinematic", "physics.step_s=0.01", "physics.log_rate_hz=20"});
+    cosim::write_run_log(dir / "run.h5", cosim::run(sc));
+    auto out = std::make_unique<cosim::Replay>(dir / "run.h5");
+    fs::remove_all(dir);
+    return out;
+  }();
+  return *r;
+}
+
+render::RenderOptions options(const benchmark::State& state) {
+  render::RenderOptions o;
+  o.width_px = 1280;
+  o.height_px = 720;
+  o.camera = static_cast<render::CameraKind>(state.range(0));
+  o.msaa_samples = static_cast<int>(state.range(1));
+  return o;
+}
+
+void set_label(benchmark::State& state) {
+  state.SetLabel(std::string(render::camera_name(static_cast<render::CameraKind>(state.range(0)))) +
+                 ", msaa " + std::to_string(state.range(1)));
+}
+
+void BM_Render(benchmark::State& state) {
+  const auto& rp = replay();
+  render::Renderer r(options(state));
+  double t = rp.start_s();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(r.render(rp.scene_at(t)).rgb.data());
+    t = t + 0.33 > rp.end_s() ? rp.start_s() : t + 0.33;
+  }
+  state.SetItemsProcessed(state.iterations());
+  set_label(state);
+}
+
+void BM_RenderPng(benchmark::State& state) {
+  const auto& rp = replay();
+  render::Renderer r(options(state));
+  const std::string png = (fs::temp_directory_path() / "skyrelay_render_bench.png").string();
+  double t = rp.start_s();
+  for (auto _ : state) {
+    render::write_png(png, r.render(rp.scene_at(t)));
+    t = t + 0.33 > rp.end_s() ? rp.start_s() : t + 0.33;
+  }
+  fs::remove(png);
+  state.SetItemsProcessed(state.iterations());
+  set_label(state);
+}
+
+void BM_RenderEncode(benchmark::State& state) {
+  const std::string ffmpeg = render::VideoEncoder::find_ffmpeg();
+  if (ffmpeg.empty()) {
+    state.SkipWithError("ffmpeg not on PATH");
+    return;
+  }
+  const auto& rp = replay();
+  render::Renderer r(options(state));
+  const std::string mp4 = (fs::temp_directory_path() / "skyrelay_render_bench.mp4").string();
+  render::VideoEncoder video(ffmpeg, mp4, 1280, 720, 30.0);
+  double t = rp.start_s();
+  for (auto _ : state) {
+    video.add(r.render(rp.scene_at(t)));
+    t = t + 0.33 > rp.end_s() ? rp.start_s() : t + 0.33;
+  }
+  video.finish();  // after the timed loop: flushing the encoder's tail is not counted
+  fs::remove(mp4);
+  state.SetItemsProcessed(state.iterations());
+  set_label(state);
+}
+
+// Args: camera (0 chase, 1 top, 2 orbit), MSAA samples.
+BENCHMARK(BM_Render)
+    ->Args({0, 4})
+    ->Args({0, 1})
+    ->Args({1, 4})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0)
+    ->UseRealTime();
+BENCHMARK(BM_RenderPng)->Args({0, 4})->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
+BENCHMARK(BM_RenderEncode)
+    ->Args({0, 4})
+    ->Args({0, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0)
+    ->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

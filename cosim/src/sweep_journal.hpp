@@ -1,0 +1,46 @@
+#pragma once
+// The sweep journal: DIR/journal.txt, an append-only text file of finished instances.
+//
+//   line 1:  skyrelay-sweep-journal 1 <hash> <name>
+//   then:    one record per instance, fields separated by single spaces, numbers as
+//            shortest round-trip text (bit-exact), the reason percent-encoded, and a
+//            trailing "*<fnv64>" checksum of the rest of the line.
+// Each record is written with one fwrite and flushed, so a killed process leaves at
+// most a torn last line, which the reader drops (and the writer truncates).
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "skyrelay/cosim/sweep.hpp"
+
+namespace skyrelay::cosim::detail {
+
+std::uint64_t fnv1a64(std::string_view text, std::uint64_t h = 0xcbf29ce484222325ull);
+
+std::string encode_record(const InstanceResult& r);
+/// False if the line is torn or corrupt.
+bool decode_record(const std::string& line, InstanceResult& r);
+
+class Journal {
+ public:
+  /// Opens (creating if missing) the journal for the sweep with `hash`, reads its records
+  /// into `records`, truncates a torn tail and locks the file against a second sweep
+  /// process. Throws SweepError for another sweep's journal or a locked one.
+  Journal(const std::filesystem::path& file, const std::string& hash, const std::string& name,
+          std::vector<InstanceResult>& records);
+  ~Journal();
+  Journal(const Journal&) = delete;
+  Journal& operator=(const Journal&) = delete;
+
+  /// Appends one record and flushes it to the OS. Not thread-safe: callers serialise.
+  void append(const InstanceResult& r);
+
+ private:
+  std::filesystem::path file_;
+  std::FILE* out_ = nullptr;
+  int lock_fd_ = -1;
+};
+
+}  // namespace skyrelay::cosim::detail

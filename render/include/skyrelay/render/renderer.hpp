@@ -1,0 +1,112 @@
+#pragma once
+// The offscreen renderer (OSMesa, llvmpipe): Scene in, RGB image out. No GL or OSMesa type
+// appears here; every handle lives behind the pimpl, RAII-owned. Built only when OSMesa and
+// FreeType are found (target skyrelay::render_gl); see docs/RENDER.md for what is drawn.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "skyrelay/render/scene.hpp"
+
+namespace skyrelay::render {
+
+/// Context creation, shader, font or file failures. what() says what and where.
+class RenderError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class CameraKind {
+  chase,  ///< perspective, behind and above the UAV along its heading
+  top,    ///< orthographic map of the whole area, north (+y) up
+  orbit,  ///< perspective, circling the area centre
+};
+
+/// "chase" | "top" | "orbit"; nullopt for anything else.
+std::optional<CameraKind> parse_camera(const std::string& name);
+const char* camera_name(CameraKind kind);
+
+struct RenderOptions {
+  int width_px = 1280;
+  int height_px = 720;
+  CameraKind camera = CameraKind::chase;
+  int msaa_samples = 4;           ///< 1 = no anti-aliasing (faster)
+  double orbit_period_s = 120.0;  ///< orbit camera: one turn per this much overlay.time_s
+  std::string font_path = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+  std::string bold_font_path = "/usr/share/fonts/truetype/dejavu/DejaVuSans-Bold.ttf";
+};
+
+/// 8-bit RGB, rows top to bottom, no padding: pixel (x, y) at data[3 * (y * width + x)].
+struct Image {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> rgb;
+};
+
+/// Pixel position of a world point in a frame: x right, y down, in pixels from the
+/// top-left corner (may lie outside the image). nullopt if behind the camera.
+struct Pixel {
+  double x = 0.0, y = 0.0;
+};
+
+class Renderer {
+ public:
+  /// Creates the OSMesa context, shaders and font atlas. Throws RenderError.
+  explicit Renderer(const RenderOptions& options);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  const RenderOptions& options() const;
+
+  /// Draws one frame. The returned image stays valid until the next call.
+  const Image& render(const Scene& scene);
+
+  /// Where `world_m` lands in the frame render(scene) draws (same camera).
+  std::optional<Pixel> project(const Scene& scene, const Vec3& world_m) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Writes an 8-bit RGB PNG (fast zlib level; no timestamps, so equal images give equal
+/// files). Throws RenderError.
+void write_png(const std::string& path, const Image& image);
+
+/// Reads an 8-bit RGB or RGBA PNG (tests, tools). Throws RenderError.
+Image read_png(const std::string& path);
+
+/// Encodes frames to H.264 MP4 with the `ffmpeg` program: raw RGB frames are piped to its
+/// stdin. finish() waits for it and checks its exit status.
+class VideoEncoder {
+ public:
+  /// Full path of `ffmpeg` found on PATH, or empty.
+  static std::string find_ffmpeg();
+
+  /// Starts ffmpeg writing `path`. Throws RenderError if it cannot start.
+  VideoEncoder(const std::string& ffmpeg, const std::string& path, int width_px, int height_px,
+               double fps);
+  /// Kills and reaps ffmpeg if finish() was not called.
+  ~VideoEncoder();
+  VideoEncoder(const VideoEncoder&) = delete;
+  VideoEncoder& operator=(const VideoEncoder&) = delete;
+
+  /// Sends one frame (same size as constructed). Throws RenderError if ffmpeg died.
+  void add(const Image& frame);
+  /// Closes the pipe and waits; throws RenderError if ffmpeg failed.
+  void finish();
+  long frames() const { return frames_; }
+
+ private:
+  int pid_ = -1;
+  int fd_ = -1;
+  int width_px_, height_px_;
+  long frames_ = 0;
+  std::string path_;
+};
+
+}  // namespace skyrelay::render

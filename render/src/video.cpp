@@ -1,0 +1,141 @@
+// H.264 through the ffmpeg program: fork/exec with raw RGB frames on its stdin. No shell,
+// so output paths need no quoting.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <sstream>
+#include <vector>
+
+#include "skyrelay/render/renderer.hpp"
+
+extern char** environ;
+
+namespace skyrelay::render {
+
+std::string VideoEncoder::find_ffmpeg() {
+  const char* path = std::getenv("PATH");
+  if (path == nullptr) return {};
+  std::stringstream dirs(path);
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    if (dir.empty()) continue;
+    const std::string candidate = dir + "/ffmpeg";
+    struct stat st {};
+    if (::stat(candidate.c_str(), &st) == 0 && S_ISREG(st.st_mode) &&
+        ::access(candidate.c_str(), X_OK) == 0) {
+      return candidate;
+    }
+  }
+  return {};
+}
+
+VideoEncoder::VideoEncoder(const std::string& ffmpeg, const std::string& path, int width_px,
+                           int height_px, double fps)
+    : width_px_(width_px), height_px_(height_px), path_(path) {
+  // A dead ffmpeg must surface as EPIPE from write(), not kill us with SIGPIPE.
+  ::signal(SIGPIPE, SIG_IGN);
+  int fds[2];
+  if (::pipe(fds) != 0)
+    throw RenderError("cannot create a pipe to ffmpeg: " + std::string(std::strerror(errno)));
+  ::fcntl(fds[1], F_SETFD, FD_CLOEXEC);
+  std::ostringstream size, rate;
+  size << width_px << "x" << height_px;
+  rate.precision(10);
+  rate << fps;
+  // yuv420p for players; the pad keeps odd sizes legal for 4:2:0 subsampling.
+  std::vector<std::string> args = {ffmpeg,      "-hide_banner",
+                                   "-loglevel", "error",
+                                   "-nostdin",  "-y",
+                                   "-f",        "rawvideo",
+                                   "-pix_fmt",  "rgb24",
+                                   "-s",        size.str(),
+                                   "-r",        rate.str(),
+                                   "-i",        "pipe:0",
+                                   "-vf",       "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                                   "-c:v",      "libx264",
+                                   "-preset",   "veryfast",
+                                   "-crf",      "20",
+                                   "-pix_fmt",  "yuv420p",
+                                   "-movflags", "+faststart",
+                                   path};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, fds[0], STDIN_FILENO);
+  posix_spawn_file_actions_addclose(&actions, fds[0]);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, ffmpeg.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(fds[0]);
+  if (rc != 0) {
+    ::close(fds[1]);
+    throw RenderError("cannot start " + ffmpeg + ": " + std::strerror(rc));
+  }
+  pid_ = pid;
+  fd_ = fds[1];
+}
+
+VideoEncoder::~VideoEncoder() {
+  if (fd_ >= 0) ::close(fd_);
+  if (pid_ > 0) {
+    ::kill(pid_, SIGTERM);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+  }
+}
+
+void VideoEncoder::add(const Image& frame) {
+  if (fd_ < 0) throw RenderError("video encoder already finished");
+  if (frame.width != width_px_ || frame.height != height_px_) {
+    throw RenderError("video frame size changed");
+  }
+  const auto* p = frame.rgb.data();
+  std::size_t left = frame.rgb.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd_, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const std::string why = std::strerror(errno);
+      finish();  // reports ffmpeg's exit status if that is why
+      throw RenderError("ffmpeg stopped reading frames (" + why + ") writing " + path_);
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  ++frames_;
+}
+
+void VideoEncoder::finish() {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    fd_ = -1;
+  }
+  if (pid_ <= 0) return;
+  int status = 0;
+  while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+  }
+  pid_ = -1;
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::ostringstream o;
+    o << "ffmpeg failed writing " << path_ << " (";
+    if (WIFEXITED(status)) {
+      o << "exit status " << WEXITSTATUS(status);
+    } else {
+      o << "killed by signal " << WTERMSIG(status);
+    }
+    o << ")";
+    throw RenderError(o.str());
+  }
+}
+
+}  // namespace skyrelay::render

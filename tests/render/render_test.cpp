@@ -1,0 +1,325 @@
+// The renderer on a synthetic scene and on a small real run: frames are not blank, things
+// appear where the camera projection puts them, output is deterministic, and the command
+// line writes a video whose frame count and size ffprobe confirms.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "skyrelay/cosim/log.hpp"
+#include "skyrelay/cosim/replay.hpp"
+#include "skyrelay/cosim/run.hpp"
+#include "skyrelay/render/renderer.hpp"
+#include "skyrelay/scenarios/scenario.hpp"
+#include "synthetic_scene.hpp"
+
+namespace skyrelay::render {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr int kW = 320, kH = 180;
+
+RenderOptions small(CameraKind camera) {
+  RenderOptions o;
+  o.width_px = kW;
+  o.height_px = kH;
+  o.camera = camera;
+  return o;
+}
+
+std::array<int, 3> pixel(const Image& img, double x, double y) {
+  const int xi = static_cast<int>(std::floor(x)), yi = static_cast<int>(std::floor(y));
+  const std::size_t i = 3 * (static_cast<std::size_t>(yi) * img.width + xi);
+  return {img.rgb[i], img.rgb[i + 1], img.rgb[i + 2]};
+}
+
+double distance(const std::array<int, 3>& a, const std::array<float, 3>& c) {
+  double d = 0;
+  for (int k = 0; k < 3; ++k) d += std::pow(a[k] - 255.0 * c[k], 2);
+  return std::sqrt(d);
+}
+
+double distance(const std::array<int, 3>& a, const std::array<int, 3>& b) {
+  double d = 0;
+  for (int k = 0; k < 3; ++k) d += std::pow(a[k] - b[k], 2);
+  return std::sqrt(d);
+}
+
+/// Largest colour difference between two frames in the 3x3 pixels around (x, y).
+double max_change(const Image& a, const Image& b, double x, double y) {
+  double d = 0;
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx)
+      d = std::max(d, distance(pixel(a, x + dx, y + dy), pixel(b, x + dx, y + dy)));
+  }
+  return d;
+}
+
+/// Distinct colours in the frame: a blank or flat frame has a handful.
+std::size_t distinct_colours(const Image& img) {
+  std::vector<std::uint32_t> c;
+  for (std::size_t i = 0; i + 2 < img.rgb.size(); i += 3) {
+    c.push_back(img.rgb[i] << 16 | img.rgb[i + 1] << 8 | img.rgb[i + 2]);
+  }
+  std::sort(c.begin(), c.end());
+  return static_cast<std::size_t>(std::unique(c.begin(), c.end()) - c.begin());
+}
+
+bool inside(const std::optional<Pixel>& p) {
+  return p && p->x >= 1 && p->y >= 1 && p->x < kW - 1 && p->y < kH - 1;
+}
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() /
+                     ("skyrelay_render_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TEST(Renderer, FramesAreNotBlank) {
+  for (CameraKind cam : {CameraKind::chase, CameraKind::top, CameraKind::orbit}) {
+    Renderer r(small(cam));
+    const Image& img = r.render(testing::synthetic_scene());
+    ASSERT_EQ(img.width, kW);
+    ASSERT_EQ(img.height, kH);
+    ASSERT_EQ(img.rgb.size(), static_cast<std::size_t>(3 * kW * kH));
+    EXPECT_GT(distinct_colours(img), 200u) << camera_name(cam);
+  }
+}
+
+TEST(Renderer, GroundNodesAppearWhereProjectedInTheirStateColour) {
+  Renderer r(small(CameraKind::top));
+  const Scene scene = testing::synthetic_scene();
+  const Image img = r.render(scene);
+  for (const GroundNode& g : scene.gns) {
+    const auto p = r.project(scene, {g.position_m.x, g.position_m.y, 0.0});
+    ASSERT_TRUE(inside(p));
+    EXPECT_LT(distance(pixel(img, p->x, p->y), gn_state_colour(g.state)), 40.0)
+        << "GN at " << g.position_m.x << ", " << g.position_m.y;
+  }
+}
+
+TEST(Renderer, UavAppearsWhereProjected) {
+  // Top and orbit cameras do not follow the UAV: moving it changes exactly the pixels at its
+  // projected positions.
+  for (CameraKind cam : {CameraKind::top, CameraKind::orbit}) {
+    Renderer r(small(cam));
+    Scene a = testing::synthetic_scene();
+    a.link.active = false;  // the link would follow the UAV too
+    a.flown_path_m.clear();
+    Scene b = a;
+    b.uav.position_m = {-60.0, -40.0, 100.0};
+    const Image ia = r.render(a);
+    const Image ib = r.render(b);
+    const auto pa = r.project(a, a.uav.position_m), pb = r.project(b, b.uav.position_m);
+    ASSERT_TRUE(inside(pa));
+    ASSERT_TRUE(inside(pb));
+    EXPECT_GT(max_change(ia, ib, pa->x, pa->y), 40.0) << camera_name(cam);
+    EXPECT_GT(max_change(ia, ib, pb->x, pb->y), 40.0) << camera_name(cam);
+  }
+  // The chase camera keeps the UAV in the lower middle of the frame.
+  Renderer r(small(CameraKind::chase));
+  const Scene s = testing::synthetic_scene();
+  const auto p = r.project(s, s.uav.position_m);
+  ASSERT_TRUE(inside(p));
+  EXPECT_NEAR(p->x, kW / 2.0, 2.0);
+  EXPECT_GT(p->y, kH * 0.5);
+  EXPECT_LT(p->y, kH * 0.85);
+}
+
+TEST(Renderer, LinkIsColouredBySnr) {
+  // Top view: the midpoint of the GN -> UAV segment carries the scale's colour for the SNR.
+  RenderOptions o = small(CameraKind::top);
+  o.width_px = 640;  // room for the labels beside a thin line
+  o.height_px = 360;
+  Renderer r(o);
+  Scene s = testing::synthetic_scene();
+  s.planned_path_m.clear();
+  s.flown_path_m.clear();
+  for (double snr : {1.0, 30.0}) {  // above the threshold: solid (outage is dashed)
+    s.link.snr_db = snr;
+    const Image img = r.render(s);
+    const Vec3& g = s.gns[0].position_m;
+    const Vec3 mid{(g.x + s.uav.position_m.x) / 2, (g.y + s.uav.position_m.y) / 2, 50.0};
+    const auto p = r.project(s, mid);
+    ASSERT_TRUE(p);
+    EXPECT_LT(distance(pixel(img, p->x, p->y), snr_colour(snr, -10.0, 30.0)), 60.0) << snr;
+  }
+}
+
+TEST(Renderer, DeterministicFramesAndPngs) {
+  const fs::path dir = temp_dir("det");
+  const Scene s = testing::synthetic_scene();
+  Renderer a(small(CameraKind::chase));
+  const Image ia = a.render(s);
+  Renderer b(small(CameraKind::chase));
+  b.render(testing::synthetic_scene());  // a different history must not matter
+  const Image ib = b.render(s);
+  EXPECT_EQ(ia.rgb, ib.rgb);
+  write_png((dir / "a.png").string(), ia);
+  write_png((dir / "b.png").string(), ib);
+  EXPECT_EQ(read_all(dir / "a.png"), read_all(dir / "b.png"));
+  const Image back = read_png((dir / "a.png").string());
+  EXPECT_EQ(back.rgb, ia.rgb);
+  fs::remove_all(dir);
+}
+
+TEST(Renderer, NoAntiAliasingStillRenders) {
+  RenderOptions o = small(CameraKind::top);
+  o.msaa_samples = 1;
+  Renderer r(o);
+  EXPECT_GT(distinct_colours(r.render(testing::synthetic_scene())), 100u);
+}
+
+TEST(Renderer, BadFontIsAClearError) {
+  RenderOptions o = small(CameraKind::top);
+  o.font_path = "/nonexistent/font.ttf";
+  try {
+    Renderer r(o);
+    FAIL() << "no RenderError";
+  } catch (const RenderError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/font.ttf"), std::string::npos);
+  }
+}
+
+/// A small real run: kinematic hover, coarse steps, a short battery.
+fs::path small_run(const fs::path& dir) {
+  const scenarios::Scenario sc =
+      scenarios::load_default_scenario({"physics.engine=kinematic", "physics.step_s=0.01",
+                                        "physics.log_rate_hz=10", "uav.battery_wh=3"});
+  const fs::path log = dir / "run.h5";
+  cosim::write_run_log(log, cosim::run(sc));
+  return log;
+}
+
+TEST(RealRun, FramesShowTheGroundNodesAndTheUav) {
+  const fs::path dir = temp_dir("real");
+  const cosim::Replay replay(small_run(dir));
+  Renderer r(small(CameraKind::top));
+  for (double t : {replay.start_s(), 0.5 * (replay.start_s() + replay.end_s()), replay.end_s()}) {
+    const Scene s = replay.scene_at(t);
+    const Image img = r.render(s);
+    EXPECT_GT(distinct_colours(img), 200u);
+    for (const GroundNode& g : s.gns) {
+      const auto p = r.project(s, {g.position_m.x, g.position_m.y, 0.0});
+      ASSERT_TRUE(inside(p));
+      EXPECT_LT(distance(pixel(img, p->x, p->y), gn_state_colour(g.state)), 40.0) << t;
+    }
+    EXPECT_TRUE(inside(r.project(s, s.uav.position_m)));
+  }
+  fs::remove_all(dir);
+}
+
+int run(const std::string& cmd) {
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string capture(const std::string& cmd) {
+  std::string out;
+  if (FILE* p = ::popen(cmd.c_str(), "r")) {
+    char buf[256];
+    while (std::fgets(buf, sizeof buf, p)) out += buf;
+    ::pclose(p);
+  }
+  return out;
+}
+
+TEST(RenderCommand, WritesFramesAndAVideoFfprobeAgreesWith) {
+  const fs::path dir = temp_dir("cli");
+  const fs::path log = small_run(dir);
+  const cosim::Replay replay(log);
+  // 14 s of flight at speed 7 and 5 frames/s: frames at t = 0, 1.4, ... -> floor(14/1.4)+1.
+  const std::string bin = SKYRELAY_BIN;
+  ASSERT_EQ(run(bin + " render " + log.string() + " --out " + dir.string() +
+                " --size 320x180 --fps 5 --speed 7 --camera chase -q"),
+            0);
+  const long expected =
+      static_cast<long>(std::floor((replay.end_s() - replay.start_s()) / 1.4 + 1e-9)) + 1;
+  long pngs = 0;
+  for (const auto& e : fs::directory_iterator(dir / "frames"))
+    pngs += e.path().extension() == ".png";
+  EXPECT_EQ(pngs, expected);
+  EXPECT_TRUE(fs::exists(dir / "frames" / "frame_000000.png"));
+  const Image first = read_png((dir / "frames" / "frame_000000.png").string());
+  EXPECT_EQ(first.width, 320);
+  EXPECT_EQ(first.height, 180);
+  if (run("command -v ffprobe > /dev/null 2>&1") != 0) GTEST_SKIP() << "ffprobe not on PATH";
+  ASSERT_TRUE(fs::exists(dir / "flight.mp4"));
+  const std::string probe = capture(
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=width,height,nb_read_frames,codec_name -of default=noprint_wrappers=1 " +
+      (dir / "flight.mp4").string());
+  EXPECT_NE(probe.find("codec_name=h264"), std::string::npos) << probe;
+  EXPECT_NE(probe.find("width=320"), std::string::npos) << probe;
+  EXPECT_NE(probe.find("height=180"), std::string::npos) << probe;
+  EXPECT_NE(probe.find("nb_read_frames=" + std::to_string(expected)), std::string::npos) << probe;
+  fs::remove_all(dir);
+}
+
+TEST(RenderCommand, StillAndBadInput) {
+  const fs::path dir = temp_dir("still");
+  const fs::path log = small_run(dir);
+  const std::string bin = SKYRELAY_BIN;
+  ASSERT_EQ(run(bin + " render " + log.string() + " --out " + dir.string() +
+                " --size 320x180 --camera top --still 5 -q"),
+            0);
+  EXPECT_TRUE(fs::exists(dir / "still_top_5.0s.png"));
+  EXPECT_FALSE(fs::exists(dir / "frames"));
+  EXPECT_EQ(run(bin + " render " + log.string() + " --out " + dir.string() +
+                " --size 320 --still 5 -q 2>/dev/null"),
+            2);
+  EXPECT_EQ(run(bin + " render " + log.string() + " --out " + dir.string() +
+                " --camera side 2>/dev/null"),
+            2);
+  EXPECT_EQ(
+      run(bin + " render " + log.string() + " --out " + dir.string() + " --still 1e6 2>/dev/null"),
+      2);
+  fs::remove_all(dir);
+}
+
+TEST(RenderCommand, WithoutFfmpegWritesFramesOnly) {
+  const fs::path dir = temp_dir("noffmpeg");
+  const fs::path log = small_run(dir);
+  const std::string bin = SKYRELAY_BIN;
+  const std::string out =
+      capture("PATH=/nonexistent " + bin + " render " + log.string() + " --out " + dir.string() +
+              " --size 320x180 --fps 2 --speed 14 2>&1");
+  EXPECT_NE(out.find("ffmpeg not found"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "flight.mp4"));
+  EXPECT_TRUE(fs::exists(dir / "frames" / "frame_000001.png"));
+  fs::remove_all(dir);
+}
+
+TEST(RunCommand, RenderSectionRendersAtTheEnd) {
+  const fs::path dir = temp_dir("run");
+  const std::string bin = SKYRELAY_BIN;
+  ASSERT_EQ(run(bin + " run --out " + dir.string() +
+                " --set physics.engine=kinematic --set physics.step_s=0.01"
+                " --set physics.log_rate_hz=10 --set uav.battery_wh=3"
+                " --set render.enabled=true --set render.width_px=320 --set render.height_px=180"
+                " --set render.fps=2 --set render.speed=14 --set render.video=none -q"),
+            0);
+  EXPECT_TRUE(fs::exists(dir / "run.h5"));
+  EXPECT_TRUE(fs::exists(dir / "frames" / "frame_000000.png"));
+  EXPECT_FALSE(fs::exists(dir / "flight.mp4"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace skyrelay::render
