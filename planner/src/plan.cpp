@@ -46,6 +46,13 @@ void link_tables(const Problem& problem, const std::vector<Eigen::Vector3d>& q_w
   relay_power_w.resize(k_count, n_count);
   if (snr) snr->resize(k_count, n_count);
   for (Eigen::Index n = 0; n < n_count; ++n) {
+    // A waypoint equal to the previous one (hovering, holds) has the same links: copy them.
+    if (n > 0 && q_world_m[static_cast<std::size_t>(n)] == q_world_m[static_cast<std::size_t>(n - 1)]) {
+      rate_bps.col(n) = rate_bps.col(n - 1);
+      relay_power_w.col(n) = relay_power_w.col(n - 1);
+      if (snr) snr->col(n) = snr->col(n - 1);
+      continue;
+    }
     for (Eigen::Index k = 0; k < k_count; ++k) {
       const radio::LinkSample s =
           radio::evaluate(problem.link, problem.gn_world_m[static_cast<std::size_t>(k)],
@@ -71,17 +78,22 @@ void evaluate_plan(const Problem& problem, Plan& plan) {
   plan.slot_power_w.assign(n_count, 0.0);
   plan.gn_bits = Eigen::VectorXd::Zero(k_count);
   double energy_j = 0.0;
+  radio::LinkSample s;
+  int last_k = -1;
   for (std::size_t n = 0; n < n_count; ++n) {
     const int k = plan.served_gn[n];
     if (k >= 0) {
-      const radio::LinkSample s = radio::evaluate(
-          problem.link, problem.gn_world_m[static_cast<std::size_t>(k)], plan.position_m[n],
-          problem.bs_world_m);
+      // Same GN from the same waypoint as the previous slot (hovering): same link.
+      if (k != last_k || n == 0 || plan.position_m[n] != plan.position_m[n - 1]) {
+        s = radio::evaluate(problem.link, problem.gn_world_m[static_cast<std::size_t>(k)],
+                            plan.position_m[n], problem.bs_world_m);
+      }
       plan.slot_relay_power_w[n] = s.relay_power_w;
       plan.slot_snr[n] = s.snr;
       plan.slot_rate_bps[n] = s.rate_bps;
       plan.gn_bits[k] += s.rate_bps * plan.slot_s;
     }
+    last_k = k;
     plan.slot_power_w[n] =
         problem.power.model == PowerModelKind::paper
             ? slot_power_w(problem.power, plan.slot_speed_mps[n], plan.slot_relay_power_w[n])

@@ -4,8 +4,9 @@
 # spend the battery, as the paper describes) against Algorithm 1 (trajectory, schedule and
 # N jointly, optimal schedule).
 #
-# Algorithm 1 costs ~0.5 s per instance on one core, the benchmarks ~0.15 s: the default
-# 20 layouts take ~1-2 minutes on 2 cores; --mc 1000 (the paper's count) takes ~1.5 hours.
+# Algorithm 1 costs ~2 s of CPU per instance (1 to 80 s wall on a loaded 2-core host), the
+# benchmarks ~0.05 s: the default 10 layouts took 5 minutes on 2 cores; --mc 1000 (the
+# paper's count) would take hours.
 #
 #   skyrelay sweep scenarios/paper/fig5_fdr_trajectories.yaml --out out/fig5
 name: fig5_fdr_trajectories

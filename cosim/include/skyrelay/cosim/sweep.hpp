@@ -9,7 +9,9 @@
 // with S the sweep seed. The seed depends on m only, not on g: every grid point sees the
 // same M GN layouts (common random numbers), so curves are smooth and comparisons between
 // grid points are paired. An instance's result depends only on (sweep, g, m), never on the
-// job count or the order in which instances run.
+// job count or the order in which instances run, as far as the planner is deterministic:
+// the MILP schedule (Algorithm 1, optimal schedule on moving trajectories) stops at CBC's
+// wall-clock planner.milp_time_limit_s, so under load its incumbent can differ.
 //
 // Sweep file (YAML):
 //   name: fig3_ris_elements          # optional; defaults to the file's stem
