@@ -3,7 +3,9 @@ find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(HDF5 REQUIRED COMPONENTS C)
+# HL adds the dimension-scale API (H5DS) used for sweep grids.
+find_package(HDF5 REQUIRED COMPONENTS C HL)
+find_package(Threads REQUIRED)
 # Bullet in double precision: Debian ships it as the bullet-float64 pkg-config module.
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)

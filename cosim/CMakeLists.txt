@@ -15,9 +15,6 @@ target_include_directories(skyrelay_cosim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_include_directories(skyrelay_cosim PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(skyrelay_cosim PRIVATE ${HDF5_DEFINITIONS}
   SKYRELAY_VERSION="${PROJECT_VERSION}")
-# The HL component adds the dimension scale API (H5DS) used for sweep grids.
-find_package(HDF5 REQUIRED COMPONENTS C HL)
-find_package(Threads REQUIRED)
 target_link_libraries(skyrelay_cosim
   PUBLIC skyrelay::scenarios skyrelay::planner skyrelay::radio skyrelay::render_scene
   PRIVATE skyrelay::physics ${HDF5_C_HL_LIBRARIES} ${HDF5_C_LIBRARIES} Threads::Threads yaml-cpp

@@ -113,6 +113,42 @@ double lp_bound_unit(const ColumnModel& m, std::vector<double>* solution) {
   return Clp_objectiveValue(lp.get());
 }
 
+// A max-min schedule by greedy filling: the GN with the fewest bits so far takes its best
+// free slot, until no GN has a usable free slot. Deterministic and cheap (O(K N log N)); it
+// is the incumbent whenever CBC stops (time limit) without a better one, so a loaded machine
+// or a short limit never turns into an all-idle schedule.
+std::vector<int> greedy_schedule(const Eigen::MatrixXd& rate_bps) {
+  const auto k_count = static_cast<int>(rate_bps.rows());
+  const auto n_count = static_cast<int>(rate_bps.cols());
+  std::vector<std::vector<int>> order(static_cast<std::size_t>(k_count));
+  for (int k = 0; k < k_count; ++k) {
+    auto& o = order[static_cast<std::size_t>(k)];
+    for (int n = 0; n < n_count; ++n) {
+      if (rate_bps(k, n) > 0.0) o.push_back(n);
+    }
+    std::stable_sort(o.begin(), o.end(), [&](int a, int b) { return rate_bps(k, a) > rate_bps(k, b); });
+  }
+  std::vector<int> served(static_cast<std::size_t>(n_count), -1);
+  std::vector<std::size_t> next(static_cast<std::size_t>(k_count), 0);
+  std::vector<double> bits(static_cast<std::size_t>(k_count), 0.0);
+  for (;;) {
+    int pick = -1;
+    for (int k = 0; k < k_count; ++k) {
+      const auto ku = static_cast<std::size_t>(k);
+      auto& o = order[ku];
+      while (next[ku] < o.size() && served[static_cast<std::size_t>(o[next[ku]])] >= 0) ++next[ku];
+      if (next[ku] == o.size()) continue;
+      if (pick < 0 || bits[ku] < bits[static_cast<std::size_t>(pick)]) pick = k;
+    }
+    if (pick < 0) break;
+    const auto pu = static_cast<std::size_t>(pick);
+    const int n = order[pu][next[pu]++];
+    served[static_cast<std::size_t>(n)] = pick;
+    bits[pu] += rate_bps(pick, n);
+  }
+  return served;
+}
+
 }  // namespace
 
 ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slot_s,
@@ -158,29 +194,34 @@ ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slo
   Cbc_solve(mip.get());
   const double* x = Cbc_getColSolution(mip.get());
   const bool have_solution = x != nullptr && Cbc_bestSolution(mip.get()) != nullptr;
-  if (Cbc_isProvenInfeasible(mip.get()) || !have_solution) {
-    // PA.2 is always feasible (all idle, r = 0); reaching here means CBC gave up.
-    r.status = Cbc_isSecondsLimitReached(mip.get()) ? "time-limit" : "infeasible";
-    r.gn_bits = Eigen::VectorXd::Zero(k_count);
-    r.r_min_bits = 0.0;
-    r.gap = 1.0;
-    return r;
-  }
-  for (int c = 0; c + 1 < m.cols; ++c) {
-    if (x[c] > 0.5) {
-      r.served_gn[static_cast<std::size_t>(m.col_n[static_cast<std::size_t>(c)])] =
-          m.col_k[static_cast<std::size_t>(c)];
+  if (have_solution && !Cbc_isProvenInfeasible(mip.get())) {
+    for (int c = 0; c + 1 < m.cols; ++c) {
+      if (x[c] > 0.5) {
+        r.served_gn[static_cast<std::size_t>(m.col_n[static_cast<std::size_t>(c)])] =
+            m.col_k[static_cast<std::size_t>(c)];
+      }
     }
   }
-  if (Cbc_isProvenOptimal(mip.get())) {
+  if (Cbc_isProvenOptimal(mip.get()) && have_solution) {
     r.status = "optimal";
   } else if (Cbc_isSecondsLimitReached(mip.get())) {
     r.status = "time-limit";
   } else {
-    r.status = "feasible";
+    r.status = have_solution ? "feasible" : "no-incumbent";
   }
   r.gn_bits = delivered_bits(rate_bps, r.served_gn, slot_s);
   r.r_min_bits = r.gn_bits.minCoeff();
+  if (r.status != "optimal") {
+    // Stopped early: keep the better of CBC's incumbent and the greedy schedule.
+    std::vector<int> greedy = greedy_schedule(rate_bps);
+    const Eigen::VectorXd greedy_bits = delivered_bits(rate_bps, greedy, slot_s);
+    if (!have_solution || greedy_bits.minCoeff() > r.r_min_bits) {
+      r.served_gn = std::move(greedy);
+      r.gn_bits = greedy_bits;
+      r.r_min_bits = greedy_bits.minCoeff();
+      r.status += "+greedy";
+    }
+  }
   r.gap = (r.upper_bound_bits - r.r_min_bits) / r.upper_bound_bits;
   return r;
 }

@@ -78,10 +78,22 @@ TEST(Milp, TimeLimitReportsIncumbentAndBound) {
   Rng rng(3);
   const Eigen::MatrixXd rate = random_rates(rng, 10, 120, 0.1);
   const ScheduleResult r = optimal_schedule_milp(rate, 1.0, {0.05, 1e-9});
-  EXPECT_TRUE(r.status == "optimal" || r.status == "time-limit") << r.status;
+  EXPECT_TRUE(r.status.rfind("optimal", 0) == 0 || r.status.rfind("time-limit", 0) == 0) << r.status;
   EXPECT_GT(r.r_min_bits, 0.0);
   EXPECT_GE(r.upper_bound_bits, r.r_min_bits);
   EXPECT_NEAR(r.gap, (r.upper_bound_bits - r.r_min_bits) / r.upper_bound_bits, 1e-12);
+}
+
+TEST(Milp, TinyTimeLimitStillGivesAGoodSchedule) {
+  // However little time CBC gets (a loaded machine, a short limit), the schedule is at
+  // least the greedy max-min one: never the all-idle r = 0.
+  Rng rng(5);
+  const Eigen::MatrixXd rate = random_rates(rng, 10, 200, 0.1);
+  const ScheduleResult quick = optimal_schedule_milp(rate, 1.0, {1e-6, 1e-9});
+  const ScheduleResult good = optimal_schedule_milp(rate, 1.0, {5.0, 1e-3});
+  EXPECT_GT(quick.r_min_bits, 0.0) << quick.status;
+  EXPECT_GE(quick.r_min_bits, 0.8 * good.r_min_bits) << quick.status;
+  EXPECT_LE(good.r_min_bits, good.upper_bound_bits * (1 + 1e-9));
 }
 
 }  // namespace
