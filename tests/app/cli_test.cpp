@@ -40,7 +40,8 @@ fs::path temp_dir(const std::string& name) {
 }
 
 const char* kFast =
-    "--set physics.engine=kinematic --set physics.step_s=0.01 --set physics.log_rate_hz=5";
+    "--set physics.engine=kinematic --set physics.step_s=0.01 --set physics.log_rate_hz=5 "
+    "--set render.enabled=false";
 
 TEST(Cli, HelpDocumentsEveryCommandAndExitsZero) {
   const Result r = sh("--help");

@@ -27,11 +27,13 @@ TEST(EmbeddedDefault, EmbeddedDefaultIsFig5) {
   EXPECT_NE(default_scenario_yaml().find("Fig. 5"), std::string::npos);
 }
 
-TEST(EmbeddedDefault, DiffersFromBuiltInsOnlyInNoise) {
+TEST(EmbeddedDefault, DiffersFromBuiltInsOnlyInNoiseAndVideo) {
   Scenario fig5 = load_default_scenario();
   const Scenario builtin = load_scenario("", "empty.yaml");
   EXPECT_NE(fig5.radio.noise_power_dbm, builtin.radio.noise_power_dbm);
   fig5.radio.noise_power_dbm = builtin.radio.noise_power_dbm;
+  EXPECT_TRUE(fig5.render.enabled);
+  fig5.render = builtin.render;
   EXPECT_EQ(to_yaml(fig5), to_yaml(builtin));
 }
 
