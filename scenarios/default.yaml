@@ -10,9 +10,8 @@
 # (= -84 dBm, see docs/MODEL.md), where the built-in default is -114 dBm (Figs. 3-4).
 #
 # Fig. 5 compares Algorithm 1 with the circle, rhombus and spiral benchmarks; pick one with
-# e.g. --set planner.algorithm=circle (the built-in default is hover). On this seed's layout
-# two GNs are out of reach of any closed flight within the battery, so alg1 stops with a
-# clear message; try --set seed=2.
+# e.g. --set planner.algorithm=alg1 (the built-in default is hover: on this layout two GNs are
+# out of the hovering relay's reach, so hover's r_min is 0; Algorithm 1 flies to them).
 #
 # The run ends with a sped-up video of the flight (render: below; 10 flight seconds per video
 # second): OUT/flight.mp4 and its frames in OUT/frames/. --set render.enabled=false skips it.
