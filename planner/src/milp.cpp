@@ -191,6 +191,7 @@ ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slo
   Cbc_setParameter(mip.get(), "slog", "0");
   Cbc_setMaximumSeconds(mip.get(), std::max(options.time_limit_s, 0.01));
   Cbc_setAllowableFractionGap(mip.get(), std::max(options.relative_gap, 0.0));
+  if (options.max_nodes > 0) Cbc_setMaximumNodes(mip.get(), options.max_nodes);
   Cbc_solve(mip.get());
   const double* x = Cbc_getColSolution(mip.get());
   const bool have_solution = x != nullptr && Cbc_bestSolution(mip.get()) != nullptr;
@@ -206,6 +207,8 @@ ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slo
     r.status = "optimal";
   } else if (Cbc_isSecondsLimitReached(mip.get())) {
     r.status = "time-limit";
+  } else if (Cbc_isNodeLimitReached(mip.get())) {
+    r.status = "node-limit";
   } else {
     r.status = have_solution ? "feasible" : "no-incumbent";
   }

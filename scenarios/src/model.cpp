@@ -99,6 +99,7 @@ planner::PlannerOptions planner_options(const Scenario& s) {
                                                   : planner::NSearch::fast;
   o.milp.time_limit_s = s.planner.milp_time_limit_s;
   o.milp.relative_gap = s.planner.milp_relative_gap;
+  o.milp.max_nodes = s.planner.milp_max_nodes;
   return o;
 }
 

@@ -263,9 +263,13 @@ inline const std::vector<Row>& schema() {
     t.push_back(choice(SKYRELAY_FIELD(planner.n_search), {"fast", "exhaustive"},
                        "search over N in [N_min, N_max]: golden section + local, or every N"));
     t.push_back(real(SKYRELAY_FIELD(planner.milp_time_limit_s), positive(),
-                     "time limit of each MILP schedule solve (CBC), s"));
+                     "wall-clock safety limit of each MILP schedule solve (CBC), s; results "
+                     "stopped by it depend on the machine's load"));
     t.push_back(real(SKYRELAY_FIELD(planner.milp_relative_gap), non_negative(),
                      "relative gap at which a MILP schedule solve stops"));
+    t.push_back(integer(SKYRELAY_FIELD(planner.milp_max_nodes), integer_at_least(0),
+                        "branch-and-bound node limit of a MILP solve (0: none); unlike the time "
+                        "limit it makes results independent of machine load"));
 
     t.push_back(choice(SKYRELAY_FIELD(physics.engine), {"kinematic", "bullet"},
                        "kinematic playback of the plan, or Bullet rigid-body dynamics"));

@@ -84,6 +84,19 @@ TEST(Milp, TimeLimitReportsIncumbentAndBound) {
   EXPECT_NEAR(r.gap, (r.upper_bound_bits - r.r_min_bits) / r.upper_bound_bits, 1e-12);
 }
 
+TEST(Milp, NodeLimitedSolveIsReproducible) {
+  // The node limit, not the clock, ends the search: the same schedule every time.
+  Rng rng(11);
+  const Eigen::MatrixXd rate = random_rates(rng, 10, 200, 0.1);
+  const MilpOptions opts{30.0, 1e-9, 5};
+  const ScheduleResult a = optimal_schedule_milp(rate, 1.0, opts);
+  const ScheduleResult b = optimal_schedule_milp(rate, 1.0, opts);
+  EXPECT_TRUE(a.status.rfind("node-limit", 0) == 0 || a.status == "optimal") << a.status;
+  EXPECT_EQ(a.served_gn, b.served_gn);
+  EXPECT_EQ(a.r_min_bits, b.r_min_bits);
+  EXPECT_GT(a.r_min_bits, 0.0);
+}
+
 TEST(Milp, TinyTimeLimitStillGivesAGoodSchedule) {
   // However little time CBC gets (a loaded machine, a short limit), the schedule is at
   // least the greedy max-min one: never the all-idle r = 0.

@@ -79,6 +79,7 @@ std::vector<std::string> differing_fields(const Scenario& a, const Scenario& b) 
   SKYRELAY_COMPARE(planner.n_search);
   SKYRELAY_COMPARE(planner.milp_time_limit_s);
   SKYRELAY_COMPARE(planner.milp_relative_gap);
+  SKYRELAY_COMPARE(planner.milp_max_nodes);
   SKYRELAY_COMPARE(physics.controller_rate_hz);
   SKYRELAY_COMPARE(physics.motor_time_constant_s);
   SKYRELAY_COMPARE(physics.yaw_moment_coefficient_m);
@@ -104,7 +105,7 @@ std::vector<std::string> differing_fields(const Scenario& a, const Scenario& b) 
   return out;
 }
 
-constexpr std::size_t kFieldCount = 81;
+constexpr std::size_t kFieldCount = 82;
 
 void expect_same(const Scenario& a, const Scenario& b) {
   const auto differ = differing_fields(a, b);
@@ -181,6 +182,7 @@ Scenario every_field_changed() {
   s.planner.n_search = "exhaustive";
   s.planner.milp_time_limit_s = 2.5;
   s.planner.milp_relative_gap = 0.01;
+  s.planner.milp_max_nodes = 7;
   s.physics.controller_rate_hz = 250.0;
   s.physics.motor_time_constant_s = 0.03;
   s.physics.yaw_moment_coefficient_m = 0.02;
@@ -300,6 +302,7 @@ TEST(ScenarioRoundTrip, ToYamlWritesEveryKeyInNestedSections) {
                                          "planner.n_search",
                                          "planner.milp_time_limit_s",
                                          "planner.milp_relative_gap",
+                                         "planner.milp_max_nodes",
                                          "physics.controller_rate_hz",
                                          "physics.motor_time_constant_s",
                                          "physics.yaw_moment_coefficient_m",

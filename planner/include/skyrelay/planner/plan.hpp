@@ -64,10 +64,11 @@ struct PlannerOptions {
   int inner_iterations = 20;  ///< iter_2
   Init init = Init::best;               ///< planner.init (alg1)
   NSearch n_search = NSearch::fast;     ///< planner.n_search (alg1 and the benchmarks)
-  /// planner.milp.time_limit_s / relative_gap. Short by default: Algorithm 1 solves
-  /// PA.2 many times and CBC finds its incumbent early but proves the max-min optimum
-  /// slowly (measured: the same r_min at 0.05 s as at 1 s for N = 60..220, K = 10).
-  MilpOptions milp{0.1, 1e-3};
+  /// planner.milp_time_limit_s / milp_relative_gap / milp_max_nodes. Algorithm 1 solves PA.2
+  /// many times and CBC finds its incumbent early but proves the max-min optimum slowly, so
+  /// each solve stops after 20 branch-and-bound nodes: a limit that, unlike a time limit, gives
+  /// the same schedule on any machine and load. The 10 s time limit is only a safety net.
+  MilpOptions milp{10.0, 1e-3, 20};
   ScaOptions sca;                       ///< planner.sca.*
   /// Alternation (iter_1 loop) stops when r_min improves by less than this fraction.
   double outer_tolerance = 1e-3;

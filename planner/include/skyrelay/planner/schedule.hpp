@@ -41,6 +41,9 @@ ScheduleResult optimal_schedule_constant_rate(const Eigen::VectorXd& rate_bps_pe
 struct MilpOptions {
   double time_limit_s = 30.0;    ///< wall-clock limit; the incumbent is returned at the limit
   double relative_gap = 1e-6;    ///< stop when (bound - incumbent) / bound is below this
+  /// Branch-and-bound node limit (<= 0: none). Unlike the time limit it does not depend on
+  /// the machine or its load, so a result stopped by it is reproducible.
+  int max_nodes = 0;
 };
 
 /// Exact max-min schedule for slot-dependent rates (K x N): PA.2 as a MILP.

@@ -99,8 +99,9 @@ struct Scenario {
     int inner_iterations = 20;        ///< iter_2
     std::string init = "best";        ///< alg1 start: hover | circle | rhombus | spiral | best
     std::string n_search = "fast";    ///< fast | exhaustive search over N
-    double milp_time_limit_s = 0.1;   ///< CBC limit per PA.2 solve
+    double milp_time_limit_s = 10.0;  ///< CBC wall-clock safety limit per PA.2 solve
     double milp_relative_gap = 1e-3;  ///< CBC relative gap
+    int milp_max_nodes = 20;          ///< CBC node limit (0: none); reproducible, unlike time
   } planner;
 
   struct Physics {
