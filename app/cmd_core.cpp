@@ -42,30 +42,32 @@ Command add_run_command(CLI::App& app) {
   sub->add_option("--out", o->out_dir, "Output folder for run.h5")->capture_default_str();
   sub->add_flag("--json", o->json, "Print the summary as one JSON object on stdout");
   sub->add_flag("-q,--quiet", o->quiet, "Print nothing on success");
-  return {sub, [o] {
-            const sc::Scenario scenario = load(o->file, o->sets);  // validated before any work
-            const std::filesystem::path log_path = std::filesystem::path(o->out_dir) / "run.h5";
-            if (!o->quiet && !o->json) {
-              std::cerr << "skyrelay: running "
-                        << (o->file.empty() ? "the embedded default scenario" : o->file) << " -> "
-                        << log_path.string() << "\n";
-            }
-            const cosim::RunRecord record = cosim::run(scenario);
-            cosim::write_run_log(log_path, record);
-            if (o->json) {
-              std::cout << cosim::summary_json(record, log_path) << "\n";
-            } else if (!o->quiet) {
-              std::cout << cosim::summary_text(record) << "log              " << log_path.string()
-                        << "\n";
-            }
-            if (scenario.render.enabled) {
-              const auto& r = scenario.render;
-              RenderJob job{log_path, o->out_dir, r.camera, r.width_px, r.height_px, r.fps,
-                            r.speed, {}, {}, r.video, {}, 4, o->quiet || o->json};
-              if (const int rc = run_render_job(job, std::cerr); rc != 0) return rc;
-            }
-            return 0;
-          }};
+  return {
+      sub, [o] {
+        const sc::Scenario scenario = load(o->file, o->sets);  // validated before any work
+        const std::filesystem::path log_path = std::filesystem::path(o->out_dir) / "run.h5";
+        if (!o->quiet && !o->json) {
+          std::cerr << "skyrelay: running "
+                    << (o->file.empty() ? "the embedded default scenario" : o->file) << " -> "
+                    << log_path.string() << "\n";
+        }
+        const cosim::RunRecord record = cosim::run(scenario);
+        cosim::write_run_log(log_path, record);
+        if (o->json) {
+          std::cout << cosim::summary_json(record, log_path) << "\n";
+        } else if (!o->quiet) {
+          std::cout << cosim::summary_text(record) << "log              " << log_path.string()
+                    << "\n";
+        }
+        if (scenario.render.enabled) {
+          const auto& r = scenario.render;
+          RenderJob job{
+              log_path, o->out_dir, r.camera, r.width_px, r.height_px,        r.fps, r.speed, {},
+              {},       r.video,    {},       4,          o->quiet || o->json};
+          if (const int rc = run_render_job(job, std::cerr); rc != 0) return rc;
+        }
+        return 0;
+      }};
 }
 
 Command add_scenario_command(CLI::App& app) {
@@ -90,7 +92,9 @@ Command add_scenario_command(CLI::App& app) {
 Command add_info_command(CLI::App& app) {
   auto file = std::make_shared<std::string>();
   CLI::App* sub = app.add_subcommand("info", "Print a human summary of a run log");
-  sub->add_option("RUN_H5", *file, "HDF5 log written by skyrelay")->required()->check(CLI::ExistingFile);
+  sub->add_option("RUN_H5", *file, "HDF5 log written by skyrelay")
+      ->required()
+      ->check(CLI::ExistingFile);
   return {sub, [file] {
             std::cout << cosim::describe_log(*file);
             return 0;

@@ -2,11 +2,10 @@
 // Each subcommand lives in its own file and registers itself here; main() parses,
 // runs the chosen one and maps exceptions to exit codes.
 
+#include <CLI/CLI.hpp>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 namespace skyrelay::app {
 

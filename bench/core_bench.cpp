@@ -47,17 +47,20 @@ BENCHMARK(BM_HoverPlan)->Unit(benchmark::kMicrosecond);
 // served GN + integration of bits and energy + logging at 100 Hz. The embedded default flies
 // 223 s at 1 kHz: 223 000 steps; the rate is reported as steps/s.
 void BM_CosimFlight(benchmark::State& st, const char* engine) {
-  const scenarios::Scenario s = scenarios::load_default_scenario({std::string("physics.engine=") + engine});
-  const planner::Plan plan = planner::make_plan(scenarios::planner_problem(s), scenarios::planner_options(s));
+  const scenarios::Scenario s =
+      scenarios::load_default_scenario({std::string("physics.engine=") + engine});
+  const planner::Plan plan =
+      planner::make_plan(scenarios::planner_problem(s), scenarios::planner_options(s));
   long steps = 0;
   for (auto _ : st) {
     const cosim::RunRecord r = cosim::fly_plan(s, plan);
     steps += r.steps;
     benchmark::DoNotOptimize(r.flown_r_min_bits);
   }
-  st.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
-  st.counters["ns_per_step"] =
-      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  st.counters["steps_per_s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  st.counters["ns_per_step"] = benchmark::Counter(
+      static_cast<double>(steps), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK_CAPTURE(BM_CosimFlight, bullet, "bullet")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_CosimFlight, kinematic, "kinematic")->Unit(benchmark::kMillisecond);

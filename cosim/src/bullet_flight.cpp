@@ -136,7 +136,8 @@ class BulletFlight final : public FlightEngine {
 
 std::unique_ptr<FlightEngine> make_flight_engine(const scenarios::Scenario& s,
                                                  const planner::Plan& plan) {
-  if (s.physics.engine == "kinematic") return std::make_unique<KinematicFlight>(plan, s.physics.step_s);
+  if (s.physics.engine == "kinematic")
+    return std::make_unique<KinematicFlight>(plan, s.physics.step_s);
   if (s.physics.engine == "bullet") return std::make_unique<BulletFlight>(s, plan);
   throw scenarios::ScenarioError("physics.engine: expected kinematic|bullet, got '" +
                                  s.physics.engine + "'");

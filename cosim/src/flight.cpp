@@ -11,7 +11,8 @@ FlightSample KinematicFlight::sample_at(const planner::Plan& plan, double t_s) {
   const auto n_count = static_cast<long>(plan.position_m.size());
   if (n_count == 0) return s;
   const long n = std::clamp(static_cast<long>(std::floor(t_s / plan.slot_s)), 0L, n_count - 1);
-  const Eigen::Vector3d& from = plan.position_m[static_cast<std::size_t>(n == 0 ? n_count - 1 : n - 1)];
+  const Eigen::Vector3d& from =
+      plan.position_m[static_cast<std::size_t>(n == 0 ? n_count - 1 : n - 1)];
   const Eigen::Vector3d& to = plan.position_m[static_cast<std::size_t>(n)];
   const double frac = std::clamp(t_s / plan.slot_s - static_cast<double>(n), 0.0, 1.0);
   s.p_world_m = from + frac * (to - from);

@@ -5,36 +5,20 @@
 #include <iomanip>
 #include <sstream>
 
+#include "flatten.hpp"
 #include "skyrelay/common/units.hpp"
 #include "skyrelay/cosim/h5.hpp"
 
 namespace skyrelay::cosim {
+using detail::flatten;
+
 namespace {
 
 using Dims = std::vector<std::uint64_t>;
 
-std::vector<double> flatten(const std::vector<Eigen::Vector3d>& v) {
-  std::vector<double> out;
-  out.reserve(3 * v.size());
-  for (const auto& x : v) out.insert(out.end(), {x.x(), x.y(), x.z()});
-  return out;
+std::vector<double> to_vector(const Eigen::VectorXd& v) {
+  return {v.data(), v.data() + v.size()};
 }
-
-std::vector<double> flatten(const std::vector<Eigen::Vector4d>& v) {
-  std::vector<double> out;
-  out.reserve(4 * v.size());
-  for (const auto& x : v) out.insert(out.end(), {x[0], x[1], x[2], x[3]});
-  return out;
-}
-
-std::vector<double> flatten(const std::vector<std::array<double, 4>>& v) {
-  std::vector<double> out;
-  out.reserve(4 * v.size());
-  for (const auto& x : v) out.insert(out.end(), x.begin(), x.end());
-  return out;
-}
-
-std::vector<double> to_vector(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
 
 DatasetSpec series(std::uint64_t rows, std::uint64_t cols, const std::string& units,
                    const std::string& description = {}) {
@@ -52,7 +36,9 @@ DatasetSpec fixed(Dims dims, const std::string& units, const std::string& descri
 
 }  // namespace
 
-const char* version() { return SKYRELAY_VERSION; }
+const char* version() {
+  return SKYRELAY_VERSION;
+}
 
 void write_run_log(const std::filesystem::path& file, const RunRecord& r) {
   H5Writer w(file);
@@ -68,7 +54,8 @@ void write_run_log(const std::filesystem::path& file, const RunRecord& r) {
   w.attr("/", "payload", r.payload);
   w.attr("/", "engine", r.engine);
 
-  w.write("/scenario/gn_position_m", flatten(r.gn_world_m), fixed({k, 3}, "m", "ground nodes, world frame"));
+  w.write("/scenario/gn_position_m", flatten(r.gn_world_m),
+          fixed({k, 3}, "m", "ground nodes, world frame"));
   const std::vector<double> bs{r.bs_world_m.x(), r.bs_world_m.y(), r.bs_world_m.z()};
   w.write("/scenario/bs_position_m", bs, fixed({3}, "m", "base station, world frame"));
   w.attr("/scenario", "area_side_m", r.area_side_m);
@@ -81,7 +68,8 @@ void write_run_log(const std::filesystem::path& file, const RunRecord& r) {
   w.write("/plan/slot_power_w", plan.slot_power_w, fixed({n}, "W", "P_d[n], eq. (14)"));
   w.write("/plan/slot_rate_bps", plan.slot_rate_bps, fixed({n}, "bit/s", "served GN's rate"));
   w.write("/plan/slot_speed_mps", plan.slot_speed_mps, fixed({n}, "m/s", "v[n]"));
-  w.write("/plan/slot_relay_power_w", plan.slot_relay_power_w, fixed({n}, "W", "FDR P_u[n], Remark 1"));
+  w.write("/plan/slot_relay_power_w", plan.slot_relay_power_w,
+          fixed({n}, "W", "FDR P_u[n], Remark 1"));
   std::vector<double> snr_db(plan.slot_snr.size());
   for (std::size_t i = 0; i < snr_db.size(); ++i) {
     snr_db[i] = plan.served_gn[i] >= 0 ? linear_to_db(plan.slot_snr[i]) : std::nan("");
@@ -92,7 +80,8 @@ void write_run_log(const std::filesystem::path& file, const RunRecord& r) {
     const auto m = static_cast<std::uint64_t>(plan.n_sweep_slots.size());
     std::vector<std::int32_t> slots(plan.n_sweep_slots.begin(), plan.n_sweep_slots.end());
     w.write("/plan/n_sweep_slots", slots, fixed({m}, "1", "candidate N"));
-    w.write("/plan/n_sweep_r_min_bits", plan.n_sweep_r_min_bits, fixed({m}, "bit", "best r_min at N"));
+    w.write("/plan/n_sweep_r_min_bits", plan.n_sweep_r_min_bits,
+            fixed({m}, "bit", "best r_min at N"));
   }
   if (!plan.iterations_r_min_bits.empty()) {
     w.write("/plan/iterations_r_min_bits", plan.iterations_r_min_bits,
@@ -115,7 +104,8 @@ void write_run_log(const std::filesystem::path& file, const RunRecord& r) {
 
   const Trace& tr = r.trace;
   w.write("/sim/time_s", tr.time_s, series(t, 0, "s"));
-  w.write("/sim/position_m", flatten(tr.position_m), series(t, 3, "m", "flown position, world frame"));
+  w.write("/sim/position_m", flatten(tr.position_m),
+          series(t, 3, "m", "flown position, world frame"));
   w.write("/sim/velocity_mps", flatten(tr.velocity_mps), series(t, 3, "m/s", "world frame"));
   w.write("/sim/reference_position_m", flatten(tr.reference_position_m),
           series(t, 3, "m", "position the flight was commanded to"));
@@ -123,7 +113,8 @@ void write_run_log(const std::filesystem::path& file, const RunRecord& r) {
   w.write("/sim/energy_j", tr.energy_j, series(t, 0, "J", "energy drawn since take-off"));
   if (r.rigid_body) {
     w.write("/sim/attitude_wxyz", flatten(tr.attitude_wxyz), series(t, 4, "1", "q_world_body"));
-    w.write("/sim/body_rate_radps", flatten(tr.body_rate_radps), series(t, 3, "rad/s", "body frame"));
+    w.write("/sim/body_rate_radps", flatten(tr.body_rate_radps),
+            series(t, 3, "rad/s", "body frame"));
     w.write("/sim/motor_thrust_n", flatten(tr.motor_thrust_n), series(t, 4, "N"));
     w.write("/sim/motor_power_w", flatten(tr.motor_power_w), series(t, 4, "W"));
   }
@@ -132,7 +123,8 @@ void write_run_log(const std::filesystem::path& file, const RunRecord& r) {
   w.attr("/sim", "flight_time_s", r.flight_time_s);
   w.attr("/sim", "energy_j", r.flown_energy_j);
   w.attr("/sim", "battery_j", r.battery_j);
-  if (r.battery_depleted_at_s >= 0) w.attr("/sim", "battery_depleted_at_s", r.battery_depleted_at_s);
+  if (r.battery_depleted_at_s >= 0)
+    w.attr("/sim", "battery_depleted_at_s", r.battery_depleted_at_s);
 
   // Physics-vs-model energy, slot by slot: what the flight drew against eq. (14) x delta_t.
   std::vector<double> model_j(plan.slot_power_w.size());
@@ -143,7 +135,8 @@ void write_run_log(const std::filesystem::path& file, const RunRecord& r) {
           fixed({n}, "J", "planned P_d[n] delta_t of the analytic model"));
   w.attr("/validation", "energy_sim_j", r.flown_energy_j);
   w.attr("/validation", "energy_model_j", ps.energy_j);
-  w.attr("/validation", "rel_error", ps.energy_j > 0 ? (r.flown_energy_j - ps.energy_j) / ps.energy_j : 0.0);
+  w.attr("/validation", "rel_error",
+         ps.energy_j > 0 ? (r.flown_energy_j - ps.energy_j) / ps.energy_j : 0.0);
   w.attr("/validation", "power_model", r.power_model);
 
   std::vector<std::int32_t> served(tr.served_gn.begin(), tr.served_gn.end());

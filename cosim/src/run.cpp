@@ -33,7 +33,8 @@ void check_steps_divide_slot(const scenarios::Scenario& s) {
   }
   if (s.physics.engine == "bullet") {
     const double per_update = 1.0 / (s.physics.controller_rate_hz * s.physics.step_s);
-    if (per_update < 1.0 - 1e-9 || std::abs(per_update - std::round(per_update)) > 1e-9 * per_update) {
+    if (per_update < 1.0 - 1e-9 ||
+        std::abs(per_update - std::round(per_update)) > 1e-9 * per_update) {
       std::ostringstream msg;
       msg << "physics.controller_rate_hz: expected a rate whose period is a whole number of "
              "physics.step_s = "
@@ -150,8 +151,8 @@ std::string summary_text(const RunRecord& r) {
   o << std::fixed;
   o << "payload          " << r.payload << ", " << r.gn_world_m.size() << " ground nodes, seed "
     << r.seed << "\n";
-  o << "planner          " << p.algorithm << " / " << p.schedule << " schedule (" << p.schedule_status
-    << "), " << p.termination << "\n";
+  o << "planner          " << p.algorithm << " / " << p.schedule << " schedule ("
+    << p.schedule_status << "), " << p.termination << "\n";
   o << "slots            N = " << p.slots << " of " << std::setprecision(2) << r.plan.slot_s
     << " s (N_min " << p.min_slots << ", N_max " << p.max_slots << ")\n";
   o << std::setprecision(3);
@@ -170,7 +171,8 @@ std::string summary_text(const RunRecord& r) {
   o << "energy           planned " << p.energy_j / 1e3 << " kJ, flown " << r.flown_energy_j / 1e3
     << " kJ of " << r.battery_j / 1e3 << " kJ battery\n";
   o << "flight           " << r.flight_time_s << " s";
-  if (r.battery_depleted_at_s >= 0) o << " (battery depleted at " << r.battery_depleted_at_s << " s)";
+  if (r.battery_depleted_at_s >= 0)
+    o << " (battery depleted at " << r.battery_depleted_at_s << " s)";
   o << "\n" << std::setprecision(3);
   o << "wall time        plan " << r.wall_time_plan_s << " s, fly " << r.wall_time_fly_s << " s\n";
   return o.str();
@@ -194,7 +196,8 @@ std::string summary_json(const RunRecord& r, const std::filesystem::path& log_pa
     << ", \"termination\": " << str(p.termination) << ", \"slots\": " << p.slots
     << ", \"slot_s\": " << r.plan.slot_s << ", \"min_slots\": " << p.min_slots
     << ", \"max_slots\": " << p.max_slots << ", \"r_min_mbit\": " << p.r_min_bits / 1e6
-    << ", \"r_min_bits\": " << p.r_min_bits << ", \"schedule_bound_bits\": " << p.schedule_bound_bits
+    << ", \"r_min_bits\": " << p.r_min_bits
+    << ", \"schedule_bound_bits\": " << p.schedule_bound_bits
     << ", \"schedule_gap\": " << p.schedule_gap << ", \"flown_r_min_bits\": " << r.flown_r_min_bits
     << ", \"planned_energy_j\": " << p.energy_j << ", \"flown_energy_j\": " << r.flown_energy_j
     << ", \"battery_j\": " << r.battery_j << ", \"flight_time_s\": " << r.flight_time_s

@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "flatten.hpp"
 #include "skyrelay/common/units.hpp"
 #include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/run.hpp"
@@ -97,13 +98,14 @@ std::vector<Eigen::Vector3d> waypoints_along(const std::vector<Eigen::Vector2d>&
 }
 
 std::vector<Manoeuvre> canonical_manoeuvres(const scenarios::Scenario& base) {
-  const scenarios::Scenario fdr = with(base, {"physics.engine=bullet", "payload.type=fdr",
-                                              "payload.antennas=12"});
-  const scenarios::Scenario ris = with(base, {"physics.engine=bullet", "payload.type=ris",
-                                              "payload.elements=1000"});
+  const scenarios::Scenario fdr =
+      with(base, {"physics.engine=bullet", "payload.type=fdr", "payload.antennas=12"});
+  const scenarios::Scenario ris =
+      with(base, {"physics.engine=bullet", "payload.type=ris", "payload.elements=1000"});
   const double h = fdr.uav.altitude_m;
   const double dt = fdr.planner.slot_s;
-  const Eigen::Vector3d above_bs(fdr.base_station.position_m.x(), fdr.base_station.position_m.y(), h);
+  const Eigen::Vector3d above_bs(fdr.base_station.position_m.x(), fdr.base_station.position_m.y(),
+                                 h);
   std::vector<Manoeuvre> set;
   set.push_back({"hover_ris_m1000", "60 s hover above the BS, RIS M = 1000 (MN505-s)", ris,
                  std::vector<Eigen::Vector3d>(static_cast<std::size_t>(60.0 / dt), above_bs), 0.0});
@@ -126,7 +128,8 @@ std::vector<Manoeuvre> canonical_manoeuvres(const scenarios::Scenario& base) {
   // Hard accelerations: the reference may use what the vehicle can give (T_max = 17 kg lifts
   // ~5 times the FDR's weight), so the plan is flown as timed rather than stretched.
   const scenarios::Scenario agile = with(fdr, {"physics.max_reference_accel_mps2=12"});
-  set.push_back({"square_stops", "100 m square at 15 m/s, stopping at every corner (4 m/s^2)", agile,
+  set.push_back({"square_stops", "100 m square at 15 m/s, stopping at every corner (4 m/s^2)",
+                 agile,
                  waypoints_along({{0, 0}, {100, 0}, {100, 100}, {0, 100}, {0, 0}}, {1, 2, 3}, 15.0,
                                  4.0, h, dt),
                  0.0});
@@ -151,8 +154,8 @@ ManoeuvreResult fly_manoeuvre(const Manoeuvre& m) {
       planner::slot_thrust_powers_w(pw, planner::PowerModelKind::kinematic, plan.position_m);
   for (std::size_t n = 0; n < kin.size(); ++n) {
     r.slot_energy_paper_j.push_back(plan.slot_power_w[n] * plan.slot_s);
-    r.slot_energy_kinematic_j.push_back((kin[n] + pw.payload_fixed_power_w + pw.navigation_power_w) *
-                                        plan.slot_s);
+    r.slot_energy_kinematic_j.push_back(
+        (kin[n] + pw.payload_fixed_power_w + pw.navigation_power_w) * plan.slot_s);
   }
   const std::vector<double> speed = plan.slot_speed_mps;
 
@@ -201,20 +204,21 @@ std::string validation_table(const std::vector<ManoeuvreResult>& results) {
   std::ostringstream o;
   o << std::fixed;
   o << std::left << std::setw(16) << "manoeuvre" << std::right << std::setw(9) << "plan s"
-    << std::setw(9) << "flown s"
-    << std::setw(13) << "physics kJ" << std::setw(11) << "paper kJ" << std::setw(9) << "err %"
-    << std::setw(13) << "kinematic kJ" << std::setw(9) << "err %" << std::setw(11) << "track RMS"
-    << std::setw(22) << "cruise paper/physics" << "\n";
+    << std::setw(9) << "flown s" << std::setw(13) << "physics kJ" << std::setw(11) << "paper kJ"
+    << std::setw(9) << "err %" << std::setw(13) << "kinematic kJ" << std::setw(9) << "err %"
+    << std::setw(11) << "track RMS" << std::setw(22) << "cruise paper/physics"
+    << "\n";
   for (const ManoeuvreResult& r : results) {
     o << std::left << std::setw(16) << r.name << std::right << std::setprecision(1) << std::setw(9)
-      << r.planned_s << std::setw(9) << r.flown_s << std::setprecision(2) << std::setw(13) << r.energy_physics_j / 1e3
-      << std::setw(11) << r.energy_paper_j / 1e3 << std::setw(9) << 100.0 * r.rel_error_paper
-      << std::setw(13) << r.energy_kinematic_j / 1e3 << std::setw(9)
+      << r.planned_s << std::setw(9) << r.flown_s << std::setprecision(2) << std::setw(13)
+      << r.energy_physics_j / 1e3 << std::setw(11) << r.energy_paper_j / 1e3 << std::setw(9)
+      << 100.0 * r.rel_error_paper << std::setw(13) << r.energy_kinematic_j / 1e3 << std::setw(9)
       << 100.0 * r.rel_error_kinematic << std::setprecision(3) << std::setw(9) << r.tracking_rms_m
       << " m";
     if (r.cruise_slots > 0) {
-      o << std::setprecision(3) << std::setw(14) << r.cruise_energy_paper_j / r.cruise_energy_physics_j
-        << " (" << r.cruise_slots << " slots)";
+      o << std::setprecision(3) << std::setw(14)
+        << r.cruise_energy_paper_j / r.cruise_energy_physics_j << " (" << r.cruise_slots
+        << " slots)";
     }
     if (r.battery_depleted) o << "  BATTERY DEPLETED";
     o << "\n";
@@ -227,22 +231,20 @@ std::string validation_table(const std::vector<ManoeuvreResult>& results) {
 void write_validation_log(const std::filesystem::path& file,
                           const std::vector<ManoeuvreResult>& results) {
   H5Writer w(file);
-  auto flat = [](const std::vector<Eigen::Vector3d>& v) {
-    std::vector<double> out;
-    for (const auto& x : v) out.insert(out.end(), {x.x(), x.y(), x.z()});
-    return out;
-  };
   for (const ManoeuvreResult& r : results) {
     const std::string g = "/" + r.name;
     const auto n = static_cast<std::uint64_t>(r.slot_energy_paper_j.size());
     const auto t = static_cast<std::uint64_t>(r.time_s.size());
-    w.write(g + "/slot_energy_physics_j", r.slot_energy_physics_j, {{n}, "J", false, "drawn in slot n"});
-    w.write(g + "/slot_energy_paper_j", r.slot_energy_paper_j, {{n}, "J", false, "eq. (14) x delta_t"});
+    w.write(g + "/slot_energy_physics_j", r.slot_energy_physics_j,
+            {{n}, "J", false, "drawn in slot n"});
+    w.write(g + "/slot_energy_paper_j", r.slot_energy_paper_j,
+            {{n}, "J", false, "eq. (14) x delta_t"});
     w.write(g + "/slot_energy_kinematic_j", r.slot_energy_kinematic_j,
             {{n}, "J", false, "kinematic thrust model x delta_t"});
     w.write(g + "/time_s", r.time_s, {{t}, "s", true, ""});
-    w.write(g + "/position_m", flat(r.position_m), {{t, 3}, "m", true, "flown, world frame"});
-    w.write(g + "/reference_position_m", flat(r.reference_position_m),
+    w.write(g + "/position_m", detail::flatten(r.position_m),
+            {{t, 3}, "m", true, "flown, world frame"});
+    w.write(g + "/reference_position_m", detail::flatten(r.reference_position_m),
             {{t, 3}, "m", true, "smoothed reference"});
     w.attr(g, "description", r.description);
     w.attr(g, "energy_physics_j", r.energy_physics_j);

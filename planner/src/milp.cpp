@@ -126,7 +126,8 @@ std::vector<int> greedy_schedule(const Eigen::MatrixXd& rate_bps) {
     for (int n = 0; n < n_count; ++n) {
       if (rate_bps(k, n) > 0.0) o.push_back(n);
     }
-    std::stable_sort(o.begin(), o.end(), [&](int a, int b) { return rate_bps(k, a) > rate_bps(k, b); });
+    std::stable_sort(o.begin(), o.end(),
+                     [&](int a, int b) { return rate_bps(k, a) > rate_bps(k, b); });
   }
   std::vector<int> served(static_cast<std::size_t>(n_count), -1);
   std::vector<std::size_t> next(static_cast<std::size_t>(k_count), 0);

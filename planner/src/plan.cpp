@@ -5,18 +5,23 @@
 #include <sstream>
 
 #include "detail.hpp"
-#include "skyrelay/planner/trajectory.hpp"
 #include "skyrelay/planner/schedule.hpp"
+#include "skyrelay/planner/trajectory.hpp"
 
 namespace skyrelay::planner {
 
 std::string to_string(Algorithm a) {
   switch (a) {
-    case Algorithm::hover: return "hover";
-    case Algorithm::circle: return "circle";
-    case Algorithm::rhombus: return "rhombus";
-    case Algorithm::spiral: return "spiral";
-    case Algorithm::alg1: return "alg1";
+    case Algorithm::hover:
+      return "hover";
+    case Algorithm::circle:
+      return "circle";
+    case Algorithm::rhombus:
+      return "rhombus";
+    case Algorithm::spiral:
+      return "spiral";
+    case Algorithm::alg1:
+      return "alg1";
   }
   return "?";
 }
@@ -27,16 +32,23 @@ std::string to_string(ScheduleKind s) {
 
 std::string to_string(Init i) {
   switch (i) {
-    case Init::hover: return "hover";
-    case Init::circle: return "circle";
-    case Init::rhombus: return "rhombus";
-    case Init::spiral: return "spiral";
-    case Init::best: return "best";
+    case Init::hover:
+      return "hover";
+    case Init::circle:
+      return "circle";
+    case Init::rhombus:
+      return "rhombus";
+    case Init::spiral:
+      return "spiral";
+    case Init::best:
+      return "best";
   }
   return "?";
 }
 
-std::string to_string(NSearch s) { return s == NSearch::fast ? "fast" : "exhaustive"; }
+std::string to_string(NSearch s) {
+  return s == NSearch::fast ? "fast" : "exhaustive";
+}
 
 void link_tables(const Problem& problem, const std::vector<Eigen::Vector3d>& q_world_m,
                  Eigen::MatrixXd& rate_bps, Eigen::MatrixXd& relay_power_w, Eigen::MatrixXd* snr) {
@@ -47,7 +59,8 @@ void link_tables(const Problem& problem, const std::vector<Eigen::Vector3d>& q_w
   if (snr) snr->resize(k_count, n_count);
   for (Eigen::Index n = 0; n < n_count; ++n) {
     // A waypoint equal to the previous one (hovering, holds) has the same links: copy them.
-    if (n > 0 && q_world_m[static_cast<std::size_t>(n)] == q_world_m[static_cast<std::size_t>(n - 1)]) {
+    if (n > 0 &&
+        q_world_m[static_cast<std::size_t>(n)] == q_world_m[static_cast<std::size_t>(n - 1)]) {
       rate_bps.col(n) = rate_bps.col(n - 1);
       relay_power_w.col(n) = relay_power_w.col(n - 1);
       if (snr) snr->col(n) = snr->col(n - 1);

@@ -4,8 +4,12 @@
 
 namespace skyrelay::planner {
 
-MotorFit motor_mn505s_kv320() { return {"MN505S_KV320", 4.0, 86.0, -21.2}; }
-MotorFit motor_at4130_kv230() { return {"AT4130_KV230", 10.5, -46.0, 744.0}; }
+MotorFit motor_mn505s_kv320() {
+  return {"MN505S_KV320", 4.0, 86.0, -21.2};
+}
+MotorFit motor_at4130_kv230() {
+  return {"AT4130_KV230", 10.5, -46.0, 744.0};
+}
 
 double drag_weight_kg(const PowerParams& p) {
   return p.air_density_kgpm3 * p.wind_speed_mps * p.wind_speed_mps * p.drag_coefficient *
@@ -13,12 +17,14 @@ double drag_weight_kg(const PowerParams& p) {
 }
 
 double speed_weight_kg(const PowerParams& p, double speed_mps) {
-  const double spare_kg = p.max_thrust_kg - p.frame_weight_kg - drag_weight_kg(p) - p.payload_weight_kg;
+  const double spare_kg =
+      p.max_thrust_kg - p.frame_weight_kg - drag_weight_kg(p) - p.payload_weight_kg;
   return spare_kg * speed_mps / p.max_speed_mps;
 }
 
 double total_weight_kg(const PowerParams& p, double speed_mps) {
-  return p.frame_weight_kg + drag_weight_kg(p) + p.payload_weight_kg + speed_weight_kg(p, speed_mps);
+  return p.frame_weight_kg + drag_weight_kg(p) + p.payload_weight_kg +
+         speed_weight_kg(p, speed_mps);
 }
 
 double thrust_power_w(const PowerParams& p, double speed_mps) {

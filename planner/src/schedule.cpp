@@ -64,7 +64,8 @@ ScheduleResult benchmark_schedule(const std::vector<Eigen::Vector3d>& q_world_m,
     double best_d = std::numeric_limits<double>::infinity();
     for (int k = 0; k < k_count; ++k) {
       if (done[static_cast<std::size_t>(k)]) continue;
-      const double d = (gn_world_m[static_cast<std::size_t>(k)] - q_world_m[static_cast<std::size_t>(n)]).norm();
+      const double d =
+          (gn_world_m[static_cast<std::size_t>(k)] - q_world_m[static_cast<std::size_t>(n)]).norm();
       if (d < best_d) best_d = d, best = k;
     }
     done[static_cast<std::size_t>(best)] = true;
@@ -110,7 +111,9 @@ ScheduleResult optimal_schedule_constant_rate(const Eigen::VectorXd& rate_bps_pe
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return rate_bps_per_gn[a] > rate_bps_per_gn[b]; });
   r.served_gn.reserve(static_cast<std::size_t>(slots));
-  for (int k : order) r.served_gn.insert(r.served_gn.end(), static_cast<std::size_t>(count[static_cast<std::size_t>(k)]), k);
+  for (int k : order)
+    r.served_gn.insert(r.served_gn.end(),
+                       static_cast<std::size_t>(count[static_cast<std::size_t>(k)]), k);
   r.served_gn.resize(static_cast<std::size_t>(slots), -1);
   r.upper_bound_bits = constant_rate_bound(rate_bps_per_gn, slots, slot_s);
   Eigen::MatrixXd rates = rate_bps_per_gn.replicate(1, std::max(slots, 1));
@@ -121,8 +124,8 @@ ScheduleResult optimal_schedule_constant_rate(const Eigen::VectorXd& rate_bps_pe
 ScheduleResult optimal_schedule(const Eigen::MatrixXd& rate_bps, double slot_s,
                                 const MilpOptions& options) {
   if (rate_bps.cols() == 0 || rates_constant_in_time(rate_bps)) {
-    const Eigen::VectorXd per_gn =
-        rate_bps.cols() > 0 ? Eigen::VectorXd(rate_bps.col(0)) : Eigen::VectorXd::Zero(rate_bps.rows());
+    const Eigen::VectorXd per_gn = rate_bps.cols() > 0 ? Eigen::VectorXd(rate_bps.col(0))
+                                                       : Eigen::VectorXd::Zero(rate_bps.rows());
     return optimal_schedule_constant_rate(per_gn, static_cast<int>(rate_bps.cols()), slot_s);
   }
   return optimal_schedule_milp(rate_bps, slot_s, options);

@@ -95,8 +95,8 @@ planner::PlannerOptions planner_options(const Scenario& s) {
            : i == "rhombus" ? planner::Init::rhombus
            : i == "spiral"  ? planner::Init::spiral
                             : planner::Init::best;
-  o.n_search = s.planner.n_search == "exhaustive" ? planner::NSearch::exhaustive
-                                                  : planner::NSearch::fast;
+  o.n_search =
+      s.planner.n_search == "exhaustive" ? planner::NSearch::exhaustive : planner::NSearch::fast;
   o.milp.time_limit_s = s.planner.milp_time_limit_s;
   o.milp.relative_gap = s.planner.milp_relative_gap;
   o.milp.max_nodes = s.planner.milp_max_nodes;

@@ -258,7 +258,8 @@ inline const std::vector<Row>& schema() {
                         "iter_1 of Algorithm 1"));
     t.push_back(integer(SKYRELAY_FIELD(planner.inner_iterations), integer_at_least(1),
                         "iter_2 of Algorithm 1"));
-    t.push_back(choice(SKYRELAY_FIELD(planner.init), {"hover", "circle", "rhombus", "spiral", "best"},
+    t.push_back(choice(SKYRELAY_FIELD(planner.init),
+                       {"hover", "circle", "rhombus", "spiral", "best"},
                        "Algorithm 1's initial trajectory (best: the best benchmark)"));
     t.push_back(choice(SKYRELAY_FIELD(planner.n_search), {"fast", "exhaustive"},
                        "search over N in [N_min, N_max]: golden section + local, or every N"));
@@ -285,8 +286,9 @@ inline const std::vector<Row>& schema() {
                      "rotor reaction torque per newton of thrust, m"));
     t.push_back(real(SKYRELAY_FIELD(physics.frame_height_m), positive(),
                      "frame box height for the inertia, m"));
-    t.push_back(real(SKYRELAY_FIELD(physics.rotor_drag_coefficient_spm), non_negative(),
-                     "linear rotor drag k, F = -k (sum of thrust) v_rel in the rotor plane, s/m (0 = off)"));
+    t.push_back(real(
+        SKYRELAY_FIELD(physics.rotor_drag_coefficient_spm), non_negative(),
+        "linear rotor drag k, F = -k (sum of thrust) v_rel in the rotor plane, s/m (0 = off)"));
     t.push_back(boolean(SKYRELAY_FIELD(physics.inflow_model),
                         "momentum-theory inflow: induced power falls with airspeed"));
     t.push_back(real(SKYRELAY_FIELD(physics.rotor_radius_m), positive(),
@@ -303,15 +305,17 @@ inline const std::vector<Row>& schema() {
                      "controller attitude gain k_R, 1/s^2"));
     t.push_back(real(SKYRELAY_FIELD(physics.gain_rate_1ps), positive(),
                      "controller body-rate gain k_omega, 1/s"));
-    t.push_back(real(SKYRELAY_FIELD(physics.max_tilt_deg), positive(),
-                     "largest commanded tilt, degrees"));
+    t.push_back(
+        real(SKYRELAY_FIELD(physics.max_tilt_deg), positive(), "largest commanded tilt, degrees"));
 
-    t.push_back(boolean(SKYRELAY_FIELD(render.enabled),
-                        "render the flight at the end of `skyrelay run` (frames, video into --out)"));
+    t.push_back(
+        boolean(SKYRELAY_FIELD(render.enabled),
+                "render the flight at the end of `skyrelay run` (frames, video into --out)"));
     t.push_back(choice(SKYRELAY_FIELD(render.camera), {"chase", "top", "orbit"},
                        "camera: behind the UAV, map of the area, or circling the area"));
     t.push_back(integer(SKYRELAY_FIELD(render.width_px), integer_in(16, 8192), "frame width, px"));
-    t.push_back(integer(SKYRELAY_FIELD(render.height_px), integer_in(16, 8192), "frame height, px"));
+    t.push_back(
+        integer(SKYRELAY_FIELD(render.height_px), integer_in(16, 8192), "frame height, px"));
     t.push_back(real(SKYRELAY_FIELD(render.fps), positive(), "video frames per second"));
     t.push_back(real(SKYRELAY_FIELD(render.speed), positive(), "flight seconds per video second"));
     t.push_back(choice(SKYRELAY_FIELD(render.video), {"mp4", "none"},

@@ -1,13 +1,13 @@
 // Drives the skyrelay binary as a user would: exit codes, messages, files written.
 
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
-
-#include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include "skyrelay/cosim/h5.hpp"
 
@@ -46,7 +46,8 @@ const char* kFast =
 TEST(Cli, HelpDocumentsEveryCommandAndExitsZero) {
   const Result r = sh("--help");
   EXPECT_EQ(r.code, 0);
-  for (const char* word : {"run", "scenario", "info"}) EXPECT_NE(r.out.find(word), std::string::npos);
+  for (const char* word : {"run", "scenario", "info"})
+    EXPECT_NE(r.out.find(word), std::string::npos);
   const Result run_help = sh("run --help");
   EXPECT_EQ(run_help.code, 0);
   for (const char* word : {"--set", "--out", "--json"}) {

@@ -1,9 +1,9 @@
 #include "skyrelay/cosim/run.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
-
-#include <gtest/gtest.h>
 
 #include "skyrelay/cosim/flight.hpp"
 #include "skyrelay/cosim/h5.hpp"
@@ -47,9 +47,11 @@ TEST(Run, DefaultScenarioIsFig5SettingWith223Slots) {
 }
 
 TEST(Run, StepThatDoesNotDivideTheSlotIsRejected) {
-  EXPECT_THROW(run(scenarios::load_default_scenario({"physics.step_s=0.3"})), scenarios::ScenarioError);
+  EXPECT_THROW(run(scenarios::load_default_scenario({"physics.step_s=0.3"})),
+               scenarios::ScenarioError);
   // The controller must update on whole steps too.
-  EXPECT_THROW(run(scenarios::load_default_scenario({"physics.step_s=0.01"})), scenarios::ScenarioError);
+  EXPECT_THROW(run(scenarios::load_default_scenario({"physics.step_s=0.01"})),
+               scenarios::ScenarioError);
 }
 
 TEST(Run, KinematicPlaybackMovesInStraightLinesBetweenWaypoints) {

@@ -2,9 +2,9 @@
 
 #include "skyrelay/cosim/validation.hpp"
 
-#include <iostream>
-
 #include <gtest/gtest.h>
+
+#include <iostream>
 
 #include "skyrelay/cosim/run.hpp"
 #include "skyrelay/scenarios/scenario.hpp"
@@ -74,8 +74,8 @@ TEST(ValidationPaths, WaypointsStopAtVerticesAndCloseTheLoop) {
     max_x = std::max(max_x, q[i].x());
     max_step = std::max(max_step, (q[i] - q[i - 1]).norm());
   }
-  EXPECT_NEAR(max_x, 100.0, 1e-3);     // reaches the far vertex (to the 1 ms march)
-  EXPECT_LE(max_step, 10.0 + 1e-9);   // never faster than the cruise speed
+  EXPECT_NEAR(max_x, 100.0, 1e-3);   // reaches the far vertex (to the 1 ms march)
+  EXPECT_LE(max_step, 10.0 + 1e-9);  // never faster than the cruise speed
   // Accelerating at 2 m/s^2 from rest: 1 m after the first second, 4 m after two.
   EXPECT_NEAR(q[1].x(), 1.0, 0.01);
   EXPECT_NEAR(q[2].x(), 4.0, 0.01);

@@ -78,7 +78,8 @@ TEST(Milp, TimeLimitReportsIncumbentAndBound) {
   Rng rng(3);
   const Eigen::MatrixXd rate = random_rates(rng, 10, 120, 0.1);
   const ScheduleResult r = optimal_schedule_milp(rate, 1.0, {0.05, 1e-9});
-  EXPECT_TRUE(r.status.rfind("optimal", 0) == 0 || r.status.rfind("time-limit", 0) == 0) << r.status;
+  EXPECT_TRUE(r.status.rfind("optimal", 0) == 0 || r.status.rfind("time-limit", 0) == 0)
+      << r.status;
   EXPECT_GT(r.r_min_bits, 0.0);
   EXPECT_GE(r.upper_bound_bits, r.r_min_bits);
   EXPECT_NEAR(r.gap, (r.upper_bound_bits - r.r_min_bits) / r.upper_bound_bits, 1e-12);

@@ -49,7 +49,8 @@ TEST(Power, SpeedWeightReachesSpareThrustAtMaxSpeed) {
   const PowerParams p = ris_params(1000);
   EXPECT_DOUBLE_EQ(speed_weight_kg(p, 0.0), 0.0);
   EXPECT_NEAR(total_weight_kg(p, p.max_speed_mps), p.max_thrust_kg, 1e-12);
-  EXPECT_NEAR(speed_weight_kg(p, p.max_speed_mps / 2), speed_weight_kg(p, p.max_speed_mps) / 2, 1e-12);
+  EXPECT_NEAR(speed_weight_kg(p, p.max_speed_mps / 2), speed_weight_kg(p, p.max_speed_mps) / 2,
+              1e-12);
 }
 
 TEST(Power, MinSlotsBelowMaxSlots) {
@@ -123,7 +124,8 @@ TEST(KinematicPower, ConstantSpeedCostsOnlyWeightAndDrag) {
   EXPECT_NEAR(kinematic_weight_kg(p, Eigen::Vector3d::Zero(), {v, 0, 0}),
               std::hypot(m * p.gravity_mps2, drag_n) / p.gravity_mps2, 1e-12);
   // The paper's speed term charges far more at the same speed (MODEL_NOTES: S_w).
-  EXPECT_GT(total_weight_kg(p, v), kinematic_weight_kg(p, Eigen::Vector3d::Zero(), {v, 0, 0}) + 1.0);
+  EXPECT_GT(total_weight_kg(p, v),
+            kinematic_weight_kg(p, Eigen::Vector3d::Zero(), {v, 0, 0}) + 1.0);
 }
 
 TEST(KinematicPower, AccelerationAddsThrust) {
@@ -131,7 +133,8 @@ TEST(KinematicPower, AccelerationAddsThrust) {
   p.wind_speed_mps = 0.0;
   const double m = p.frame_weight_kg + p.payload_weight_kg;
   // Climbing acceleration of g doubles the thrust.
-  EXPECT_NEAR(kinematic_weight_kg(p, {0, 0, p.gravity_mps2}, Eigen::Vector3d::Zero()), 2 * m, 1e-12);
+  EXPECT_NEAR(kinematic_weight_kg(p, {0, 0, p.gravity_mps2}, Eigen::Vector3d::Zero()), 2 * m,
+              1e-12);
   // Square loop: corners accelerate, so slots there cost more than straight slots.
   std::vector<Eigen::Vector3d> q;
   for (int i = 0; i < 4; ++i) q.emplace_back(10.0 * i, 0, 100);

@@ -1,9 +1,9 @@
 #include "skyrelay/planner/schedule.hpp"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <functional>
-
-#include <gtest/gtest.h>
 
 #include "skyrelay/common/rng.hpp"
 

@@ -1,8 +1,8 @@
 #include "skyrelay/radio/link.hpp"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "skyrelay/common/units.hpp"
 
@@ -60,8 +60,9 @@ TEST(Radio, RemarkOneMatchesPaperClosedForm) {
   f.relay_max_power_w = 1.0;
   const double d1 = 300.0, d2 = 150.0, s2 = p.noise_power_w, s = std::sqrt(s2);
   const double w = f.sic, pt = p.gn_tx_power_w;
-  const double paper = (-d1 * s2 + s * std::sqrt(d1 * d1 * s2 + 4 * w * pt * d2 * d2 * f.antennas_rx)) /
-                       (2 * f.antennas_tx * w * d1);
+  const double paper =
+      (-d1 * s2 + s * std::sqrt(d1 * d1 * s2 + 4 * w * pt * d2 * d2 * f.antennas_rx)) /
+      (2 * f.antennas_tx * w * d1);
   EXPECT_NEAR(fdr_optimal_relay_power_w(p, f, d1, d2) / paper, 1.0, 1e-6);
 }
 
@@ -122,8 +123,10 @@ TEST(Radio, FdrRateIsMonotoneInAntennas) {
 TEST(Radio, FdrAtPaperHoverPointIsAboveRisAtSameNoise) {
   // The paper's headline: at -114 dBm the FDR's r_min (100-200 Mbit) beats the RIS (0-100).
   const LinkParams p = paper_params(-114.0);
-  const LinkSample fdr = evaluate({Payload::fdr, p, {}, {}}, {300, 200, 0}, {0, 0, 100}, {0, 0, 15});
-  const LinkSample ris = evaluate({Payload::ris, p, {1400}, {}}, {300, 200, 0}, {0, 0, 100}, {0, 0, 15});
+  const LinkSample fdr =
+      evaluate({Payload::fdr, p, {}, {}}, {300, 200, 0}, {0, 0, 100}, {0, 0, 15});
+  const LinkSample ris =
+      evaluate({Payload::ris, p, {1400}, {}}, {300, 200, 0}, {0, 0, 100}, {0, 0, 15});
   EXPECT_GT(fdr.rate_bps, ris.rate_bps);
 }
 

@@ -3,11 +3,10 @@
 // Kinematic playback lives here; the rigid-body flight plugs in behind the same
 // interface (see docs/ARCHITECTURE.md).
 
-#include <array>
-#include <memory>
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
+#include <memory>
 
 #include "skyrelay/planner/plan.hpp"
 #include "skyrelay/scenarios/scenario.hpp"

@@ -1,13 +1,12 @@
 #pragma once
 // `skyrelay run`: load scenario -> plan -> fly -> radio at every step -> log.
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "skyrelay/planner/plan.hpp"
 #include "skyrelay/scenarios/scenario.hpp"
@@ -19,11 +18,11 @@ struct Trace {
   std::vector<double> time_s;
   std::vector<Eigen::Vector3d> position_m, velocity_mps, reference_position_m;
   std::vector<double> power_w, energy_j;
-  std::vector<Eigen::Vector4d> attitude_wxyz;     ///< rigid body only
-  std::vector<Eigen::Vector3d> body_rate_radps;   ///< rigid body only
+  std::vector<Eigen::Vector4d> attitude_wxyz;                        ///< rigid body only
+  std::vector<Eigen::Vector3d> body_rate_radps;                      ///< rigid body only
   std::vector<std::array<double, 4>> motor_thrust_n, motor_power_w;  ///< rigid body only
-  std::vector<int> served_gn;                      ///< -1 when idle
-  std::vector<double> snr_db;                      ///< NaN when idle
+  std::vector<int> served_gn;                                        ///< -1 when idle
+  std::vector<double> snr_db;                                        ///< NaN when idle
   std::vector<double> rate_bps;
   std::vector<double> relay_power_w;
 };
@@ -37,9 +36,9 @@ struct RunRecord {
   double area_side_m = 0.0;
   double altitude_m = 0.0;
   int payload_size = 0;  ///< RIS elements or FDR antennas
-  std::string payload;  ///< "ris" | "fdr"
+  std::string payload;   ///< "ris" | "fdr"
   planner::Plan plan;
-  std::string engine;   ///< flight engine name
+  std::string engine;       ///< flight engine name
   std::string power_model;  ///< planner.power_model the plan was priced with
   bool rigid_body = false;
   Trace trace;

@@ -3,11 +3,10 @@
 // compares the electrical energy its motors draw with the paper's analytic power model
 // (eqs. (14)-(20)) and with the kinematic model (planner::PowerModelKind::kinematic).
 
+#include <Eigen/Core>
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "skyrelay/scenarios/scenario.hpp"
 
@@ -17,9 +16,9 @@ namespace skyrelay::cosim {
 struct Manoeuvre {
   std::string name;
   std::string description;
-  scenarios::Scenario scenario;          ///< payload, vehicle, physics settings
+  scenarios::Scenario scenario;            ///< payload, vehicle, physics settings
   std::vector<Eigen::Vector3d> q_world_m;  ///< slot waypoints, q[N-1] == q[0]
-  double cruise_speed_mps = 0.0;         ///< > 0: slots at this constant speed are "cruise"
+  double cruise_speed_mps = 0.0;           ///< > 0: slots at this constant speed are "cruise"
 };
 
 struct ManoeuvreResult {

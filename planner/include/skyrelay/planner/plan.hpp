@@ -2,11 +2,10 @@
 // The planner's product: a trajectory of N slot waypoints, a TDMA schedule, and
 // what the analytic models predict for them.
 
+#include <Eigen/Core>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "skyrelay/planner/power.hpp"
 #include "skyrelay/planner/schedule.hpp"
@@ -18,8 +17,8 @@ namespace skyrelay::planner {
 struct Problem {
   std::vector<Eigen::Vector3d> gn_world_m;  ///< K ground nodes
   Eigen::Vector3d bs_world_m{0.0, 0.0, 15.0};
-  double altitude_m = 100.0;  ///< H_u
-  double area_side_m = 750.0; ///< L; C6 keeps q in [-L/2, L/2]^2
+  double altitude_m = 100.0;   ///< H_u
+  double area_side_m = 750.0;  ///< L; C6 keeps q in [-L/2, L/2]^2
   radio::LinkModel link;
   PowerParams power;
 };
@@ -60,16 +59,16 @@ struct ScaOptions {
 struct PlannerOptions {
   Algorithm algorithm = Algorithm::hover;
   ScheduleKind schedule = ScheduleKind::optimal;
-  int outer_iterations = 20;  ///< iter_1
-  int inner_iterations = 20;  ///< iter_2
-  Init init = Init::best;               ///< planner.init (alg1)
-  NSearch n_search = NSearch::fast;     ///< planner.n_search (alg1 and the benchmarks)
+  int outer_iterations = 20;         ///< iter_1
+  int inner_iterations = 20;         ///< iter_2
+  Init init = Init::best;            ///< planner.init (alg1)
+  NSearch n_search = NSearch::fast;  ///< planner.n_search (alg1 and the benchmarks)
   /// planner.milp_time_limit_s / milp_relative_gap / milp_max_nodes. Algorithm 1 solves PA.2
   /// many times and CBC finds its incumbent early but proves the max-min optimum slowly, so
   /// each solve stops after 20 branch-and-bound nodes: a limit that, unlike a time limit, gives
   /// the same schedule on any machine and load. The 10 s time limit is only a safety net.
   MilpOptions milp{10.0, 1e-3, 20};
-  ScaOptions sca;                       ///< planner.sca.*
+  ScaOptions sca;  ///< planner.sca.*
   /// Alternation (iter_1 loop) stops when r_min improves by less than this fraction.
   double outer_tolerance = 1e-3;
 };
@@ -78,22 +77,22 @@ struct PlannerOptions {
 struct PlanSummary {
   std::string algorithm;
   std::string schedule;
-  std::string schedule_status;     ///< e.g. "optimal"
-  std::string termination;         ///< why planning stopped
+  std::string schedule_status;  ///< e.g. "optimal"
+  std::string termination;      ///< why planning stopped
   int iterations = 0;
-  int slots = 0;                   ///< N
-  int min_slots = 0;               ///< N_min (all slots at v_max, relay at P_max)
-  int max_slots = 0;               ///< N_max (all slots hovering, relay idle)
+  int slots = 0;      ///< N
+  int min_slots = 0;  ///< N_min (all slots at v_max, relay at P_max)
+  int max_slots = 0;  ///< N_max (all slots hovering, relay idle)
   double r_min_bits = 0.0;
   double schedule_bound_bits = 0.0;  ///< LP bound of the schedule for this trajectory
   double schedule_gap = 0.0;
-  double energy_j = 0.0;           ///< analytic energy of the plan, sum P_d[n] delta_t
+  double energy_j = 0.0;  ///< analytic energy of the plan, sum P_d[n] delta_t
   double wall_time_s = 0.0;
-  std::vector<int> outage_gns;     ///< GNs that receive no bits (below the threshold or unserved)
-  std::string init;                ///< initial trajectory of the chosen N (alg1), or the shape
-  double size_m = 0.0;             ///< benchmark size R (see trajectory.hpp); 0 otherwise
-  int sca_steps = 0;               ///< accepted SCA steps for the chosen N (alg1)
-  int candidates = 0;              ///< slot counts N evaluated by the search
+  std::vector<int> outage_gns;  ///< GNs that receive no bits (below the threshold or unserved)
+  std::string init;             ///< initial trajectory of the chosen N (alg1), or the shape
+  double size_m = 0.0;          ///< benchmark size R (see trajectory.hpp); 0 otherwise
+  int sca_steps = 0;            ///< accepted SCA steps for the chosen N (alg1)
+  int candidates = 0;           ///< slot counts N evaluated by the search
 };
 
 struct Plan {

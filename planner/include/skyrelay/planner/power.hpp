@@ -3,10 +3,9 @@
 // Weights W are in kilogram-force (kg) as in the paper's motor fit; powers in W;
 // energies in J; speeds in m/s.
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace skyrelay::planner {
 
@@ -30,16 +29,16 @@ enum class PowerModelKind { paper, kinematic };
 /// Everything the analytic power model needs. Immutable per scenario.
 struct PowerParams {
   MotorFit motor;
-  double frame_weight_kg = 3.25;     ///< U_w, frame with battery
-  double payload_weight_kg = 0.0;    ///< R_w,d: M E_w (RIS) or A_n A_w (FDR)
-  double max_thrust_kg = 17.0;       ///< T_max
-  double max_speed_mps = 62.0 / 3.6; ///< v_max
-  double air_density_kgpm3 = 1.225;  ///< rho_a
-  double wind_speed_mps = 2.5;       ///< v_a (average wind)
-  double wind_direction_rad = 0.0;   ///< direction the wind blows towards, from +x (kinematic model)
-  double drag_coefficient = 0.005;   ///< C_d
-  double frame_area_m2 = 0.25;       ///< A_UAV
-  double gravity_mps2 = 9.8;         ///< g
+  double frame_weight_kg = 3.25;      ///< U_w, frame with battery
+  double payload_weight_kg = 0.0;     ///< R_w,d: M E_w (RIS) or A_n A_w (FDR)
+  double max_thrust_kg = 17.0;        ///< T_max
+  double max_speed_mps = 62.0 / 3.6;  ///< v_max
+  double air_density_kgpm3 = 1.225;   ///< rho_a
+  double wind_speed_mps = 2.5;        ///< v_a (average wind)
+  double wind_direction_rad = 0.0;  ///< direction the wind blows towards, from +x (kinematic model)
+  double drag_coefficient = 0.005;  ///< C_d
+  double frame_area_m2 = 0.25;      ///< A_UAV
+  double gravity_mps2 = 9.8;        ///< g
   /// Fixed payload power: M P_e + P_ct (RIS, eq. (15)) or A_n P_R^C (FDR, eq. (16)).
   double payload_fixed_power_w = 0.0;
   /// (1 + alpha) multiplying the FDR transmit power in eq. (16); 0 for the RIS.

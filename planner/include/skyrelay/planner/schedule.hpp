@@ -1,10 +1,9 @@
 #pragma once
 // TDMA schedules (problem PA.2): which GN the UAV serves in each slot.
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace skyrelay::planner {
 
@@ -39,8 +38,8 @@ ScheduleResult optimal_schedule_constant_rate(const Eigen::VectorXd& rate_bps_pe
 
 /// Limits of the MILP schedule solver (PA.2 with slot-dependent rates).
 struct MilpOptions {
-  double time_limit_s = 30.0;    ///< wall-clock limit; the incumbent is returned at the limit
-  double relative_gap = 1e-6;    ///< stop when (bound - incumbent) / bound is below this
+  double time_limit_s = 30.0;  ///< wall-clock limit; the incumbent is returned at the limit
+  double relative_gap = 1e-6;  ///< stop when (bound - incumbent) / bound is below this
   /// Branch-and-bound node limit (<= 0: none). Unlike the time limit it does not depend on
   /// the machine or its load, so a result stopped by it is reproducible.
   int max_nodes = 0;

@@ -33,10 +33,10 @@ struct RisParams {
 
 /// UAV-mounted full-duplex decode-and-forward relay with MRC/MRT.
 struct FdrParams {
-  int antennas_rx = 6;             ///< A_r
-  int antennas_tx = 6;             ///< A_t
-  double relay_max_power_w = 1e-3; ///< P_max
-  double sic = 1e-9;               ///< omega, residual self-interference fraction (linear)
+  int antennas_rx = 6;              ///< A_r
+  int antennas_tx = 6;              ///< A_t
+  double relay_max_power_w = 1e-3;  ///< P_max
+  double sic = 1e-9;                ///< omega, residual self-interference fraction (linear)
 };
 
 /// The whole link: what the UAV carries and the shared parameters.

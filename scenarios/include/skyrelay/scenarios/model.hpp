@@ -1,9 +1,8 @@
 #pragma once
 // From a scenario (file units) to the SI model structs of radio/ and planner/.
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "skyrelay/planner/plan.hpp"
 #include "skyrelay/planner/power.hpp"

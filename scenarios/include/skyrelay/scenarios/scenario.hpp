@@ -4,12 +4,11 @@
 // (`uav.max_speed_kmh` is `uav.max_speed_kmh`), units in the names as in the file.
 // Conversion to the SI model structs of radio/ and planner/ is in model.hpp.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace skyrelay::scenarios {
 
@@ -66,16 +65,16 @@ struct Scenario {
 
   struct Payload {
     PayloadType type = PayloadType::fdr;
-    int elements = 1400;                  ///< M (RIS)
-    double element_weight_kg = 3.43e-3;   ///< E_w
-    double element_power_w = 2e-6;        ///< P_e
-    double controller_power_w = 0.05;     ///< P_ct
-    int antennas = 12;                    ///< A_n = A_t + A_r (FDR), split evenly
-    double antenna_weight_kg = 8e-3;      ///< A_w
-    double transceiver_power_w = 1.5;     ///< P_R^C per antenna
-    double pa_inverse_efficiency = 1.875; ///< alpha
-    double relay_max_power_dbm = 0.0;     ///< P_max
-    double sic_db = -90.0;                ///< omega
+    int elements = 1400;                   ///< M (RIS)
+    double element_weight_kg = 3.43e-3;    ///< E_w
+    double element_power_w = 2e-6;         ///< P_e
+    double controller_power_w = 0.05;      ///< P_ct
+    int antennas = 12;                     ///< A_n = A_t + A_r (FDR), split evenly
+    double antenna_weight_kg = 8e-3;       ///< A_w
+    double transceiver_power_w = 1.5;      ///< P_R^C per antenna
+    double pa_inverse_efficiency = 1.875;  ///< alpha
+    double relay_max_power_dbm = 0.0;      ///< P_max
+    double sic_db = -90.0;                 ///< omega
   } payload;
 
   struct Radio {
@@ -91,8 +90,8 @@ struct Scenario {
   } radio;
 
   struct Planner {
-    std::string algorithm = "hover";  ///< hover | circle | rhombus | spiral | alg1
-    std::string schedule = "optimal"; ///< benchmark | optimal
+    std::string algorithm = "hover";   ///< hover | circle | rhombus | spiral | alg1
+    std::string schedule = "optimal";  ///< benchmark | optimal
     std::string power_model = "paper";
     double slot_s = 1.0;              ///< delta_t
     int outer_iterations = 20;        ///< iter_1
@@ -109,29 +108,29 @@ struct Scenario {
     double step_s = 1e-3;           ///< simulation step; the radio is evaluated every step
     double log_rate_hz = 100.0;     ///< decimation of the logged time series
     double controller_rate_hz = 500.0;
-    double motor_time_constant_s = 0.05;     ///< first-order thrust lag per rotor
-    double yaw_moment_coefficient_m = 0.016; ///< rotor reaction torque per newton of thrust
-    double frame_height_m = 0.15;            ///< box height for the inertia
+    double motor_time_constant_s = 0.05;      ///< first-order thrust lag per rotor
+    double yaw_moment_coefficient_m = 0.016;  ///< rotor reaction torque per newton of thrust
+    double frame_height_m = 0.15;             ///< box height for the inertia
     double rotor_drag_coefficient_spm = 0.0;  ///< k of F = -k (sum T) v_rel in the rotor plane, s/m
-    bool inflow_model = false;               ///< momentum-theory induced power vs airspeed
-    double rotor_radius_m = 0.19;            ///< used by the inflow model only
-    double max_reference_accel_mps2 = 4.0;   ///< the flyable reference's acceleration limit
-    double gain_position_1ps2 = 4.0;         ///< controller k_p (per unit mass)
-    double gain_velocity_1ps = 3.6;          ///< k_v
-    double gain_integral_1ps3 = 0.5;         ///< k_i
-    double gain_attitude_1ps2 = 144.0;       ///< k_R (per unit inertia)
-    double gain_rate_1ps = 16.8;             ///< k_omega
-    double max_tilt_deg = 57.3;              ///< commanded tilt limit
+    bool inflow_model = false;                ///< momentum-theory induced power vs airspeed
+    double rotor_radius_m = 0.19;             ///< used by the inflow model only
+    double max_reference_accel_mps2 = 4.0;    ///< the flyable reference's acceleration limit
+    double gain_position_1ps2 = 4.0;          ///< controller k_p (per unit mass)
+    double gain_velocity_1ps = 3.6;           ///< k_v
+    double gain_integral_1ps3 = 0.5;          ///< k_i
+    double gain_attitude_1ps2 = 144.0;        ///< k_R (per unit inertia)
+    double gain_rate_1ps = 16.8;              ///< k_omega
+    double max_tilt_deg = 57.3;               ///< commanded tilt limit
   } physics;
 
   struct Render {
-    bool enabled = false;        ///< `skyrelay run` renders the flight into --out when true
+    bool enabled = false;          ///< `skyrelay run` renders the flight into --out when true
     std::string camera = "chase";  ///< chase | top | orbit
     int width_px = 1280;
     int height_px = 720;
-    double fps = 30.0;           ///< video frames per second
-    double speed = 10.0;         ///< flight seconds per video second
-    std::string video = "mp4";   ///< mp4 (H.264 via ffmpeg) | none (frames only)
+    double fps = 30.0;          ///< video frames per second
+    double speed = 10.0;        ///< flight seconds per video second
+    std::string video = "mp4";  ///< mp4 (H.264 via ffmpeg) | none (frames only)
   } render;
 };
 
@@ -149,7 +148,8 @@ Scenario load_scenario(const std::string& yaml_text, const std::string& source_n
                        const std::vector<std::string>& overrides = {});
 
 /// As load_scenario, reading the file at `path`. Throws ScenarioError (also if unreadable).
-Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides = {});
+Scenario load_scenario_file(const std::string& path,
+                            const std::vector<std::string>& overrides = {});
 
 /// The scenario embedded in the binary (the paper's Fig. 5 setting), with overrides.
 Scenario load_default_scenario(const std::vector<std::string>& overrides = {});
