@@ -59,7 +59,11 @@ Command add_run_command(CLI::App& app) {
           std::cout << cosim::summary_text(record) << "log              " << log_path.string()
                     << "\n";
         }
-        if (scenario.render.enabled) {
+        // The log is the run's product; a build without rendering says so and still succeeds.
+        if (scenario.render.enabled && !render_available()) {
+          std::cerr << "skyrelay: note: render.enabled is set but this build cannot render "
+                       "(no OSMesa/FreeType/libpng); the run log is written, no video\n";
+        } else if (scenario.render.enabled) {
           const auto& r = scenario.render;
           RenderJob job{
               log_path, o->out_dir, r.camera, r.width_px, r.height_px,        r.fps, r.speed, {},
