@@ -63,6 +63,9 @@ Alg1Outcome alg1_for_slots(const Problem& problem, const PlannerOptions& options
     case Init::spiral:
       shapes = {Shape::spiral};
       break;
+    case Init::tour:  // TODO(tour): the tour initial trajectory
+      shapes = {Shape::hover};
+      break;
     case Init::best:
       shapes = {Shape::hover, Shape::circle, Shape::rhombus, Shape::spiral};
       break;

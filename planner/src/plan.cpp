@@ -40,6 +40,8 @@ std::string to_string(Init i) {
       return "rhombus";
     case Init::spiral:
       return "spiral";
+    case Init::tour:
+      return "tour";
     case Init::best:
       return "best";
   }

@@ -94,6 +94,7 @@ planner::PlannerOptions planner_options(const Scenario& s) {
            : i == "circle"  ? planner::Init::circle
            : i == "rhombus" ? planner::Init::rhombus
            : i == "spiral"  ? planner::Init::spiral
+           : i == "tour"    ? planner::Init::tour
                             : planner::Init::best;
   o.n_search =
       s.planner.n_search == "exhaustive" ? planner::NSearch::exhaustive : planner::NSearch::fast;

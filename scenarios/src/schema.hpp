@@ -259,8 +259,8 @@ inline const std::vector<Row>& schema() {
     t.push_back(integer(SKYRELAY_FIELD(planner.inner_iterations), integer_at_least(1),
                         "iter_2 of Algorithm 1"));
     t.push_back(choice(SKYRELAY_FIELD(planner.init),
-                       {"hover", "circle", "rhombus", "spiral", "best"},
-                       "Algorithm 1's initial trajectory (best: the best benchmark)"));
+                       {"hover", "circle", "rhombus", "spiral", "tour", "best"},
+                       "Algorithm 1's initial trajectory (tour: visit every GN; best: the best of all)"));
     t.push_back(choice(SKYRELAY_FIELD(planner.n_search), {"fast", "exhaustive"},
                        "search over N in [N_min, N_max]: golden section + local, or every N"));
     t.push_back(real(SKYRELAY_FIELD(planner.milp_time_limit_s), positive(),

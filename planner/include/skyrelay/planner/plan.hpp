@@ -26,9 +26,10 @@ struct Problem {
 enum class Algorithm { hover, circle, rhombus, spiral, alg1 };
 enum class ScheduleKind { benchmark, optimal };
 
-/// Initial trajectory Q_init of Algorithm 1 for each N (planner.init). `best` tries
-/// hover and the three benchmark shapes at that N and starts from the best r_min.
-enum class Init { hover, circle, rhombus, spiral, best };
+/// Initial trajectory Q_init of Algorithm 1 for each N (planner.init). `tour` visits
+/// every GN (see tour_trajectory in trajectory.hpp). `best` tries hover, the three
+/// benchmark shapes and the tour at that N and starts from the best r_min.
+enum class Init { hover, circle, rhombus, spiral, tour, best };
 /// How the slot count N in [N_min, N_max] is chosen (planner.n_search): every N, or a
 /// golden-section search on the integers (r_min(N) is close to unimodal) followed by
 /// a local refinement around the best N found.
