@@ -10,6 +10,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -85,10 +86,41 @@ void BM_ScaStep(benchmark::State& state) {
     r = sca_trajectory(pr, init.position_m, init.served_gn, 1, ScaOptions{});
     benchmark::ClobberMemory();
   }
-  state.SetLabel(fmt("r_min %.3f -> %.3f Mbit, %.0f evaluations", init.summary.r_min_bits / 1e6,
-                     r.r_min_bits / 1e6, r.trace.empty() ? 0.0 : r.trace.front().evaluations));
+  const double evals = r.trace.empty() ? 0.0 : r.trace.front().evaluations;
+  const double step_ms = r.trace.empty() ? 0.0 : 1e3 * r.trace.front().wall_time_s;
+  state.SetLabel(fmt("r_min %.3f -> %.3f Mbit, %.0f evaluations, %.3f ms/evaluation",
+                     init.summary.r_min_bits / 1e6, r.r_min_bits / 1e6, evals,
+                     evals > 0.0 ? step_ms / evals : 0.0));
 }
-BENCHMARK(BM_ScaStep)->ArgsProduct({{60, 120, 220}, {100, 60}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ScaStep)
+    ->ArgsProduct({{60, 100, 140, 180, 220}, {100, 60}})
+    ->Unit(benchmark::kMillisecond);
+
+// A whole SCA (up to 20 steps) from the spiral, GN spread 0.6, for a number of control
+// points M (0: automatic): the time per step and what M buys in r_min.
+void BM_ScaRun(benchmark::State& state) {
+  const Problem pr = reference_problem(0.6);
+  const int n = static_cast<int>(state.range(0));
+  const Plan init = benchmark_plan(pr, Shape::spiral, n, ScheduleKind::optimal);
+  ScaOptions opt;
+  opt.control_points = static_cast<int>(state.range(1));
+  ScaResult r;
+  for (auto _ : state) {
+    r = sca_trajectory(pr, init.position_m, init.served_gn, 20, opt);
+    benchmark::ClobberMemory();
+  }
+  double step_s = 0.0;
+  for (const ScaStepReport& st : r.trace) step_s += st.wall_time_s;
+  state.SetLabel(fmt("r_min %.3f -> %.3f Mbit, %.0f steps, %.1f ms/step",
+                     init.summary.r_min_bits / 1e6, r.r_min_bits / 1e6,
+                     static_cast<double>(r.trace.size()),
+                     1e3 * step_s / std::max<double>(1.0, static_cast<double>(r.trace.size()))) +
+                 ", " + r.termination);
+}
+BENCHMARK(BM_ScaRun)
+    ->ArgsProduct({{100, 220}, {0, 16, 32, 48}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 void run_alg1(benchmark::State& state, NSearch search) {
   const Problem pr = reference_problem(spread_of(state, 0));

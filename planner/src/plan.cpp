@@ -191,11 +191,6 @@ Plan make_plan(const Problem& problem, const PlannerOptions& options) {
       plan = detail::plan_benchmark(problem, options, static_cast<int>(Shape::spiral));
       break;
     case Algorithm::alg1:
-      if (problem.power.model != PowerModelKind::paper) {
-        throw PlanError(
-            "planner.power_model 'kinematic' is not available for planner.algorithm 'alg1' yet: "
-            "the SCA's energy constraint is the paper model's (use planner.power_model: paper)");
-      }
       plan = detail::plan_alg1(problem, options);
       break;
   }

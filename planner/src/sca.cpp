@@ -18,6 +18,9 @@ namespace detail {
 namespace {
 
 constexpr double kLn2 = 0.69314718055994530942;
+// Cap of the automatic control-point count: keeps the dense SLSQP dimension fixed for
+// large N, so an SCA step costs O(N) (rows) instead of O(N^3).
+constexpr int kMaxAutoControlPoints = 24;
 
 // log2(1 + A u^-p) (exact) or log2(A u^-p) (high SNR), and its derivative in u.
 void hop_bound(double a, double u, double p, RateBound rb, double& f, double& df) {
@@ -43,24 +46,28 @@ double softmin(double a, double c, double beta, double& wa, double& wc) {
 }  // namespace
 
 ScaSubproblem::ScaSubproblem(const Problem& problem, const std::vector<Eigen::Vector3d>& q0_world_m,
-                             const std::vector<int>& served_gn, const ScaOptions& options)
+                             const std::vector<int>& served_gn, const ScaOptions& options,
+                             double knot_phase)
     : problem_(&problem), options_(options), q0_(q0_world_m) {
   n_slots_ = static_cast<int>(q0_.size());
   k_count_ = static_cast<int>(problem.gn_world_m.size());
   scale_m_ = problem.area_side_m;
-  const int auto_ctrl = std::clamp(n_slots_ / 4, 8, 64);
+  const int auto_ctrl = std::clamp(n_slots_ / 4, 8, kMaxAutoControlPoints);
   n_ctrl_ = std::min(options.control_points > 0 ? options.control_points : auto_ctrl, n_slots_);
   n_ctrl_ = std::max(n_ctrl_, std::min(n_slots_, 2));
   n_var_ = 2 * std::max(n_ctrl_ - 2, 0) + 1;
 
-  // Knots n_j = round(j (N-1) / (M-1)); slot n in [n_j, n_{j+1}).
+  // Knots n_0 = 0, n_j = round((j + phase) (N-1) / (M-1)), n_{M-1} = N-1; slot n in
+  // [n_j, n_{j+1}). The phase is used only where it cannot merge knots.
   seg_.assign(static_cast<std::size_t>(n_slots_), 0);
   w_.assign(static_cast<std::size_t>(n_slots_), 0.0);
   if (n_ctrl_ >= 2) {
+    const double spacing = static_cast<double>(n_slots_ - 1) / (n_ctrl_ - 1);
+    const double phase = spacing >= 2.0 ? std::clamp(knot_phase, 0.0, 0.9) : 0.0;
     std::vector<int> knot(static_cast<std::size_t>(n_ctrl_));
     for (int j = 0; j < n_ctrl_; ++j) {
-      knot[static_cast<std::size_t>(j)] =
-          static_cast<int>(std::lround(static_cast<double>(j) * (n_slots_ - 1) / (n_ctrl_ - 1)));
+      const double at = j == 0 ? 0.0 : j == n_ctrl_ - 1 ? n_slots_ - 1 : (j + phase) * spacing;
+      knot[static_cast<std::size_t>(j)] = static_cast<int>(std::lround(at));
     }
     int j = 0;
     for (int n = 0; n < n_slots_; ++n) {
@@ -103,6 +110,41 @@ ScaSubproblem::ScaSubproblem(const Problem& problem, const std::vector<Eigen::Ve
       const double a1 = lp.gn_tx_power_w * c0 * lp.gain_tx * lm.fdr.antennas_rx /
                         (lm.fdr.antennas_tx * lp.gain_rx * pu * lm.fdr.sic + lp.noise_power_w);
       const double a2 = lm.fdr.antennas_tx * lp.gain_rx * pu * c0 / lp.noise_power_w;
+      if (options.relay_power == RelayPowerBound::tracking && pu > 0.0 &&
+          pu < lm.fdr.relay_max_power_w * (1.0 - 1e-9)) {
+        // Below P_max the relay power can follow the move (see TrackingSlot); at P_max it
+        // stays fixed, which is still a valid bound.
+        TrackingSlot ts;
+        ts.n = n;
+        ts.k = k;
+        ts.u1_0 = sb.u1_0;
+        ts.u2_0 = sb.u2_0;
+        ts.b_pu0 = lm.fdr.antennas_tx * lp.gain_rx * lm.fdr.sic * pu;
+        ts.z0[0] = std::log(a1) - p * std::log(ts.u1_0);
+        ts.z0[1] = std::log(a2) - p * std::log(ts.u2_0);
+        ts.ln_num1 = ts.z0[0] + std::log(ts.b_pu0 + lp.noise_power_w);
+        for (int i = 0; i < 2; ++i) {
+          if (options.rate_bound == RateBound::exact) {
+            ts.f0[i] = std::log1p(std::exp(ts.z0[i])) / kLn2;
+            ts.df0[i] = 1.0 / ((1.0 + std::exp(-ts.z0[i])) * kLn2);
+          } else {
+            ts.f0[i] = ts.z0[i] / kLn2;
+            ts.df0[i] = 1.0 / kLn2;
+          }
+        }
+        ts.ln_headroom = std::log(lm.fdr.relay_max_power_w / pu);
+        // Rows that the trust region cannot make bind are left out: delta_i rises by at
+        // most D_i, z1 falls by at most p D1 + p/2 D2, z2 by p/2 (D1 + D2).
+        const double d1_max = u1_reach / ts.u1_0 - 1.0, d2_max = u2_reach / ts.u2_0 - 1.0;
+        const double ln_thr = std::log(lp.snr_threshold);
+        ts.c7[0] = ts.z0[0] - p * d1_max - 0.5 * p * d2_max < ln_thr;
+        ts.c7[1] = ts.z0[1] - 0.5 * p * (d1_max + d2_max) < ln_thr;
+        ts.power_row = -ts.ln_headroom + 0.5 * p * (d2_max + 2.0 * h1 * reach_m / ts.u1_0) >= 0.0;
+        tracking_rows_ += static_cast<int>(ts.c7[0]) + static_cast<int>(ts.c7[1]) +
+                          static_cast<int>(ts.power_row);
+        tracking_.push_back(ts);
+        continue;
+      }
       sb.branches = 2;
       double f, df;
       hop_bound(a1, sb.u1_0, p, options.rate_bound, f, df);
@@ -149,8 +191,20 @@ ScaSubproblem::ScaSubproblem(const Problem& problem, const std::vector<Eigen::Ve
       if (-v + rho_m >= half) box_.push_back({n, axis, -1.0});
     }
   }
-  n_con_ = k_count_ + std::max(n_slots_ - 1, 0) + 1 + static_cast<int>(thresh_.size()) +
-           static_cast<int>(box_.size());
+  // C2 rows: |d_n| <= |d0_n| + |move_n - move_{n-1}|, and the move difference is at most
+  // the sum of the control weights' differences times the largest control move.
+  const double vstep_m = problem.power.max_speed_mps * problem.power.slot_s;
+  for (int n = 1; n < n_slots_; ++n) {
+    double weight_change = 0.0;
+    for (int c = 1; c + 1 < n_ctrl_; ++c) {
+      weight_change += std::abs(control_weight(n, c) - control_weight(n - 1, c));
+    }
+    const double d0 =
+        (q0_[static_cast<std::size_t>(n)] - q0_[static_cast<std::size_t>(n - 1)]).head<2>().norm();
+    if (d0 + weight_change * reach_m >= vstep_m * (1.0 - 1e-6)) speed_rows_.push_back(n);
+  }
+  n_con_ = k_count_ + 1 + static_cast<int>(speed_rows_.size()) + static_cast<int>(thresh_.size()) +
+           tracking_rows_ + static_cast<int>(box_.size());
 }
 
 double ScaSubproblem::u1(const Eigen::Vector2d& qxy, int k) const {
@@ -162,6 +216,12 @@ double ScaSubproblem::u1(const Eigen::Vector2d& qxy, int k) const {
 double ScaSubproblem::u2(const Eigen::Vector2d& qxy) const {
   const double dz = problem_->altitude_m - problem_->bs_world_m.z();
   return (qxy - problem_->bs_world_m.head<2>()).squaredNorm() + dz * dz;
+}
+
+double ScaSubproblem::control_weight(int n, int c) const {
+  const int j = seg_[static_cast<std::size_t>(n)];
+  const double w = w_[static_cast<std::size_t>(n)];
+  return c == j ? 1.0 - w : c == j + 1 ? w : 0.0;
 }
 
 Eigen::Vector2d ScaSubproblem::move_m(const double* x, int n) const {
@@ -227,6 +287,92 @@ Eigen::VectorXd ScaSubproblem::surrogate_bits(const double* x) const {
   return bits;
 }
 
+void ScaSubproblem::tracking_terms(const TrackingSlot& ts, const Eigen::Vector2d& q, double z[2],
+                                   Eigen::Vector2d dz[2]) const {
+  const double p = problem_->link.params.path_loss_exponent / 2.0;
+  const double noise_w = problem_->link.params.noise_power_w;
+  const Eigen::Vector2d gk = problem_->gn_world_m[static_cast<std::size_t>(ts.k)].head<2>();
+  const Eigen::Vector2d bs = problem_->bs_world_m.head<2>();
+  const double d1 = (u1(q, ts.k) - ts.u1_0) / ts.u1_0, d2 = (u2(q) - ts.u2_0) / ts.u2_0;
+  const Eigen::Vector2d g1 = 2.0 * (q - gk) / ts.u1_0, g2 = 2.0 * (q - bs) / ts.u2_0;
+  const double e = ts.b_pu0 * std::exp(0.5 * p * (d2 - d1));  // self-interference, W
+  const double theta = e / (e + noise_w);
+  z[0] = ts.ln_num1 - p * d1 - std::log(e + noise_w);
+  dz[0] = (-p + 0.5 * p * theta) * g1 - 0.5 * p * theta * g2;
+  z[1] = ts.z0[1] - 0.5 * p * (d1 + d2);
+  dz[1] = -0.5 * p * (g1 + g2);
+}
+
+double ScaSubproblem::flight_energy_j(const std::vector<Eigen::Vector2d>& q,
+                                      std::vector<Eigen::Vector2d>* grad) const {
+  const PowerParams& pw = problem_->power;
+  const double dt = pw.slot_s;
+  const int count = n_slots_;
+  if (grad) grad->assign(static_cast<std::size_t>(count), Eigen::Vector2d::Zero());
+  const double other_w = pw.payload_fixed_power_w + pw.navigation_power_w;
+  double e_j = 0.0;
+  if (pw.model == PowerModelKind::paper) {
+    // Eq. (14) with eq. (20); |d| smoothed to sqrt(d^2 + eps^2) (differentiable at hover).
+    const double eps = options_.speed_smoothing_m;
+    const double sw = speed_weight_kg(pw, 1.0);
+    for (int n = 0; n < count; ++n) {
+      const int prev = n == 0 ? count - 1 : n - 1;
+      const Eigen::Vector2d d = q[static_cast<std::size_t>(n)] - q[static_cast<std::size_t>(prev)];
+      const double len = std::sqrt(d.squaredNorm() + eps * eps);
+      const double v = len / dt;
+      e_j += slot_power_w(pw, v, 0.0) * dt;
+      if (grad) {
+        const double dp_dv =
+            (2.0 * pw.motor.c1_w_per_kg2 * total_weight_kg(pw, v) + pw.motor.c2_w_per_kg) * sw;
+        const Eigen::Vector2d g = dp_dv * d / len;  // dE/dd: delta_t cancels
+        (*grad)[static_cast<std::size_t>(n)] += g;
+        (*grad)[static_cast<std::size_t>(prev)] -= g;
+      }
+    }
+    return e_j;
+  }
+  // Kinematic model (power.hpp, kinematic_weight_kg): thrust T = m (a + g e_z) + k |v_rel| v_rel
+  // with v and a by the same cyclic differences as slot_thrust_powers_w.
+  const double mass_kg = pw.frame_weight_kg + pw.payload_weight_kg;
+  const double k_drag = 0.5 * pw.air_density_kgpm3 * pw.drag_coefficient * pw.frame_area_m2;
+  const Eigen::Vector3d wind(pw.wind_speed_mps * std::cos(pw.wind_direction_rad),
+                             pw.wind_speed_mps * std::sin(pw.wind_direction_rad), 0.0);
+  auto at = [&](int n) {
+    const Eigen::Vector2d& xy = q[static_cast<std::size_t>(n)];
+    return Eigen::Vector3d(xy.x(), xy.y(), q0_[static_cast<std::size_t>(n)].z());
+  };
+  for (int n = 0; n < count; ++n) {
+    const int prev = (n + count - 1) % count, next = (n + 1) % count;
+    const Eigen::Vector3d qp = at(prev), qn = at(n), qx = at(next);
+    const Eigen::Vector3d v = (qn - qp) / dt;
+    const Eigen::Vector3d a = (qx - 2.0 * qn + qp) / (dt * dt);
+    const Eigen::Vector3d v_rel = v - wind;
+    const double speed_rel = v_rel.norm();
+    const Eigen::Vector3d thrust_n =
+        mass_kg * (a + Eigen::Vector3d(0.0, 0.0, pw.gravity_mps2)) + k_drag * speed_rel * v_rel;
+    const double t_norm = thrust_n.norm();
+    const double w_kg = t_norm / pw.gravity_mps2;
+    e_j += (pw.motor.c1_w_per_kg2 * w_kg * w_kg + pw.motor.c2_w_per_kg * w_kg + pw.motor.c3_w +
+            other_w) *
+           dt;
+    if (grad && t_norm > 0.0) {
+      const Eigen::Vector3d de_dt = dt *
+                                    (2.0 * pw.motor.c1_w_per_kg2 * w_kg + pw.motor.c2_w_per_kg) *
+                                    thrust_n / (t_norm * pw.gravity_mps2);
+      const Eigen::Vector3d de_da = mass_kg * de_dt;
+      Eigen::Vector3d de_dv = Eigen::Vector3d::Zero();
+      if (speed_rel > 0.0) {
+        de_dv = k_drag * (speed_rel * de_dt + v_rel * (v_rel.dot(de_dt) / speed_rel));
+      }
+      const Eigen::Vector3d gv = de_dv / dt, ga = de_da / (dt * dt);
+      (*grad)[static_cast<std::size_t>(n)] += (gv - 2.0 * ga).head<2>();
+      (*grad)[static_cast<std::size_t>(prev)] += (-gv + ga).head<2>();
+      (*grad)[static_cast<std::size_t>(next)] += ga.head<2>();
+    }
+  }
+  return e_j;
+}
+
 void ScaSubproblem::constraints(const double* x, double* c, double* jac) const {
   const std::size_t nv = static_cast<std::size_t>(n_var_);
   if (jac) std::fill(jac, jac + static_cast<std::size_t>(n_con_) * nv, 0.0);
@@ -241,7 +387,7 @@ void ScaSubproblem::constraints(const double* x, double* c, double* jac) const {
     c[k] = t;
     if (jac) jac[static_cast<std::size_t>(k) * nv + nv - 1] = 1.0;
   }
-  const Eigen::Vector2d bs = problem_->bs_world_m.head<2>();
+  const Eigen::Vector2d bs_xy = problem_->bs_world_m.head<2>();
   for (const SlotBound& sb : slots_) {
     const Eigen::Vector2d& qn = q[static_cast<std::size_t>(sb.n)];
     const Eigen::Vector2d gk = problem_->gn_world_m[static_cast<std::size_t>(sb.k)].head<2>();
@@ -262,45 +408,52 @@ void ScaSubproblem::constraints(const double* x, double* c, double* jac) const {
     c[sb.k] -= val * mbit_per_unit_rate_;
     if (jac) {
       const Eigen::Vector2d g =
-          -mbit_per_unit_rate_ * (g1 * 2.0 * (qn - gk) + g2 * 2.0 * (qn - bs));
+          -mbit_per_unit_rate_ * (g1 * 2.0 * (qn - gk) + g2 * 2.0 * (qn - bs_xy));
       add_slot_grad(jac + static_cast<std::size_t>(sb.k) * nv, sb.n, g);
     }
   }
+  for (const TrackingSlot& ts : tracking_) {
+    const Eigen::Vector2d& qn = q[static_cast<std::size_t>(ts.n)];
+    double z[2];
+    Eigen::Vector2d dz[2];
+    tracking_terms(ts, qn, z, dz);
+    const double r0 = ts.f0[0] + ts.df0[0] * (z[0] - ts.z0[0]);
+    const double r1 = ts.f0[1] + ts.df0[1] * (z[1] - ts.z0[1]);
+    double w0, w1;
+    const double val = softmin(r0, r1, options_.softmin_sharpness, w0, w1);
+    c[ts.k] -= val * mbit_per_unit_rate_;
+    if (jac) {
+      add_slot_grad(jac + static_cast<std::size_t>(ts.k) * nv, ts.n,
+                    -mbit_per_unit_rate_ * (w0 * ts.df0[0] * dz[0] + w1 * ts.df0[1] * dz[1]));
+    }
+  }
   row = k_count_;
+  // Energy row (C3/C4): (flight energy + relay bound) / B_c - 1 <= 0.
+  {
+    std::vector<Eigen::Vector2d> g;
+    const double e_j = relay_energy_j_ + flight_energy_j(q, jac ? &g : nullptr);
+    c[row] = e_j / problem_->power.battery_j - 1.0 + margin_;
+    if (jac) {
+      double* r = jac + static_cast<std::size_t>(row) * nv;
+      for (int n = 0; n < n_slots_; ++n) {
+        add_slot_grad(r, n, g[static_cast<std::size_t>(n)] / problem_->power.battery_j);
+      }
+    }
+    ++row;
+  }
   // Speed rows (C2): |q[n] - q[n-1]|^2 / (v_max delta_t)^2 - 1 <= 0.
   const PowerParams& pw = problem_->power;
   const double vstep = pw.max_speed_mps * pw.slot_s;
-  for (int n = 1; n < n_slots_; ++n, ++row) {
+  const Eigen::Vector2d bs = problem_->bs_world_m.head<2>();
+  for (int n : speed_rows_) {
     const Eigen::Vector2d d = q[static_cast<std::size_t>(n)] - q[static_cast<std::size_t>(n - 1)];
     c[row] = d.squaredNorm() / (vstep * vstep) - 1.0 + margin_;
     if (jac) {
       double* r = jac + static_cast<std::size_t>(row) * nv;
-      const Eigen::Vector2d g = 2.0 * d / (vstep * vstep);
-      add_slot_grad(r, n, g);
-      add_slot_grad(r, n - 1, -g);
+      const Eigen::Vector2d gd = 2.0 * d / (vstep * vstep);
+      add_slot_grad(r, n, gd);
+      add_slot_grad(r, n - 1, -gd);
     }
-  }
-  // Energy row (C3/C4): (delta_t sum P_d(v_eps[n]) + relay bound) / B_c - 1 <= 0.
-  {
-    const double eps = options_.speed_smoothing_m;
-    const double sw = speed_weight_kg(pw, 1.0);
-    double e_j = relay_energy_j_;
-    double* r = jac ? jac + static_cast<std::size_t>(row) * nv : nullptr;
-    for (int n = 0; n < n_slots_; ++n) {
-      const int prev = n == 0 ? n_slots_ - 1 : n - 1;
-      const Eigen::Vector2d d = q[static_cast<std::size_t>(n)] - q[static_cast<std::size_t>(prev)];
-      const double len = std::sqrt(d.squaredNorm() + eps * eps);
-      const double v = len / pw.slot_s;
-      e_j += slot_power_w(pw, v, 0.0) * pw.slot_s;
-      if (r) {
-        const double dp_dv =
-            (2.0 * pw.motor.c1_w_per_kg2 * total_weight_kg(pw, v) + pw.motor.c2_w_per_kg) * sw;
-        const Eigen::Vector2d g = dp_dv * d / len / pw.battery_j;  // d(E/B)/d(d), delta_t cancels
-        add_slot_grad(r, n, g);
-        add_slot_grad(r, prev, -g);
-      }
-    }
-    c[row] = e_j / pw.battery_j - 1.0 + margin_;
     ++row;
   }
   // C7 rows (threshold), convex with P_u fixed.
@@ -313,6 +466,36 @@ void ScaSubproblem::constraints(const double* x, double* c, double* jac) const {
                     th.a1 * 2.0 * (qn - gk) + th.a2 * 2.0 * (qn - bs));
     }
     ++row;
+  }
+  // Rows of the tracked relay power: C7 (z_i >= ln gamma_thr) and P_u <= P_max, with
+  // delta_1 replaced by its tangent (a lower bound) so that the row is convex.
+  if (tracking_rows_ > 0) {
+    const double p = problem_->link.params.path_loss_exponent / 2.0;
+    const double ln_thr = std::log(problem_->link.params.snr_threshold);
+    for (const TrackingSlot& ts : tracking_) {
+      const Eigen::Vector2d& qn = q[static_cast<std::size_t>(ts.n)];
+      double z[2];
+      Eigen::Vector2d dz[2];
+      tracking_terms(ts, qn, z, dz);
+      for (int i = 0; i < 2; ++i) {
+        if (!ts.c7[i]) continue;
+        c[row] = ln_thr - z[i] + margin_;
+        if (jac) add_slot_grad(jac + static_cast<std::size_t>(row) * nv, ts.n, -dz[i]);
+        ++row;
+      }
+      if (ts.power_row) {
+        const Eigen::Vector2d q0 = q0_[static_cast<std::size_t>(ts.n)].head<2>();
+        const Eigen::Vector2d gk = problem_->gn_world_m[static_cast<std::size_t>(ts.k)].head<2>();
+        const Eigen::Vector2d t1 = 2.0 * (q0 - gk) / ts.u1_0;  // tangent of delta_1 at q0
+        const double d2 = (u2(qn) - ts.u2_0) / ts.u2_0;
+        c[row] = 0.5 * p * (d2 - t1.dot(qn - q0)) - ts.ln_headroom + margin_;
+        if (jac) {
+          add_slot_grad(jac + static_cast<std::size_t>(row) * nv, ts.n,
+                        0.5 * p * (2.0 * (qn - bs) / ts.u2_0 - t1));
+        }
+        ++row;
+      }
+    }
   }
   // C6 rows (area box), only for slots that the trust region lets reach an edge.
   const double half = 0.5 * problem_->area_side_m;
@@ -432,7 +615,10 @@ ScaResult sca_trajectory(const Problem& problem, const std::vector<Eigen::Vector
   res.termination = "iteration limit";
   for (int step = 0; step < max_steps; ++step) {
     const auto t0 = std::chrono::steady_clock::now();
-    const detail::ScaSubproblem sub(problem, res.position_m, served_gn, options);
+    // Alternate steps shift the knots by half an interval: slots that sat at a knot (and
+    // moved alone) now sit between two, so a few steps reach shapes of twice the resolution.
+    const detail::ScaSubproblem sub(problem, res.position_m, served_gn, options,
+                                    step % 2 == 0 ? 0.0 : 0.5);
     std::vector<double> x = sub.start(), lo, hi;
     sub.bounds(lo, hi);
     const unsigned nv = static_cast<unsigned>(sub.dimension());

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "planner_fixture.hpp"
@@ -47,11 +48,14 @@ void check_gradients(const Problem& pr, const ScaOptions& opt) {
 }
 
 TEST(Sca, GradientsMatchFiniteDifferencesFdr) {
-  ScaOptions opt;
-  opt.control_points = 8;
-  check_gradients(testing::small_fdr_problem(), opt);
-  opt.rate_bound = RateBound::high_snr;
-  check_gradients(testing::small_fdr_problem(), opt);
+  for (RelayPowerBound rp : {RelayPowerBound::fixed, RelayPowerBound::tracking}) {
+    ScaOptions opt;
+    opt.control_points = 8;
+    opt.relay_power = rp;
+    check_gradients(testing::small_fdr_problem(), opt);
+    opt.rate_bound = RateBound::high_snr;
+    check_gradients(testing::small_fdr_problem(), opt);
+  }
 }
 
 TEST(Sca, GradientsMatchFiniteDifferencesRis) {
@@ -67,34 +71,94 @@ TEST(Sca, GradientsMatchFiniteDifferencesRis) {
 TEST(Sca, SurrogateIsTightAtTheCurrentPointAndBelowTheTruth) {
   const Problem pr = testing::small_fdr_problem();
   const Plan init = benchmark_plan(pr, Shape::circle, 24, ScheduleKind::optimal);
-  ScaOptions opt;
-  opt.softmin_sharpness = 1e4;
-  const detail::ScaSubproblem sub(pr, init.position_m, init.served_gn, opt);
-  std::vector<double> x = sub.start();
-  EXPECT_NEAR(sub.surrogate_bits(x.data()).minCoeff(), init.summary.r_min_bits,
-              1e-3 * init.summary.r_min_bits);
-  // Any move: the surrogate stays below the true bits (it is a global under-estimator).
-  Rng rng(11);
-  std::vector<double> lo, hi;
-  sub.bounds(lo, hi);
-  for (int trial = 0; trial < 5; ++trial) {
-    for (std::size_t i = 0; i + 1 < x.size(); ++i) x[i] = rng.uniform(lo[i], hi[i]);
-    const auto q = sub.positions(x.data());
-    const Eigen::VectorXd sur = sub.surrogate_bits(x.data());
-    Plan p = init;
-    p.position_m = q;
-    evaluate_plan(pr, p);
-    // Only where the threshold rows hold does the bound apply; check slot-wise instead.
-    std::vector<double> c(static_cast<std::size_t>(sub.constraint_count()));
-    sub.constraints(x.data(), c.data(), nullptr);
-    bool c7_ok = true;
-    for (std::size_t i = static_cast<std::size_t>(pr.gn_world_m.size()) + q.size(); i < c.size();
-         ++i) {
-      c7_ok = c7_ok && c[i] <= 0.0;
+  for (RelayPowerBound rp : {RelayPowerBound::fixed, RelayPowerBound::tracking}) {
+    ScaOptions opt;
+    opt.softmin_sharpness = 1e4;
+    opt.relay_power = rp;
+    const detail::ScaSubproblem sub(pr, init.position_m, init.served_gn, opt);
+    std::vector<double> x = sub.start();
+    EXPECT_NEAR(sub.surrogate_bits(x.data()).minCoeff(), init.summary.r_min_bits,
+                1e-3 * init.summary.r_min_bits);
+    // Any move that keeps the validity rows (C7, P_u <= P_max): the surrogate stays below
+    // the true bits (it is a global under-estimator there).
+    Rng rng(11);
+    std::vector<double> lo, hi;
+    sub.bounds(lo, hi);
+    int checked = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+      const double scale = trial % 2 == 0 ? 1.0 : 0.2;
+      for (std::size_t i = 0; i + 1 < x.size(); ++i) x[i] = scale * rng.uniform(lo[i], hi[i]);
+      const auto q = sub.positions(x.data());
+      const Eigen::VectorXd sur = sub.surrogate_bits(x.data());
+      Plan p = init;
+      p.position_m = q;
+      evaluate_plan(pr, p);
+      std::vector<double> c(static_cast<std::size_t>(sub.constraint_count()));
+      sub.constraints(x.data(), c.data(), nullptr);
+      bool valid = true;
+      for (int i = 0; i < sub.threshold_row_count(); ++i) {
+        valid = valid && c[static_cast<std::size_t>(sub.threshold_row_begin() + i)] <= 0.0;
+      }
+      if (!valid) continue;
+      ++checked;
+      for (Eigen::Index k = 0; k < sur.size(); ++k) EXPECT_LE(sur[k], p.gn_bits[k] + 1e-6);
     }
-    if (!c7_ok) continue;
-    for (Eigen::Index k = 0; k < sur.size(); ++k) EXPECT_LE(sur[k], p.gn_bits[k] + 1e-6);
+    EXPECT_GT(checked, 20);
   }
+}
+
+TEST(Sca, GradientsMatchFiniteDifferencesKinematicEnergy) {
+  // The kinematic energy row couples three slots (velocity and acceleration) and has a
+  // drag term |v_rel| v_rel; a head wind keeps v_rel away from zero in some slots.
+  Problem pr = testing::small_fdr_problem();
+  pr.power.model = PowerModelKind::kinematic;
+  pr.power.wind_speed_mps = 4.0;
+  pr.power.wind_direction_rad = 0.7;
+  ScaOptions opt;
+  opt.control_points = 8;
+  check_gradients(pr, opt);
+}
+
+TEST(Sca, SpeedRowsLeftOutCannotBindInsideTheTrustRegion) {
+  // A circle at its battery-exact size flies every slot at the same speed; with a small
+  // trust region most C2 rows are provably slack and left out. No move inside the trust
+  // region may break v_max in a slot whose row was left out.
+  const Problem pr = testing::small_fdr_problem(60.0);
+  const Plan init = benchmark_plan(pr, Shape::circle, 40, ScheduleKind::optimal);
+  for (double rho_m : {2.0, 20.0, 200.0}) {
+    ScaOptions opt;
+    opt.control_points = 12;
+    opt.trust_region_m = rho_m;
+    const detail::ScaSubproblem sub(pr, init.position_m, init.served_gn, opt, 0.5);
+    const std::vector<int>& kept = sub.speed_row_slots();
+    std::vector<double> lo, hi;
+    sub.bounds(lo, hi);
+    Rng rng(21);
+    int violations = 0;
+    for (int trial = 0; trial < 300; ++trial) {
+      std::vector<double> x = sub.start();
+      for (std::size_t i = 0; i + 1 < x.size(); ++i) x[i] = rng.uniform() < 0.5 ? lo[i] : hi[i];
+      const auto v = slot_speeds_mps(sub.positions(x.data()), pr.power.slot_s);
+      for (int n = 1; n < static_cast<int>(v.size()); ++n) {
+        if (v[static_cast<std::size_t>(n)] <= pr.power.max_speed_mps) continue;
+        ++violations;
+        EXPECT_NE(std::find(kept.begin(), kept.end(), n), kept.end()) << rho_m << " slot " << n;
+      }
+    }
+    if (rho_m == 2.0) EXPECT_LT(kept.size(), 39u);
+    if (rho_m == 200.0) EXPECT_GT(violations, 0);
+  }
+}
+
+TEST(Sca, KinematicPowerModelStepsStayWithinTheKinematicBattery) {
+  Problem pr = testing::small_fdr_problem();
+  pr.power.model = PowerModelKind::kinematic;
+  const Plan init = benchmark_plan(pr, Shape::spiral, 22, ScheduleKind::optimal);
+  ASSERT_EQ(trajectory_violation(pr, init.position_m, init.served_gn), "");
+  const ScaResult r = sca_trajectory(pr, init.position_m, init.served_gn, 10, ScaOptions{});
+  EXPECT_GE(r.r_min_bits, init.summary.r_min_bits);
+  EXPECT_EQ(trajectory_violation(pr, r.position_m, init.served_gn), "");
+  EXPECT_GT(r.steps, 0);
 }
 
 TEST(Sca, StepsNeverLowerTheTrueRminAndStayFeasible) {

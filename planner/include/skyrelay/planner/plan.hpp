@@ -39,11 +39,19 @@ enum class NSearch { exhaustive, fast };
 /// (C8 of PQ.3 without approximation). high_snr: the paper's log2(gamma) of PQ.4 with
 /// the correct tangent of 2^r; it under-estimates more at SNRs near the threshold.
 enum class RateBound { exact, high_snr };
+/// How the FDR step treats the relay power P_u[n] (planner.sca.relay_power).
+/// fixed: P_u at the current iterate's Remark 1 value, as in the paper's PQ.4-FDR; a point
+/// where the two hops balance is then nearly stationary (one hop's bound can only rise if
+/// the other's falls). tracking: P_u[n] follows the move, P_u = P_u0 (u2/u2_0)^(n_p/4)
+/// (u1_0/u1)^(n_p/4) in the tangent-bounded distances, which keeps the hops balanced, with
+/// a convex row keeping it <= P_max; the bound stays a global under-estimator.
+enum class RelayPowerBound { fixed, tracking };
 
 /// Controls of one SCA trajectory step (PQ.4-RIS / PQ.4-FDR) and of the SCA loop.
 struct ScaOptions {
   /// Per-slot displacements are linear in this many control points (piecewise linear
-  /// in the slot index; first and last fixed at the BS). 0: automatic, N/4 in [8, 64].
+  /// in the slot index; first and last fixed at the BS). 0: automatic, N/4 in [8, 24]
+  /// (the cap keeps a step's cost linear in N; see docs/PERFORMANCE.md).
   int control_points = 0;
   double trust_region_m = 100.0;  ///< max move of a control point per step (each axis)
   double tolerance = 1e-3;        ///< stop when r_min improves by less than this fraction
@@ -55,6 +63,7 @@ struct ScaOptions {
   /// differentiable at hover); sqrt(d^2 + eps^2) >= |d| keeps the bound conservative.
   double speed_smoothing_m = 1e-3;
   RateBound rate_bound = RateBound::exact;
+  RelayPowerBound relay_power = RelayPowerBound::tracking;
 };
 
 struct PlannerOptions {
