@@ -15,6 +15,8 @@
 
 namespace skyrelay::planner {
 namespace detail {
+// The SCA's trust region may grow to this multiple of ScaOptions::trust_region_m.
+constexpr double kTrustRegionGrowth = 8.0;
 namespace {
 
 constexpr double kLn2 = 0.69314718055994530942;
@@ -613,11 +615,19 @@ ScaResult sca_trajectory(const Problem& problem, const std::vector<Eigen::Vector
   res.position_m = q_init;
   res.r_min_bits = true_r_min_bits(problem, q_init, served_gn);
   res.termination = "iteration limit";
+  // Trust region per control point and axis: a small region keeps the rows that can bind
+  // (and so the cost of a step) small; it doubles while full steps reach its edge and
+  // shrinks when the true models reject or shorten a step.
+  const double rho_max_m = options.trust_region_m * detail::kTrustRegionGrowth;
+  const double rho_min_m = options.trust_region_m / 256.0;
+  double rho_m = options.trust_region_m;
   for (int step = 0; step < max_steps; ++step) {
     const auto t0 = std::chrono::steady_clock::now();
+    ScaOptions step_options = options;
+    step_options.trust_region_m = rho_m;
     // Alternate steps shift the knots by half an interval: slots that sat at a knot (and
     // moved alone) now sit between two, so a few steps reach shapes of twice the resolution.
-    const detail::ScaSubproblem sub(problem, res.position_m, served_gn, options,
+    const detail::ScaSubproblem sub(problem, res.position_m, served_gn, step_options,
                                     step % 2 == 0 ? 0.0 : 0.5);
     std::vector<double> x = sub.start(), lo, hi;
     sub.bounds(lo, hi);
@@ -633,8 +643,9 @@ ScaResult sca_trajectory(const Problem& problem, const std::vector<Eigen::Vector
     const std::vector<double> tol(static_cast<std::size_t>(sub.constraint_count()), 1e-9);
     nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(sub.constraint_count()),
                                      constraints_cb, &ctx, tol.data());
+    // No ftol: SLSQP reports FTOL_REACHED at points that still violate the energy row by
+    // ~1 % when the start sits on it (battery-exact benchmarks); xtol ends it feasible.
     nlopt_set_xtol_rel(opt.get(), 1e-6);
-    nlopt_set_ftol_rel(opt.get(), 1e-7);
     nlopt_set_maxeval(opt.get(), options.max_evaluations);
     double f = 0.0;
     const nlopt_result rc = nlopt_optimize(opt.get(), x.data(), &f);
@@ -663,16 +674,32 @@ ScaResult sca_trajectory(const Problem& problem, const std::vector<Eigen::Vector
         }
       }
     }
+    rep.trust_region_m = rho_m;
     rep.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     res.trace.push_back(rep);
     if (!accepted) {
-      res.termination = "no improving step";
-      break;
+      rho_m *= 0.25;
+      if (rho_m < rho_min_m) {
+        res.termination = "no improving step";
+        break;
+      }
+      continue;
     }
     ++res.steps;
     const double gain = rep.r_min_after_bits - res.r_min_bits;
     res.r_min_bits = rep.r_min_after_bits;
-    if (!(gain > options.tolerance * std::max(res.r_min_bits, 1.0))) {
+    // Did the move reach the trust region's edge? Then a larger region may gain more.
+    double reach = 0.0;
+    for (int i = 0; i + 1 < sub.dimension(); ++i) {
+      reach = std::max(reach, std::abs(x[static_cast<std::size_t>(i)]) * problem.area_side_m);
+    }
+    const bool at_edge = reach >= 0.9 * rho_m;
+    if (rep.step_fraction < 1.0) {
+      rho_m = std::max(rho_m * rep.step_fraction, rho_min_m);
+    } else if (at_edge) {
+      rho_m = std::min(2.0 * rho_m, rho_max_m);
+    }
+    if (!(gain > options.tolerance * std::max(res.r_min_bits, 1.0)) && !at_edge) {
       res.termination = "converged";
       break;
     }

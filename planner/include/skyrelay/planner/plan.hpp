@@ -53,9 +53,9 @@ struct ScaOptions {
   /// in the slot index; first and last fixed at the BS). 0: automatic, N/4 in [8, 24]
   /// (the cap keeps a step's cost linear in N; see docs/PERFORMANCE.md).
   int control_points = 0;
-  double trust_region_m = 100.0;  ///< max move of a control point per step (each axis)
-  double tolerance = 1e-3;        ///< stop when r_min improves by less than this fraction
-  int max_evaluations = 400;      ///< NLopt evaluations per step
+  double trust_region_m = 25.0;  ///< initial max move of a control point per step (each axis)
+  double tolerance = 1e-3;       ///< stop when r_min improves by less than this fraction
+  int max_evaluations = 400;     ///< NLopt evaluations per step
   /// Sharpness of the smooth minimum of the two FDR hop bounds, per bit/s/Hz; the
   /// smooth minimum is below the true one by at most ln(2)/sharpness per slot.
   double softmin_sharpness = 200.0;

@@ -26,6 +26,7 @@ struct ScaStepReport {
   double r_min_after_bits = 0.0;  ///< true r_min after the accepted step (= before if rejected)
   double surrogate_bits = 0.0;    ///< optimum of the convex subproblem
   double step_fraction = 0.0;     ///< accepted fraction of the subproblem's move (0: rejected)
+  double trust_region_m = 0.0;    ///< max move of a control point per axis in this step
   int evaluations = 0;            ///< NLopt evaluations
   double wall_time_s = 0.0;
   std::string solver_result;  ///< NLopt's return code
@@ -50,8 +51,12 @@ std::string trajectory_violation(const Problem& problem,
                                  const std::vector<Eigen::Vector3d>& q_world_m,
                                  const std::vector<int>& served_gn);
 
-/// Runs up to max_steps SCA steps from q_init (which must be feasible; PlanError
-/// otherwise) for the fixed schedule served_gn.
+/// Runs up to max_steps SCA steps (subproblem solves, rejected ones included) from q_init
+/// (which must be feasible; PlanError otherwise) for the fixed schedule served_gn. The
+/// trust region starts at options.trust_region_m, doubles (up to 8x) while full steps reach
+/// its edge, shrinks to the accepted fraction, and to a quarter after a rejected step; the
+/// SCA stops when a step inside the region gains less than options.tolerance, or when the
+/// region falls below 1/256 of its start without an improving step.
 ScaResult sca_trajectory(const Problem& problem, const std::vector<Eigen::Vector3d>& q_init,
                          const std::vector<int>& served_gn, int max_steps,
                          const ScaOptions& options);
