@@ -46,11 +46,20 @@ struct Alg1Outcome {
   std::string termination;
 };
 
-// Algorithm 1 for one N: steps 3-13.
-Alg1Outcome alg1_for_slots(const Problem& problem, const PlannerOptions& options, int slots) {
-  Alg1Outcome out;
+// An initial trajectory Q_init of step 3.
+struct Candidate {
+  std::string init;
+  double size_m = 0.0;
+  std::vector<Eigen::Vector3d> position_m;
+};
+
+// Q_init of planner.init at this N, in the order hover, circle, rhombus, spiral, tour; those
+// that do not fit N slots are left out (the tour is, when it cannot fly even at scale 0).
+std::vector<Candidate> initial_trajectories(const Problem& problem, Init init, int slots,
+                                            const Tour* tour) {
   std::vector<Shape> shapes;
-  switch (options.init) {
+  bool with_tour = false;
+  switch (init) {
     case Init::hover:
       shapes = {Shape::hover};
       break;
@@ -63,22 +72,62 @@ Alg1Outcome alg1_for_slots(const Problem& problem, const PlannerOptions& options
     case Init::spiral:
       shapes = {Shape::spiral};
       break;
-    case Init::tour:  // TODO(tour): the tour initial trajectory
-      shapes = {Shape::hover};
+    case Init::tour:
+      with_tour = true;
       break;
     case Init::best:
       shapes = {Shape::hover, Shape::circle, Shape::rhombus, Shape::spiral};
+      with_tour = true;
       break;
   }
-  // Step 3 and the first PA.2 of step 5: Q_init with its optimal schedule A^0.
-  bool have = false;
+  std::vector<Candidate> out;
+  const Eigen::Vector2d bs = problem.bs_world_m.head<2>();
   for (Shape s : shapes) {
-    Plan p = benchmark_plan(problem, s, slots, ScheduleKind::optimal, options.milp);
-    if (!have || p.summary.r_min_bits > out.plan.summary.r_min_bits) {
-      out.plan = std::move(p);
-      have = true;
+    const double size_m = battery_exact_size_m(problem, s, slots);
+    if (size_m < 0.0) continue;
+    out.push_back(
+        {to_string(s), size_m, benchmark_trajectory(s, slots, size_m, bs, problem.altitude_m)});
+  }
+  if (with_tour && tour) {
+    TourTrajectory t = tour_trajectory(problem, *tour, slots);
+    if (!t.position_m.empty()) out.push_back({"tour", 0.0, std::move(t.position_m)});
+  }
+  return out;
+}
+
+// Algorithm 1 for one N: steps 3-13.
+Alg1Outcome alg1_for_slots(const Problem& problem, const PlannerOptions& options, int slots,
+                           const Tour* tour) {
+  Alg1Outcome out;
+  std::vector<Candidate> cands = initial_trajectories(problem, options.init, slots, tour);
+  if (cands.empty()) {
+    std::ostringstream msg;
+    msg << "alg1: " << slots << " slots do not fit the battery of "
+        << problem.power.battery_j / 3600.0 << " Wh even when hovering";
+    throw PlanError(msg.str());
+  }
+  // Step 3. With several candidates (init = best), `best` picks by a screening schedule:
+  // lp_rounding_schedule, the heuristic start of the MILP, which on the reference instance
+  // ranks the candidates as the MILP does at 1/5 of its cost (the LP-free greedy_schedule
+  // misranks those within about 1% of each other); ties keep the earlier candidate. Only
+  // the chosen one gets the optimal schedule A^0 (the first PA.2 of step 5), so r_min of
+  // Algorithm 1 is never below that of its own Q_init with the optimal schedule, though it
+  // could be below that of a candidate screened out.
+  std::size_t chosen = 0;
+  if (cands.size() > 1) {
+    double best_bits = -1.0;
+    for (std::size_t i = 0; i < cands.size(); ++i) {
+      Eigen::MatrixXd rate, relay;
+      link_tables(problem, cands[i].position_m, rate, relay);
+      const double r = lp_rounding_schedule(rate, problem.power.slot_s).r_min_bits;
+      if (r > best_bits) best_bits = r, chosen = i;
     }
   }
+  out.plan.slot_s = problem.power.slot_s;
+  out.plan.position_m = std::move(cands[chosen].position_m);
+  schedule_plan(problem, out.plan, ScheduleKind::optimal, options.milp);
+  out.plan.summary.size_m = cands[chosen].size_m;
+  out.plan.summary.init = cands[chosen].init;
   Plan& plan = out.plan;
   plan.iterations_r_min_bits = {plan.summary.r_min_bits};
   out.termination = "iteration limit";
@@ -234,12 +283,14 @@ Plan plan_alg1(const Problem& problem, const PlannerOptions& options) {
   check_servable(problem);
   int n_lo = 0, n_hi = 0;
   slot_range(problem, n_lo, n_hi);
+  const bool with_tour = options.init == Init::tour || options.init == Init::best;
+  const Tour tour = with_tour ? make_tour(problem) : Tour{};
   std::map<int, Alg1Outcome> runs;
   std::map<int, double> trace;
   const int best = search_slots(
       n_lo, n_hi, options.n_search,
       [&](int n) {
-        Alg1Outcome o = alg1_for_slots(problem, options, n);
+        Alg1Outcome o = alg1_for_slots(problem, options, n, with_tour ? &tour : nullptr);
         const double r = o.plan.summary.r_min_bits;
         // Keep only what can still win: plans are large.
         runs.emplace(n, std::move(o));

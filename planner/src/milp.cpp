@@ -8,11 +8,22 @@
 // Only pairs with R_kn > 0 get a column: a slot whose rate is 0 (outage) can never
 // raise anyone's bits, so leaving it out loses nothing and shrinks the model.
 // Coefficients are in Mbit so the LP works with O(1) numbers.
+//
+// Pipeline, cheapest first (Algorithm 1 solves PA.2 for every candidate N and iteration):
+//  1. greedy filling, improved by a local search;
+//  2. the LP relaxation, warm-started from that schedule (its basis is primal feasible);
+//  3. the LP vertex rounded slot by slot, improved by the same local search;
+//  4. if the better of 1 and 3 is within the requested gap of the LP bound, stop;
+//  5. otherwise CBC, with that schedule as its first incumbent (so its cutoff prunes from
+//     the root) and without preprocessing, cuts, heuristics or strong branching: on these
+//     models they cost far more than they return (see branch_and_bound).
+// Every step is deterministic; only CBC's time limit (a safety net) depends on the clock.
 
 #include <coin/Cbc_C_Interface.h>
 #include <coin/Clp_C_Interface.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -27,6 +38,11 @@ namespace {
 
 constexpr double kBitsPerUnit = 1e6;  // model coefficients in Mbit
 
+// ClpSimplex::Status values, for the warm-start basis.
+constexpr int kClpBasic = 1;
+constexpr int kClpAtUpperBound = 2;
+constexpr int kClpAtLowerBound = 3;
+
 struct CbcDeleter {
   void operator()(Cbc_Model* m) const { Cbc_deleteModel(m); }
 };
@@ -40,23 +56,34 @@ using ClpPtr = std::unique_ptr<Clp_Simplex, ClpDeleter>;
 struct ColumnModel {
   int cols = 0;
   int rows = 0;
+  int gns = 0;
   std::vector<CoinBigIndex> start;
   std::vector<int> index;
   std::vector<double> value;
   std::vector<double> col_lb, col_ub, obj, row_lb, row_ub;
   std::vector<int> col_k, col_n;  // (k, n) of each assignment column; r is the last column
+  std::vector<int> column_of;     // n * K + k -> assignment column, -1 if R_kn = 0
+
+  int column(int k, int n) const {
+    return column_of[static_cast<std::size_t>(n) * static_cast<std::size_t>(gns) +
+                     static_cast<std::size_t>(k)];
+  }
 };
 
 ColumnModel build(const Eigen::MatrixXd& rate_bps, double slot_s) {
   const int k_count = static_cast<int>(rate_bps.rows());
   const int n_count = static_cast<int>(rate_bps.cols());
   ColumnModel m;
+  m.gns = k_count;
   m.rows = n_count + k_count;  // rows 0..N-1: slot capacity; N..N+K-1: per-GN bits
+  m.column_of.assign(static_cast<std::size_t>(n_count) * static_cast<std::size_t>(k_count), -1);
   double max_bits_unit = 0.0;
   for (int n = 0; n < n_count; ++n) {
     for (int k = 0; k < k_count; ++k) {
       const double c = rate_bps(k, n) * slot_s / kBitsPerUnit;
       if (!(c > 0.0)) continue;
+      m.column_of[static_cast<std::size_t>(n) * static_cast<std::size_t>(k_count) +
+                  static_cast<std::size_t>(k)] = static_cast<int>(m.obj.size());
       m.start.push_back(static_cast<CoinBigIndex>(m.index.size()));
       m.index.push_back(n);
       m.value.push_back(1.0);
@@ -93,31 +120,41 @@ ColumnModel build(const Eigen::MatrixXd& rate_bps, double slot_s) {
   return m;
 }
 
-// LP relaxation of PA.2: the bound reported beside the integer schedule.
-double lp_bound_unit(const ColumnModel& m, std::vector<double>* solution) {
-  ClpPtr lp(Clp_newModel());
-  if (!lp) throw std::runtime_error("Clp_newModel failed");
-  Clp_setLogLevel(lp.get(), 0);
-  Clp_loadProblem(lp.get(), m.cols, m.rows, m.start.data(), m.index.data(), m.value.data(),
-                  m.col_lb.data(), m.col_ub.data(), m.obj.data(), m.row_lb.data(), m.row_ub.data());
-  Clp_setOptimizationDirection(lp.get(), -1.0);
-  Clp_initialSolve(lp.get());
-  if (!Clp_isProvenOptimal(lp.get())) {
-    throw std::runtime_error("MILP schedule: LP relaxation not solved (Clp status " +
-                             std::to_string(Clp_status(lp.get())) + ")");
+double min_bits(const Eigen::MatrixXd& rate_bps, const std::vector<int>& served_gn) {
+  return rate_bps.rows() > 0 ? delivered_bits(rate_bps, served_gn, 1.0).minCoeff() : 0.0;
+}
+
+// Index of the GN with the fewest bits (lowest index on ties, so the result is reproducible).
+int poorest(const std::vector<double>& bits) {
+  return static_cast<int>(std::min_element(bits.begin(), bits.end()) - bits.begin());
+}
+
+// Some GN has no slot with a positive rate: the LP bound, and so every schedule's r_min, is 0.
+bool some_gn_unservable(const Eigen::MatrixXd& rate_bps) {
+  for (Eigen::Index k = 0; k < rate_bps.rows(); ++k) {
+    if (!((rate_bps.row(k).array() > 0.0).any())) return true;
   }
-  if (solution) {
-    const double* x = Clp_primalColumnSolution(lp.get());
-    solution->assign(x, x + m.cols);
+  return rate_bps.rows() == 0;
+}
+
+// Each slot to its best GN: with r_min = 0 for any schedule, at least no bit is wasted.
+std::vector<int> best_gn_per_slot(const Eigen::MatrixXd& rate_bps) {
+  std::vector<int> served(static_cast<std::size_t>(rate_bps.cols()), -1);
+  for (Eigen::Index n = 0; n < rate_bps.cols(); ++n) {
+    int best = -1;
+    for (Eigen::Index k = 0; k < rate_bps.rows(); ++k) {
+      if (rate_bps(k, n) > 0.0 && (best < 0 || rate_bps(k, n) > rate_bps(best, n))) {
+        best = static_cast<int>(k);
+      }
+    }
+    served[static_cast<std::size_t>(n)] = best;
   }
-  return Clp_objectiveValue(lp.get());
+  return served;
 }
 
 // A max-min schedule by greedy filling: the GN with the fewest bits so far takes its best
-// free slot, until no GN has a usable free slot. Deterministic and cheap (O(K N log N)); it
-// is the incumbent whenever CBC stops (time limit) without a better one, so a loaded machine
-// or a short limit never turns into an all-idle schedule.
-std::vector<int> greedy_schedule(const Eigen::MatrixXd& rate_bps) {
+// free slot, until no GN has a usable free slot. Deterministic and cheap (O(K N log N)).
+std::vector<int> greedy_fill(const Eigen::MatrixXd& rate_bps) {
   const auto k_count = static_cast<int>(rate_bps.rows());
   const auto n_count = static_cast<int>(rate_bps.cols());
   std::vector<std::vector<int>> order(static_cast<std::size_t>(k_count));
@@ -150,37 +187,215 @@ std::vector<int> greedy_schedule(const Eigen::MatrixXd& rate_bps) {
   return served;
 }
 
-}  // namespace
-
-ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slot_s,
-                                     const MilpOptions& options) {
-  const int k_count = static_cast<int>(rate_bps.rows());
-  const int n_count = static_cast<int>(rate_bps.cols());
-  ScheduleResult r;
-  r.method = "milp";
-  r.served_gn.assign(static_cast<std::size_t>(n_count), -1);
-  const ColumnModel m = build(rate_bps, slot_s);
-
-  const double lp_unit = lp_bound_unit(m, nullptr);
-  r.upper_bound_bits = std::max(lp_unit, 0.0) * kBitsPerUnit;
-
-  // With a zero LP bound (some GN has no usable slot) every schedule is optimal;
-  // no branch and bound needed. Serve each slot's best GN so the bits are not wasted.
-  if (!(lp_unit > 1e-12) || k_count == 0) {
-    for (int n = 0; n < n_count; ++n) {
-      int best = -1;
-      for (int k = 0; k < k_count; ++k) {
-        if (rate_bps(k, n) > 0.0 && (best < 0 || rate_bps(k, n) > rate_bps(best, n))) best = k;
-      }
-      r.served_gn[static_cast<std::size_t>(n)] = best;
-    }
-    r.status = "optimal";
-    r.gn_bits = delivered_bits(rate_bps, r.served_gn, slot_s);
-    r.r_min_bits = k_count > 0 ? r.gn_bits.minCoeff() : 0.0;
-    r.gap = 0.0;
-    return r;
+// Raises the poorest GN i until no neighbour does. Neighbours, best one taken each step:
+//   move:  i takes slot n (idle or from GN j);
+//   swap:  i takes n from j and hands one of its own slots m to j;
+//   chain: i takes n from j, and j makes up with slot m (idle or from a third GN l).
+// A step is taken only if every GN it changes ends strictly above b_i. The others already
+// are at least b_i, so the sorted bit vector rises lexicographically: the search ends, and
+// it never lowers r_min. Slots are only ever given to GNs with a positive rate there, so the
+// schedule stays a point of the model (a valid MIP start). Rates and bits differ by the
+// common factor slot_s, which changes no comparison.
+void local_search(const Eigen::MatrixXd& rate_bps, std::vector<int>& served) {
+  const auto k_count = static_cast<int>(rate_bps.rows());
+  const auto n_count = static_cast<int>(rate_bps.cols());
+  if (k_count == 0) return;
+  std::vector<double> bits(static_cast<std::size_t>(k_count), 0.0);
+  for (int n = 0; n < n_count; ++n) {
+    const int k = served[static_cast<std::size_t>(n)];
+    if (k >= 0) bits[static_cast<std::size_t>(k)] += rate_bps(k, n);
   }
+  auto b = [&](int k) -> double& { return bits[static_cast<std::size_t>(k)]; };
+  auto owner = [&](int n) -> int& { return served[static_cast<std::size_t>(n)]; };
+  enum class Kind { none, move, swap, chain };
+  // Each step raises the sorted bit vector, so this cap is never reached in practice; it
+  // only bounds the work should rounding ever make two steps undo each other.
+  const int max_steps = 64 * (n_count + k_count);
+  for (int step = 0; step < max_steps; ++step) {
+    const int i = poorest(bits);
+    const double b_i = b(i);
+    // Strict rise, with a margin far below any rate so float noise cannot make a step.
+    double best = b_i + 1e-12 * std::abs(b_i);
+    Kind kind = Kind::none;
+    int best_n = -1;
+    int best_m = -1;
+    for (int n = 0; n < n_count; ++n) {
+      const int j = owner(n);
+      const double gain_i = b_i + rate_bps(i, n);
+      if (j == i || !(rate_bps(i, n) > 0.0) || !(gain_i > best)) continue;
+      if (j < 0) {
+        best = gain_i;
+        kind = Kind::move;
+        best_n = n;
+        continue;
+      }
+      const double left_j = b(j) - rate_bps(j, n);
+      if (std::min(gain_i, left_j) > best) {
+        best = std::min(gain_i, left_j);
+        kind = Kind::move;
+        best_n = n;
+      }
+      // j is not the limit: handing j more cannot beat the plain move.
+      if (left_j >= gain_i) continue;
+      for (int m = 0; m < n_count; ++m) {
+        const int l = owner(m);
+        if (l == i) {
+          const double v =
+              std::min(gain_i - rate_bps(i, m), left_j + std::max(rate_bps(j, m), 0.0));
+          if (v > best) {
+            best = v;
+            kind = Kind::swap;
+            best_n = n;
+            best_m = m;
+          }
+        } else if (l != j && rate_bps(j, m) > 0.0) {
+          const double left_l =
+              l < 0 ? std::numeric_limits<double>::infinity() : b(l) - rate_bps(l, m);
+          const double v = std::min({gain_i, left_j + rate_bps(j, m), left_l});
+          if (v > best) {
+            best = v;
+            kind = Kind::chain;
+            best_n = n;
+            best_m = m;
+          }
+        }
+      }
+    }
+    if (kind == Kind::none) return;
+    const int j = owner(best_n);
+    if (j >= 0) b(j) -= rate_bps(j, best_n);
+    b(i) += rate_bps(i, best_n);
+    owner(best_n) = i;
+    if (kind == Kind::swap) {
+      b(i) -= rate_bps(i, best_m);
+      if (rate_bps(j, best_m) > 0.0) {
+        owner(best_m) = j;
+        b(j) += rate_bps(j, best_m);
+      } else {
+        owner(best_m) = -1;  // j cannot use it: idle rather than a zero-rate assignment
+      }
+    } else if (kind == Kind::chain) {
+      const int l = owner(best_m);
+      if (l >= 0) b(l) -= rate_bps(l, best_m);
+      owner(best_m) = j;
+      b(j) += rate_bps(j, best_m);
+    }
+  }
+}
 
+// LP relaxation of PA.2: the bound reported beside the integer schedule, and the vertex
+// the rounding starts from. `start` (a schedule of the model's columns) gives a primal
+// feasible basis: its assignment columns, r, and the slacks of the idle slots and of every
+// GN row but the poorest's. Starting there takes about a third of the pivots of a cold start.
+double solve_lp(const ColumnModel& m, const std::vector<int>& start, std::vector<double>& x) {
+  ClpPtr lp(Clp_newModel());
+  if (!lp) throw std::runtime_error("Clp_newModel failed");
+  Clp_setLogLevel(lp.get(), 0);
+  Clp_loadProblem(lp.get(), m.cols, m.rows, m.start.data(), m.index.data(), m.value.data(),
+                  m.col_lb.data(), m.col_ub.data(), m.obj.data(), m.row_lb.data(), m.row_ub.data());
+  Clp_setOptimizationDirection(lp.get(), -1.0);
+  const int n_count = m.rows - m.gns;
+  std::vector<double> gn_unit(static_cast<std::size_t>(m.gns), 0.0);
+  std::vector<double> x0(static_cast<std::size_t>(m.cols), 0.0);
+  for (int c = 0; c + 1 < m.cols; ++c) Clp_setColumnStatus(lp.get(), c, kClpAtLowerBound);
+  for (int n = 0; n < n_count; ++n) {
+    const int k = start[static_cast<std::size_t>(n)];
+    const int c = k >= 0 ? m.column(k, n) : -1;
+    if (c >= 0) {
+      Clp_setColumnStatus(lp.get(), c, kClpBasic);
+      x0[static_cast<std::size_t>(c)] = 1.0;
+      gn_unit[static_cast<std::size_t>(k)] += m.value[static_cast<std::size_t>(2 * c + 1)];
+    }
+    Clp_setRowStatus(lp.get(), n, c >= 0 ? kClpAtUpperBound : kClpBasic);
+  }
+  const int limiting = poorest(gn_unit);
+  for (int k = 0; k < m.gns; ++k) {
+    Clp_setRowStatus(lp.get(), n_count + k, k == limiting ? kClpAtLowerBound : kClpBasic);
+  }
+  Clp_setColumnStatus(lp.get(), m.cols - 1, kClpBasic);
+  x0[static_cast<std::size_t>(m.cols - 1)] = gn_unit[static_cast<std::size_t>(limiting)];
+  Clp_setColSolution(lp.get(), x0.data());
+  Clp_primal(lp.get(), 0);
+  if (!Clp_isProvenOptimal(lp.get())) {
+    // Not expected (the start is feasible and the LP bounded); a cold start is the fallback.
+    ClpPtr cold(Clp_newModel());
+    if (!cold) throw std::runtime_error("Clp_newModel failed");
+    Clp_setLogLevel(cold.get(), 0);
+    Clp_loadProblem(cold.get(), m.cols, m.rows, m.start.data(), m.index.data(), m.value.data(),
+                    m.col_lb.data(), m.col_ub.data(), m.obj.data(), m.row_lb.data(),
+                    m.row_ub.data());
+    Clp_setOptimizationDirection(cold.get(), -1.0);
+    Clp_initialSolve(cold.get());
+    if (!Clp_isProvenOptimal(cold.get())) {
+      throw std::runtime_error("MILP schedule: LP relaxation not solved (Clp status " +
+                               std::to_string(Clp_status(cold.get())) + ")");
+    }
+    lp = std::move(cold);
+  }
+  const double* sol = Clp_primalColumnSolution(lp.get());
+  x.assign(sol, sol + m.cols);
+  return Clp_objectiveValue(lp.get());
+}
+
+// Each slot to the GN with the largest LP share (lowest index on ties); slots the LP leaves
+// unused stay idle. A vertex has at most about K fractional slots, so little is changed.
+std::vector<int> round_lp(const ColumnModel& m, const std::vector<double>& x) {
+  std::vector<int> served(static_cast<std::size_t>(m.rows - m.gns), -1);
+  std::vector<double> share(served.size(), 1e-9);
+  for (int c = 0; c + 1 < m.cols; ++c) {
+    const auto n = static_cast<std::size_t>(m.col_n[static_cast<std::size_t>(c)]);
+    if (x[static_cast<std::size_t>(c)] > share[n]) {
+      share[n] = x[static_cast<std::size_t>(c)];
+      served[n] = m.col_k[static_cast<std::size_t>(c)];
+    }
+  }
+  return served;
+}
+
+struct Heuristic {
+  std::vector<int> served_gn;  // the better of the two local-search schedules
+  double bound_unit = 0.0;     // LP bound in model units
+};
+
+// Steps 1-3 of the pipeline. Never worse than greedy: the local search starts from it and
+// does not lower r_min, and the LP-rounded schedule replaces it only if strictly better.
+Heuristic run_heuristics(const ColumnModel& m, const Eigen::MatrixXd& rate_bps) {
+  Heuristic h;
+  h.served_gn = greedy_fill(rate_bps);
+  local_search(rate_bps, h.served_gn);
+  std::vector<double> x;
+  h.bound_unit = solve_lp(m, h.served_gn, x);
+  std::vector<int> rounded = round_lp(m, x);
+  local_search(rate_bps, rounded);
+  if (min_bits(rate_bps, rounded) > min_bits(rate_bps, h.served_gn)) {
+    h.served_gn = std::move(rounded);
+  }
+  return h;
+}
+
+void set_outcome(ScheduleResult& r, const Eigen::MatrixXd& rate_bps, double slot_s) {
+  r.gn_bits = delivered_bits(rate_bps, r.served_gn, slot_s);
+  r.r_min_bits = r.gn_bits.size() > 0 ? r.gn_bits.minCoeff() : 0.0;
+  r.gap = r.upper_bound_bits > 0.0 ? (r.upper_bound_bits - r.r_min_bits) / r.upper_bound_bits : 0.0;
+}
+
+// With a zero bound every schedule is optimal; no LP or branch and bound needed.
+ScheduleResult zero_bound_result(const Eigen::MatrixXd& rate_bps, double slot_s, std::string method,
+                                 double upper_bound_bits) {
+  ScheduleResult r;
+  r.method = std::move(method);
+  r.status = "optimal";
+  r.served_gn = best_gn_per_slot(rate_bps);
+  r.upper_bound_bits = upper_bound_bits;
+  set_outcome(r, rate_bps, slot_s);
+  r.gap = 0.0;
+  return r;
+}
+
+// CBC from `incumbent`. Returns CBC's schedule (empty if it has none) and sets `status`.
+std::vector<int> branch_and_bound(const ColumnModel& m, const std::vector<int>& incumbent,
+                                  double time_limit_s, const MilpOptions& options,
+                                  std::string& status) {
   CbcPtr mip(Cbc_newModel());
   if (!mip) throw std::runtime_error("Cbc_newModel failed");
   Cbc_loadProblem(mip.get(), m.cols, m.rows, m.start.data(), m.index.data(), m.value.data(),
@@ -190,43 +405,119 @@ ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slo
   Cbc_setLogLevel(mip.get(), 0);
   Cbc_setParameter(mip.get(), "log", "0");
   Cbc_setParameter(mip.get(), "slog", "0");
-  Cbc_setMaximumSeconds(mip.get(), std::max(options.time_limit_s, 0.01));
+  // Measured on 48 planner instances (K = 10, N = 40..220, spiral/circle/rhombus, before
+  // and after SCA steps): with this incumbent, preprocessing, root cuts and CBC's own
+  // heuristics (feasibility pump, RINS, ...) cost 10-30x the rest and never improved the
+  // schedule within 20 or 200 nodes; without strong branching and pseudo-cost trust, nodes
+  // are cheap dual re-solves. Random K <= 5, N <= 20 instances are proven optimal 2.5x
+  // faster too. The exception is identical slots (constant rates, which optimal_schedule
+  // sends to the exact fast path instead): there Gomory cuts close the gap at the root.
+  Cbc_setParameter(mip.get(), "preprocess", "off");
+  Cbc_setParameter(mip.get(), "cuts", "off");
+  Cbc_setParameter(mip.get(), "heuristics", "off");
+  Cbc_setParameter(mip.get(), "strong", "0");
+  Cbc_setParameter(mip.get(), "trust", "0");
+  Cbc_setMaximumSeconds(mip.get(), std::max(time_limit_s, 0.01));
   Cbc_setAllowableFractionGap(mip.get(), std::max(options.relative_gap, 0.0));
   if (options.max_nodes > 0) Cbc_setMaximumNodes(mip.get(), options.max_nodes);
+  // The incumbent as a full column vector, r included; CBC checks it before taking it.
+  // (Cbc_setMIPStartI goes through column names, which fails on this unnamed model.)
+  std::vector<double> start(static_cast<std::size_t>(m.cols), 0.0);
+  std::vector<double> gn_unit(static_cast<std::size_t>(m.gns), 0.0);
+  for (int n = 0; n + m.gns < m.rows; ++n) {
+    const int k = incumbent[static_cast<std::size_t>(n)];
+    const int c = k >= 0 ? m.column(k, n) : -1;
+    if (c < 0) continue;
+    start[static_cast<std::size_t>(c)] = 1.0;
+    gn_unit[static_cast<std::size_t>(k)] += m.value[static_cast<std::size_t>(2 * c + 1)];
+  }
+  start[static_cast<std::size_t>(m.cols - 1)] = *std::min_element(gn_unit.begin(), gn_unit.end());
+  Cbc_setInitialSolution(mip.get(), start.data());
   Cbc_solve(mip.get());
+
   const double* x = Cbc_getColSolution(mip.get());
-  const bool have_solution = x != nullptr && Cbc_bestSolution(mip.get()) != nullptr;
-  if (have_solution && !Cbc_isProvenInfeasible(mip.get())) {
+  const bool have_solution =
+      x != nullptr && Cbc_bestSolution(mip.get()) != nullptr && !Cbc_isProvenInfeasible(mip.get());
+  if (Cbc_isProvenOptimal(mip.get()) && have_solution) {
+    status = "optimal";
+  } else if (Cbc_isSecondsLimitReached(mip.get())) {
+    status = "time-limit";
+  } else if (Cbc_isNodeLimitReached(mip.get())) {
+    status = "node-limit";
+  } else {
+    status = have_solution ? "feasible" : "no-incumbent";
+  }
+  std::vector<int> served;
+  if (have_solution) {
+    served.assign(static_cast<std::size_t>(m.rows - m.gns), -1);
     for (int c = 0; c + 1 < m.cols; ++c) {
       if (x[c] > 0.5) {
-        r.served_gn[static_cast<std::size_t>(m.col_n[static_cast<std::size_t>(c)])] =
+        served[static_cast<std::size_t>(m.col_n[static_cast<std::size_t>(c)])] =
             m.col_k[static_cast<std::size_t>(c)];
       }
     }
   }
-  if (Cbc_isProvenOptimal(mip.get()) && have_solution) {
-    r.status = "optimal";
-  } else if (Cbc_isSecondsLimitReached(mip.get())) {
-    r.status = "time-limit";
-  } else if (Cbc_isNodeLimitReached(mip.get())) {
-    r.status = "node-limit";
-  } else {
-    r.status = have_solution ? "feasible" : "no-incumbent";
+  return served;
+}
+
+}  // namespace
+
+ScheduleResult greedy_schedule(const Eigen::MatrixXd& rate_bps, double slot_s) {
+  ScheduleResult r;
+  r.method = "greedy";
+  r.status = "feasible";
+  r.served_gn = greedy_fill(rate_bps);
+  set_outcome(r, rate_bps, slot_s);
+  return r;
+}
+
+ScheduleResult lp_rounding_schedule(const Eigen::MatrixXd& rate_bps, double slot_s) {
+  if (some_gn_unservable(rate_bps)) return zero_bound_result(rate_bps, slot_s, "lp-rounding", 0.0);
+  const ColumnModel m = build(rate_bps, slot_s);
+  Heuristic h = run_heuristics(m, rate_bps);
+  ScheduleResult r;
+  r.method = "lp-rounding";
+  r.status = "feasible";
+  r.served_gn = std::move(h.served_gn);
+  r.upper_bound_bits = std::max(h.bound_unit, 0.0) * kBitsPerUnit;
+  set_outcome(r, rate_bps, slot_s);
+  return r;
+}
+
+ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slot_s,
+                                     const MilpOptions& options) {
+  const auto started = std::chrono::steady_clock::now();
+  if (some_gn_unservable(rate_bps)) return zero_bound_result(rate_bps, slot_s, "milp", 0.0);
+  const ColumnModel m = build(rate_bps, slot_s);
+  Heuristic h = run_heuristics(m, rate_bps);
+  const double upper_bound_bits = std::max(h.bound_unit, 0.0) * kBitsPerUnit;
+  // Rates too small for the model's scale: treat as the zero bound, as CBC would see it.
+  if (!(h.bound_unit > 1e-12)) {
+    return zero_bound_result(rate_bps, slot_s, "milp", upper_bound_bits);
   }
-  r.gn_bits = delivered_bits(rate_bps, r.served_gn, slot_s);
-  r.r_min_bits = r.gn_bits.minCoeff();
-  if (r.status != "optimal") {
-    // Stopped early: keep the better of CBC's incumbent and the greedy schedule.
-    std::vector<int> greedy = greedy_schedule(rate_bps);
-    const Eigen::VectorXd greedy_bits = delivered_bits(rate_bps, greedy, slot_s);
-    if (!have_solution || greedy_bits.minCoeff() > r.r_min_bits) {
-      r.served_gn = std::move(greedy);
-      r.gn_bits = greedy_bits;
-      r.r_min_bits = greedy_bits.minCoeff();
-      r.status += "+greedy";
-    }
+
+  ScheduleResult r;
+  r.method = "milp";
+  r.upper_bound_bits = upper_bound_bits;
+  r.served_gn = std::move(h.served_gn);
+  set_outcome(r, rate_bps, slot_s);
+  if (r.gap <= std::max(options.relative_gap, 0.0)) {
+    r.status = "optimal-within-gap";
+    return r;
   }
-  r.gap = (r.upper_bound_bits - r.r_min_bits) / r.upper_bound_bits;
+
+  const double spent_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  std::vector<int> cbc =
+      branch_and_bound(m, r.served_gn, options.time_limit_s - spent_s, options, r.status);
+  const double cbc_bits = cbc.empty() ? -1.0 : delivered_bits(rate_bps, cbc, slot_s).minCoeff();
+  if (cbc_bits > r.r_min_bits) {
+    r.served_gn = std::move(cbc);
+    set_outcome(r, rate_bps, slot_s);
+  } else if (cbc_bits < r.r_min_bits) {
+    // CBC stopped without taking the start (a time limit before its root, say).
+    r.status += "+heuristic";
+  }
   return r;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <sstream>
 
 #include "detail.hpp"
@@ -105,11 +106,15 @@ double battery_exact_size_m(const Problem& problem, Shape shape, int slots) {
   auto fits = [&](double size_m) {
     const auto q = benchmark_trajectory(shape, slots, size_m, start, problem.altitude_m);
     const auto v = slot_speeds_mps(q, pw.slot_s);
-    double e_j = 0.0;
     for (double vn : v) {
       if (vn > pw.max_speed_mps * (1.0 + 1e-12)) return false;
-      e_j += slot_power_w(pw, vn, relay_bound_w) * pw.slot_s;
     }
+    // planner.power_model: eq. (14) (paper) or the kinematic thrust (corners cost more).
+    const std::vector<double> thrust_w = slot_thrust_powers_w(pw, pw.model, q);
+    const double other_w =
+        pw.payload_fixed_power_w + pw.relay_power_factor * relay_bound_w + pw.navigation_power_w;
+    double e_j = 0.0;
+    for (double t_w : thrust_w) e_j += (t_w + other_w) * pw.slot_s;
     return e_j <= pw.battery_j;
   };
   if (slots < 1 || !fits(0.0)) return -1.0;
@@ -141,6 +146,314 @@ Plan benchmark_plan(const Problem& problem, Shape shape, int slots, ScheduleKind
   plan.summary.size_m = size_m;
   plan.summary.init = to_string(shape);
   return plan;
+}
+
+namespace {
+
+constexpr int kHoverScanPoints = 101;  // points on the BS -> GN segment
+constexpr double kStopMergeM = 1.0;    // hover points closer than this share a stop
+constexpr int kSpeedScan = 16;         // descending speed scan before the bisection
+constexpr int kBisections = 40;
+
+// Largest t in [0, 1] with a + t d inside the box [-half, half]^2 (a inside).
+double box_exit(const Eigen::Vector2d& a, const Eigen::Vector2d& d, double half) {
+  double t = 1.0;
+  for (int i = 0; i < 2; ++i) {
+    if (d[i] > 0.0) t = std::min(t, (half - a[i]) / d[i]);
+    if (d[i] < 0.0) t = std::min(t, (-half - a[i]) / d[i]);
+  }
+  return std::clamp(t, 0.0, 1.0);
+}
+
+// Length of the closed path BS -> p[order[0]] -> ... -> BS.
+double closed_length_m(const Eigen::Vector2d& bs, const std::vector<Eigen::Vector2d>& p,
+                       const std::vector<int>& order) {
+  double len = 0.0;
+  Eigen::Vector2d prev = bs;
+  for (int k : order) {
+    len += (p[static_cast<std::size_t>(k)] - prev).norm();
+    prev = p[static_cast<std::size_t>(k)];
+  }
+  return len + (bs - prev).norm();
+}
+
+struct Stop {
+  Eigen::Vector2d xy;
+  std::vector<int> gns;  // the first one owns the arrival waypoint
+};
+
+// One candidate flight of the tour at hover-point scale `scale` and cruise speed v.
+struct TourBuild {
+  std::vector<Stop> stops;
+  std::vector<double> rate_bps;  // per GN, at its stop
+};
+
+TourBuild tour_stops(const Problem& problem, const Tour& tour, double scale) {
+  TourBuild b;
+  const Eigen::Vector2d bs = problem.bs_world_m.head<2>();
+  for (int k : tour.order) {
+    const Eigen::Vector2d h =
+        bs + scale * (tour.hover_m[static_cast<std::size_t>(k)].head<2>() - bs);
+    if (!b.stops.empty() && (b.stops.back().xy - h).norm() < kStopMergeM) {
+      b.stops.back().gns.push_back(k);
+    } else {
+      b.stops.push_back({h, {k}});
+    }
+  }
+  b.rate_bps.assign(problem.gn_world_m.size(), 0.0);
+  for (const Stop& st : b.stops) {
+    const Eigen::Vector3d q(st.xy.x(), st.xy.y(), problem.altitude_m);
+    for (int k : st.gns) {
+      b.rate_bps[static_cast<std::size_t>(k)] =
+          radio::evaluate(problem.link, problem.gn_world_m[static_cast<std::size_t>(k)], q,
+                          problem.bs_world_m)
+              .rate_bps;
+    }
+  }
+  return b;
+}
+
+// Waypoints of the stops flown at speed v in N slots, or false if the legs need more
+// than the N - 1 moves. hover_slots gets the per-GN split of the hover waypoints.
+bool fly_stops(const Problem& problem, const TourBuild& b, double speed_mps, int slots,
+               std::vector<Eigen::Vector3d>& q, std::vector<int>& hover_slots) {
+  const Eigen::Vector2d bs = problem.bs_world_m.head<2>();
+  const double step_m = speed_mps * problem.power.slot_s;
+  std::vector<Eigen::Vector2d> ends{bs};
+  for (const Stop& st : b.stops) ends.push_back(st.xy);
+  ends.push_back(bs);
+  std::vector<int> steps(ends.size() - 1, 0);
+  long moves = 0;
+  for (std::size_t j = 0; j + 1 < ends.size(); ++j) {
+    const double len = (ends[j + 1] - ends[j]).norm();
+    if (len <= 1e-9) continue;  // coincident: no move
+    if (!(step_m > 0.0)) return false;
+    const double need = std::ceil(len / step_m);
+    if (need > static_cast<double>(slots)) return false;
+    steps[j] = static_cast<int>(need);
+    moves += steps[j];
+  }
+  if (slots < 1 || moves > slots - 1) return false;
+  // Water-filling of the hover slots: each extra slot goes to the GN with the fewest hover
+  // bits, which maximises min_k n_k R_k (the exact schedule for constant rates).
+  const std::size_t k_count = problem.gn_world_m.size();
+  hover_slots.assign(k_count, 0);
+  for (const Stop& st : b.stops) hover_slots[static_cast<std::size_t>(st.gns.front())] = 1;
+  int spare = slots - 1 - static_cast<int>(moves);
+  for (; spare > 0; --spare) {
+    int best = -1;
+    for (std::size_t k = 0; k < k_count; ++k) {
+      if (!(b.rate_bps[k] > 0.0)) continue;
+      const double bits = hover_slots[k] * b.rate_bps[k];
+      if (best < 0 || bits < hover_slots[static_cast<std::size_t>(best)] *
+                                 b.rate_bps[static_cast<std::size_t>(best)]) {
+        best = static_cast<int>(k);
+      }
+    }
+    if (best < 0) break;  // nobody is served at any stop: the rest hovers at the BS
+    ++hover_slots[static_cast<std::size_t>(best)];
+  }
+  const double z = problem.altitude_m;
+  q.clear();
+  q.reserve(static_cast<std::size_t>(slots));
+  q.emplace_back(bs.x(), bs.y(), z);
+  for (std::size_t j = 0; j + 1 < ends.size(); ++j) {
+    for (int i = 1; i <= steps[j]; ++i) {
+      const double w = static_cast<double>(i) / steps[j];
+      const Eigen::Vector2d p = (1.0 - w) * ends[j] + w * ends[j + 1];
+      q.emplace_back(p.x(), p.y(), z);
+    }
+    if (j + 1 == ends.size() - 1) break;  // back at the BS
+    const Stop& st = b.stops[j];
+    int extra = -1;  // the arrival waypoint is the stop's first
+    for (int k : st.gns) extra += hover_slots[static_cast<std::size_t>(k)];
+    for (int i = 0; i < extra; ++i) q.emplace_back(st.xy.x(), st.xy.y(), z);
+  }
+  // C1 exactly as benchmark_trajectory places it, and any unused slots above the BS.
+  q.back() = Eigen::Vector3d(bs.x(), bs.y(), z);
+  q.resize(static_cast<std::size_t>(slots), Eigen::Vector3d(bs.x(), bs.y(), z));
+  return true;
+}
+
+// Energy of q for any schedule: evaluate_plan's thrust and fixed power with the FDR
+// relay at its bound P_max in every slot.
+double energy_bound_j(const Problem& problem, const std::vector<Eigen::Vector3d>& q) {
+  Plan p;
+  p.slot_s = problem.power.slot_s;
+  p.position_m = q;
+  p.served_gn.assign(q.size(), -1);
+  evaluate_plan(problem, p);
+  const double relay_bound_w =
+      problem.link.payload == radio::Payload::fdr ? problem.link.fdr.relay_max_power_w : 0.0;
+  return p.summary.energy_j + problem.power.relay_power_factor * relay_bound_w *
+                                  problem.power.slot_s * static_cast<double>(q.size());
+}
+
+// Fastest feasible flight of the stops (speed <= v_max, energy <= B_c); false if none.
+bool fastest_flight(const Problem& problem, const TourBuild& b, int slots, TourTrajectory& out) {
+  const PowerParams& pw = problem.power;
+  std::vector<Eigen::Vector3d> q;
+  std::vector<int> hover;
+  auto fits = [&](double v) {
+    return fly_stops(problem, b, v, slots, q, hover) && energy_bound_j(problem, q) <= pw.battery_j;
+  };
+  auto take = [&](double v) {
+    fly_stops(problem, b, v, slots, q, hover);
+    out.position_m = q;
+    out.hover_slots = hover;
+    out.speed_mps = v;
+    return true;
+  };
+  const double v_max = pw.max_speed_mps;
+  if (fits(v_max)) return take(v_max);
+  // Slower flight costs less energy per metre but needs more moves: scan down to the
+  // speed at which the path just takes all N - 1 slots, then bisect the last bracket.
+  double len = 0.0;
+  Eigen::Vector2d prev = problem.bs_world_m.head<2>();
+  for (const Stop& st : b.stops) len += (st.xy - prev).norm(), prev = st.xy;
+  len += (problem.bs_world_m.head<2>() - prev).norm();
+  if (slots < 2 || !(len > 0.0)) return false;
+  const double v_floor = std::min(v_max, len / ((slots - 1) * pw.slot_s));
+  double hi = v_max;
+  for (int i = 1; i <= kSpeedScan; ++i) {
+    const double v = v_max - (v_max - v_floor) * i / kSpeedScan;
+    if (!fits(v)) {
+      hi = v;
+      continue;
+    }
+    double lo = v;
+    for (int it = 0; it < kBisections && hi - lo > 1e-6 * v_max; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (fits(mid) ? lo : hi) = mid;
+    }
+    return take(lo);
+  }
+  return false;
+}
+
+}  // namespace
+
+Tour make_tour(const Problem& problem) {
+  Tour t;
+  const std::size_t k_count = problem.gn_world_m.size();
+  const double half = 0.5 * problem.area_side_m;
+  const Eigen::Vector2d bs = problem.bs_world_m.head<2>();
+  const bool bs_inside = std::abs(bs.x()) <= half && std::abs(bs.y()) <= half;
+  std::vector<Eigen::Vector2d> xy(k_count);
+  for (std::size_t k = 0; k < k_count; ++k) {
+    const Eigen::Vector3d& g = problem.gn_world_m[k];
+    const Eigen::Vector2d d = g.head<2>() - bs;
+    const double t_max = bs_inside ? box_exit(bs, d, half) : 1.0;
+    double best_snr = -1.0;
+    for (int i = 0; i < kHoverScanPoints; ++i) {
+      const Eigen::Vector2d p =
+          (bs + d * (t_max * i / (kHoverScanPoints - 1))).cwiseMax(-half).cwiseMin(half);
+      const radio::LinkSample s = radio::evaluate(
+          problem.link, g, Eigen::Vector3d(p.x(), p.y(), problem.altitude_m), problem.bs_world_m);
+      if (s.snr > best_snr) best_snr = s.snr, xy[k] = p;
+    }
+    t.hover_m.emplace_back(xy[k].x(), xy[k].y(), problem.altitude_m);
+    t.hover_rate_bps.push_back(
+        radio::evaluate(problem.link, g, t.hover_m.back(), problem.bs_world_m).rate_bps);
+  }
+  // Nearest neighbour from the BS.
+  std::vector<bool> used(k_count, false);
+  Eigen::Vector2d at = bs;
+  for (std::size_t n = 0; n < k_count; ++n) {
+    int best = -1;
+    double best_d = 0.0;
+    for (std::size_t k = 0; k < k_count; ++k) {
+      const double d = (xy[k] - at).norm();
+      if (!used[k] && (best < 0 || d < best_d)) best = static_cast<int>(k), best_d = d;
+    }
+    used[static_cast<std::size_t>(best)] = true;
+    t.order.push_back(best);
+    at = xy[static_cast<std::size_t>(best)];
+  }
+  // 2-opt on the closed path with the BS fixed as its start: reverse order[i..j] while
+  // that shortens the path (first improvement, in index order).
+  auto node = [&](int i) -> const Eigen::Vector2d& {
+    return i < 0 || i >= static_cast<int>(k_count)
+               ? bs
+               : xy[static_cast<std::size_t>(t.order[static_cast<std::size_t>(i)])];
+  };
+  const int kc = static_cast<int>(k_count);
+  for (int pass = 0; pass < 100; ++pass) {
+    bool improved = false;
+    for (int i = 0; i + 1 < kc; ++i) {
+      for (int j = i + 1; j < kc; ++j) {
+        const double delta = (node(i - 1) - node(j)).norm() + (node(i) - node(j + 1)).norm() -
+                             (node(i - 1) - node(i)).norm() - (node(j) - node(j + 1)).norm();
+        if (delta < -1e-9) {
+          std::reverse(t.order.begin() + i, t.order.begin() + j + 1);
+          improved = true;
+        }
+      }
+    }
+    if (!improved) break;
+  }
+  t.length_m = closed_length_m(bs, xy, t.order);
+  return t;
+}
+
+TourTrajectory tour_trajectory(const Problem& problem, const Tour& tour, int slots) {
+  TourTrajectory out;
+  if (slots < 1) return out;
+  if (fastest_flight(problem, tour_stops(problem, tour, 1.0), slots, out)) {
+    out.scale = 1.0;
+    return out;
+  }
+  // Scale 0 is hovering above the BS (every stop there). The energy and the path grow
+  // with the scale, so bisect for the largest scale that still flies.
+  TourTrajectory at_zero;
+  const TourBuild zero = tour_stops(problem, tour, 0.0);
+  std::vector<int> hover;
+  if (!fly_stops(problem, zero, problem.power.max_speed_mps, slots, at_zero.position_m, hover) ||
+      energy_bound_j(problem, at_zero.position_m) > problem.power.battery_j) {
+    return {};
+  }
+  at_zero.hover_slots = hover;
+  at_zero.speed_mps = 0.0;
+  at_zero.scale = 0.0;
+  out = at_zero;
+  double lo = 0.0, hi = 1.0;
+  for (int it = 0; it < kBisections && hi - lo > 1e-4; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    TourTrajectory trial;
+    if (fastest_flight(problem, tour_stops(problem, tour, mid), slots, trial)) {
+      trial.scale = mid;
+      out = std::move(trial);
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return out;
+}
+
+Plan tour_plan(const Problem& problem, const Tour& tour, int slots, ScheduleKind schedule,
+               const MilpOptions& milp) {
+  TourTrajectory t = tour_trajectory(problem, tour, slots);
+  if (t.position_m.empty()) {
+    std::ostringstream msg;
+    msg << "tour: " << slots << " slots do not fit the battery of "
+        << problem.power.battery_j / 3600.0 << " Wh even when hovering";
+    throw PlanError(msg.str());
+  }
+  Plan plan;
+  plan.slot_s = problem.power.slot_s;
+  plan.position_m = std::move(t.position_m);
+  detail::schedule_plan(problem, plan, schedule, milp);
+  plan.summary.init = "tour";
+  std::ostringstream term;
+  term << "tour: " << tour.order.size() << " stops at scale " << t.scale << ", " << t.speed_mps
+       << " m/s";
+  plan.summary.termination = term.str();
+  return plan;
+}
+
+Plan tour_plan(const Problem& problem, int slots, ScheduleKind schedule, const MilpOptions& milp) {
+  return tour_plan(problem, make_tour(problem), slots, schedule, milp);
 }
 
 }  // namespace skyrelay::planner

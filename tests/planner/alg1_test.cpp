@@ -46,11 +46,18 @@ TEST(Alg1, ImprovesOnItsInitialTrajectoriesAndFillsTheTraces) {
   EXPECT_EQ(p.n_sweep_slots.size(),
             static_cast<std::size_t>(p.summary.max_slots - 2 + 1) -
                 static_cast<std::size_t>(std::max(p.summary.min_slots, 2) - 2));
-  // Better than or equal to every benchmark initial trajectory at the chosen N.
+  // Never below its own initial trajectory with the optimal schedule (the guarantee;
+  // init = best picks that one by a screening schedule) and, on this instance, not below
+  // any other candidate at the chosen N either.
+  bool named = false;
   for (Shape s : {Shape::hover, Shape::circle, Shape::rhombus, Shape::spiral}) {
     const Plan b = benchmark_plan(pr, s, p.summary.slots, ScheduleKind::optimal, o.milp);
     EXPECT_GE(p.summary.r_min_bits, b.summary.r_min_bits - 1e-6) << to_string(s);
+    named = named || p.summary.init == to_string(s);
   }
+  const Plan t = tour_plan(pr, p.summary.slots, ScheduleKind::optimal, o.milp);
+  EXPECT_GE(p.summary.r_min_bits, t.summary.r_min_bits - 1e-6) << "tour";
+  EXPECT_TRUE(named || p.summary.init == "tour") << p.summary.init;
   EXPECT_FALSE(p.summary.termination.empty());
   EXPECT_GE(p.summary.wall_time_s, 0.0);
 
@@ -59,6 +66,28 @@ TEST(Alg1, ImprovesOnItsInitialTrajectoriesAndFillsTheTraces) {
   const Plan f = make_plan(pr, o);
   EXPECT_GE(f.summary.r_min_bits, 0.99 * p.summary.r_min_bits);
   EXPECT_LE(f.summary.candidates, p.summary.candidates);
+}
+
+TEST(Alg1, StartedFromTheTourNeverEndsBelowTheToursOwnRmin) {
+  const Problem pr = testing::small_fdr_problem();
+  PlannerOptions o;
+  o.algorithm = Algorithm::alg1;
+  o.init = Init::tour;
+  o.n_search = NSearch::fast;
+  o.outer_iterations = 2;
+  o.inner_iterations = 3;
+  const Plan p = make_plan(pr, o);
+  EXPECT_EQ(p.summary.init, "tour");
+  EXPECT_GT(p.summary.r_min_bits, 0.0);
+  EXPECT_EQ(trajectory_violation(pr, p.position_m, p.served_gn), "");
+  // At every N the search tried, Algorithm 1 ends at or above the tour it started from.
+  const Tour tour = make_tour(pr);
+  ASSERT_FALSE(p.n_sweep_slots.empty());
+  for (std::size_t i = 0; i < p.n_sweep_slots.size(); ++i) {
+    const int n = p.n_sweep_slots[i];
+    const Plan t = tour_plan(pr, tour, n, ScheduleKind::optimal, o.milp);
+    EXPECT_GE(p.n_sweep_r_min_bits[i], t.summary.r_min_bits - 1e-6) << n;
+  }
 }
 
 TEST(Alg1, InfeasibleRequestsThrowPlanError) {

@@ -28,7 +28,8 @@ enum class ScheduleKind { benchmark, optimal };
 
 /// Initial trajectory Q_init of Algorithm 1 for each N (planner.init). `tour` visits
 /// every GN (see tour_trajectory in trajectory.hpp). `best` tries hover, the three
-/// benchmark shapes and the tour at that N and starts from the best r_min.
+/// benchmark shapes and the tour at that N, ranks them by a cheap schedule (LP rounding,
+/// schedule.hpp), and starts from the best with its optimal (MILP) schedule.
 enum class Init { hover, circle, rhombus, spiral, tour, best };
 /// How the slot count N in [N_min, N_max] is chosen (planner.n_search): every N, or a
 /// golden-section search on the integers (r_min(N) is close to unimodal) followed by

@@ -14,8 +14,16 @@ struct ScheduleResult {
   double r_min_bits = 0.0;        ///< min over GNs of gn_bits
   double upper_bound_bits = 0.0;  ///< LP-relaxation bound on r_min for the same rates
   double gap = 0.0;               ///< (upper_bound - r_min) / upper_bound, 0 if bound is 0
-  std::string method;             ///< "benchmark", "exact-constant-rate", "milp"
-  std::string status;             ///< "optimal", "feasible", "time-limit", ...
+  /// "benchmark", "exact-constant-rate", "milp", "greedy", "lp-rounding"
+  std::string method;
+  /// "optimal": proven within the requested relative gap by branch and bound (or the bound
+  /// is 0, so every schedule is optimal). "optimal-within-gap": the heuristic schedule is
+  /// already within the requested gap of the LP bound, so branch and bound was skipped
+  /// (`gap` says how close). "node-limit", "time-limit": branch and bound stopped early and
+  /// its incumbent is returned. "feasible": no optimality claim. "no-incumbent": branch and
+  /// bound found none. Suffix "+heuristic" (formerly "+greedy"): branch and bound ended
+  /// with nothing as good as the heuristic schedule it started from, which is returned.
+  std::string status;
 };
 
 /// Bits that each GN receives under `served_gn` for per-slot rates `rate_bps` (K x N).
@@ -45,7 +53,21 @@ struct MilpOptions {
   int max_nodes = 0;
 };
 
-/// Exact max-min schedule for slot-dependent rates (K x N): PA.2 as a MILP.
+/// Max-min schedule by greedy filling: the GN with the fewest bits so far takes its best free
+/// slot until no GN has a usable one. Cheap (O(K N log N)), deterministic. No bound is
+/// computed (upper_bound_bits and gap are 0). Status "feasible".
+ScheduleResult greedy_schedule(const Eigen::MatrixXd& rate_bps, double slot_s);
+
+/// The heuristic schedule that optimal_schedule_milp starts branch and bound from: the better
+/// of the greedy schedule and the rounded LP-relaxation vertex, each improved by a local
+/// search (slot moves, swaps and two-step chains that raise the poorest GN). Never worse than
+/// greedy_schedule; deterministic. upper_bound_bits is the LP bound. Status "feasible"
+/// ("optimal" when some GN has no usable slot, so r_min = 0 for every schedule).
+ScheduleResult lp_rounding_schedule(const Eigen::MatrixXd& rate_bps, double slot_s);
+
+/// Exact max-min schedule for slot-dependent rates (K x N): PA.2 as a MILP. CBC starts from
+/// lp_rounding_schedule's schedule and is skipped when that is within options.relative_gap
+/// of the LP bound. Never worse than greedy_schedule, whatever the limits.
 ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slot_s,
                                      const MilpOptions& options);
 

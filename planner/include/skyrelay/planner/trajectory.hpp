@@ -17,6 +17,10 @@
 // spaced at equal arc length (constant speed along the path), q[0] = q[N-1] = the
 // point above the BS (C1), so the speed of each of the N-1 moving slots is at most
 // path_length / ((N-1) delta_t).
+//
+// Tour (planner.init = tour, Algorithm 1's start when no benchmark shape reaches every
+// GN): the UAV flies BS -> h_1 -> ... -> h_K -> BS and hovers at each GN's hover point
+// h_k; see make_tour and tour_trajectory below.
 
 #include <Eigen/Core>
 #include <string>
@@ -41,7 +45,8 @@ std::vector<Eigen::Vector3d> benchmark_trajectory(Shape shape, int slots, double
                                                   double altitude_m);
 
 /// Largest size R in [0, L/2] for which the N-slot shape respects C2 (v <= v_max) and
-/// C4 (energy <= B_c). The energy is eq. (14) with every slot's relay power at its
+/// C4 (energy <= B_c). The energy is that of planner.power_model (eq. (14) for `paper`,
+/// the kinematic thrust for `kinematic`) with every slot's relay power at its
 /// upper bound P_max (FDR), so it holds for any schedule; it exceeds the scheduled
 /// energy by at most (1 + alpha) P_max N delta_t (< 1 J for the paper's values).
 /// Returns a negative value if even R = 0 (hovering) does not fit.
@@ -51,6 +56,56 @@ double battery_exact_size_m(const Problem& problem, Shape shape, int slots);
 /// schedule (benchmark, or optimal = PA.2 by MILP), evaluated. Throws PlanError if
 /// N slots do not fit the battery.
 Plan benchmark_plan(const Problem& problem, Shape shape, int slots, ScheduleKind schedule,
-                    const MilpOptions& milp = {0.1, 1e-3});
+                    const MilpOptions& milp = {10.0, 1e-3, 20});
+
+/// Where the tour stops and in which order. Computed once per problem.
+struct Tour {
+  /// Hover point of GN k (K entries, world frame, z = altitude_m): of 101 points equally
+  /// spaced on the horizontal segment from the BS towards GN k (the part inside the area),
+  /// the one with GN k's highest SNR, hence rate (FDR relay power by Remark 1); the point
+  /// nearest the BS on ties.
+  std::vector<Eigen::Vector3d> hover_m;
+  std::vector<double> hover_rate_bps;  ///< GN k's rate at hover_m[k] (K); 0 if in outage there
+  /// Visiting order (K GN indices): nearest neighbour from the BS, then 2-opt on the closed
+  /// path BS -> h_order[0] -> ... -> BS; deterministic (ties go to the lower index).
+  std::vector<int> order;
+  double length_m = 0.0;  ///< horizontal length of that closed path
+};
+
+/// The tour of the problem's GNs (independent of N).
+Tour make_tour(const Problem& problem);
+
+/// N waypoints flying a tour, and how it had to be adapted to N and the battery.
+struct TourTrajectory {
+  /// N waypoints, q[0] = q[N-1] = the point above the BS (C1), every one in the area (C6).
+  /// Empty when not even hovering above the BS for N slots fits the battery.
+  std::vector<Eigen::Vector3d> position_m;
+  double speed_mps = 0.0;  ///< cruise speed v <= v_max (m/s) of the flying slots; 0 at scale 0
+  /// Hover points used: BS + scale (h_k - BS). 1 unless the full tour does not fit N
+  /// slots and the battery, then the largest scale in [0, 1) that does (to 1e-4).
+  double scale = 0.0;
+  /// Per GN (K): waypoints at its stop allotted to it, the arrival waypoint included (it
+  /// counts for the first GN of a shared stop).
+  std::vector<int> hover_slots;
+};
+
+/// The tour flown in N = slots waypoints. Each leg between stops (hover points closer than
+/// 1 m share a stop) is split into the fewest equal steps of at most v delta_t, so a
+/// waypoint falls on every stop; the remaining slots hover at the stops, split among the
+/// GNs so that the hover bits n_k R_k are max-min balanced (water-filling, ties to the
+/// lower index). v is the largest speed <= v_max for which the trajectory's energy
+/// (evaluate_plan with planner.power_model, plus (1 + alpha) P_max in every slot for the
+/// FDR, so it holds for any schedule) fits the battery B_c; lower speeds need more flying
+/// slots and leave fewer to hover. If no speed fits, the tour shrinks towards the BS.
+TourTrajectory tour_trajectory(const Problem& problem, const Tour& tour, int slots);
+
+/// The tour plan for a given N: tour_trajectory with the chosen schedule (optimal = PA.2
+/// by MILP), evaluated; summary.init = "tour". Throws PlanError if N slots do not fit the
+/// battery even when hovering.
+Plan tour_plan(const Problem& problem, const Tour& tour, int slots, ScheduleKind schedule,
+               const MilpOptions& milp = {10.0, 1e-3, 20});
+/// Same, computing the tour first.
+Plan tour_plan(const Problem& problem, int slots, ScheduleKind schedule,
+               const MilpOptions& milp = {10.0, 1e-3, 20});
 
 }  // namespace skyrelay::planner
