@@ -186,7 +186,7 @@ int search_slots(int n_lo, int n_hi, NSearch mode, const std::function<double(in
   }
   // Coarse grid first (plateaus of r_min = 0 would mislead a bare golden section),
   // then golden section inside the bracket around the best grid point, then a local
-  // hill climb with unit steps.
+  // hill climb.
   constexpr int kGrid = 7;
   std::vector<int> grid;
   for (int g = 0; g < kGrid; ++g) {
@@ -211,10 +211,13 @@ int search_slots(int n_lo, int n_hi, NSearch mode, const std::function<double(in
     }
   }
   for (int n = a; n <= b; ++n) f(n);
+  // The climb looks kLocal slot counts either side: Algorithm 1's r_min(N) is unimodal only
+  // in the large, with dips of single N (a local SCA/MILP outcome) that stop a unit climb.
+  constexpr int kLocal = 4;
   for (int best = best_of_trace();;) {
-    for (int d : {-2, -1, 1, 2}) {
+    for (int d = -kLocal; d <= kLocal; ++d) {
       const int n = best + d;
-      if (n >= n_lo && n <= n_hi) f(n);
+      if (d != 0 && n >= n_lo && n <= n_hi) f(n);
     }
     const int again = best_of_trace();
     if (again == best) return best;
