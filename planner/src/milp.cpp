@@ -27,6 +27,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -393,6 +394,15 @@ ScheduleResult zero_bound_result(const Eigen::MatrixXd& rate_bps, double slot_s,
 }
 
 // CBC from `incumbent`. Returns CBC's schedule (empty if it has none) and sets `status`.
+// CBC 2.10's C interface runs Cbc_solve through its command-line driver, whose parser keeps
+// global state (CoinReadGetCommand's statics): two solves at once in different threads mix
+// up each other's parameters (seen in parallel sweeps as "No match for 0 - ? for list of
+// commands" and limits not applied). So one CBC solve at a time in the process.
+std::mutex& cbc_solve_mutex() {
+  static std::mutex m;
+  return m;
+}
+
 std::vector<int> branch_and_bound(const ColumnModel& m, const std::vector<int>& incumbent,
                                   double time_limit_s, const MilpOptions& options,
                                   std::string& status) {
@@ -433,7 +443,10 @@ std::vector<int> branch_and_bound(const ColumnModel& m, const std::vector<int>& 
   }
   start[static_cast<std::size_t>(m.cols - 1)] = *std::min_element(gn_unit.begin(), gn_unit.end());
   Cbc_setInitialSolution(mip.get(), start.data());
-  Cbc_solve(mip.get());
+  {
+    const std::lock_guard<std::mutex> lock(cbc_solve_mutex());
+    Cbc_solve(mip.get());
+  }
 
   const double* x = Cbc_getColSolution(mip.get());
   const bool have_solution =

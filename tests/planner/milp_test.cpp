@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <limits>
+#include <string>
+#include <thread>
 
 #include "skyrelay/common/rng.hpp"
 #include "skyrelay/planner/schedule.hpp"
@@ -240,6 +242,35 @@ TEST(Milp, SolvesAreDeterministic) {
   EXPECT_EQ(a.status, b.status);
   EXPECT_EQ(a.upper_bound_bits, b.upper_bound_bits);
   EXPECT_EQ(lp_rounding_schedule(rate, 1.0).served_gn, lp_rounding_schedule(rate, 1.0).served_gn);
+}
+
+TEST(Milp, SolvesInParallelThreadsMatchSerialSolves) {
+  // Sweeps solve PA.2 in several worker threads. CBC's command-line driver keeps global
+  // parser state, so unguarded concurrent solves swap parameters (here: node limits).
+  Rng rng(23);
+  const Eigen::MatrixXd rate_a = random_rates(rng, 5, 30, 0.2);
+  const Eigen::MatrixXd rate_b = random_rates(rng, 4, 24, 0.1);
+  const MilpOptions opts_a{30.0, 0.0, 40}, opts_b{30.0, 0.0, 1};
+  const ScheduleResult serial_a = optimal_schedule_milp(rate_a, 1.0, opts_a);
+  const ScheduleResult serial_b = optimal_schedule_milp(rate_b, 1.0, opts_b);
+  ASSERT_NE(serial_a.status, "optimal-within-gap");  // branch and bound must run
+  ASSERT_NE(serial_b.status, "optimal-within-gap");
+  std::vector<ScheduleResult> got_a(150), got_b(150);
+  // CBC reports mixed-up arguments on stdout ("No match for 0 - ? for list of commands").
+  ::testing::internal::CaptureStdout();
+  std::thread ta([&] {
+    for (auto& r : got_a) r = optimal_schedule_milp(rate_a, 1.0, opts_a);
+  });
+  std::thread tb([&] {
+    for (auto& r : got_b) r = optimal_schedule_milp(rate_b, 1.0, opts_b);
+  });
+  ta.join();
+  tb.join();
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  EXPECT_EQ(out.find("No match"), std::string::npos) << out.substr(0, 400);
+  EXPECT_EQ(out.find("illegal"), std::string::npos) << out.substr(0, 400);
+  for (const auto& r : got_a) EXPECT_EQ(r.served_gn, serial_a.served_gn);
+  for (const auto& r : got_b) EXPECT_EQ(r.served_gn, serial_b.served_gn);
 }
 
 TEST(Milp, NeverWorseThanItsHeuristicStart) {
