@@ -8,6 +8,9 @@
 #include "skyrelay/cosim/flight.hpp"
 #include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/log.hpp"
+#include "skyrelay/planner/sca.hpp"
+#include "skyrelay/radio/link.hpp"
+#include "skyrelay/scenarios/model.hpp"
 #include "skyrelay/scenarios/scenario.hpp"
 
 namespace skyrelay::cosim {
@@ -98,6 +101,49 @@ TEST(Run, LogHoldsTheRequiredDatasetsWithUnits) {
   const std::string text = describe_log(dir / "run.h5");
   EXPECT_NE(text.find("/sim/position_m"), std::string::npos) << text;
   EXPECT_NE(text.find("Mbit"), std::string::npos) << text;
+  fs::remove_all(dir);
+}
+
+TEST(Run, Alg1PlanReadBackFromTheLogMeetsEveryConstraint) {
+  // Algorithm 1 on the default layout with a smaller battery (a short test): the logged
+  // trajectory and schedule, re-checked with the true models, satisfy C1 (closure), C2
+  // (v <= v_max), C4 (energy <= battery by the analytic model), C6 (inside the area) and C7
+  // (SNR >= threshold in every served slot), and give back the logged r_min.
+  const fs::path dir = temp_dir("alg1");
+  const scenarios::Scenario sc = scenarios::load_default_scenario(
+      {"physics.engine=kinematic", "physics.step_s=0.01", "physics.log_rate_hz=10",
+       "planner.algorithm=alg1", "uav.battery_wh=25", "planner.outer_iterations=4",
+       "planner.inner_iterations=8"});
+  const RunRecord r = run(sc);
+  write_run_log(dir / "run.h5", r);
+  const H5Reader rd(dir / "run.h5");
+  const std::vector<double> flat = rd.read_double("/plan/position_m");
+  const std::vector<std::int32_t> served32 = rd.read_int("/plan/served_gn");
+  std::vector<Eigen::Vector3d> q;
+  for (std::size_t i = 0; i + 2 < flat.size(); i += 3)
+    q.emplace_back(flat[i], flat[i + 1], flat[i + 2]);
+  const std::vector<int> served(served32.begin(), served32.end());
+  ASSERT_EQ(q.size(), served.size());
+  ASSERT_GT(q.size(), 2u);
+  const planner::Problem pr = scenarios::planner_problem(sc);
+  EXPECT_EQ(planner::trajectory_violation(pr, q, served), "");
+  int served_slots = 0;
+  for (std::size_t n = 0; n < q.size(); ++n) {
+    if (served[n] < 0) continue;
+    ++served_slots;
+    const radio::LinkSample s = radio::evaluate(
+        pr.link, pr.gn_world_m[static_cast<std::size_t>(served[n])], q[n], pr.bs_world_m);
+    EXPECT_GE(s.snr, pr.link.params.snr_threshold) << "slot " << n;
+  }
+  EXPECT_GT(served_slots, 0);
+  const double r_min = planner::true_r_min_bits(pr, q, served);
+  EXPECT_GT(r_min, 0.0);
+  EXPECT_NEAR(r_min, rd.attr_double("/plan", "r_min_bits"), 1e-6 * r_min);
+  EXPECT_EQ(rd.attr_string("/plan", "algorithm"), "alg1");
+  const std::vector<double> iters = rd.read_double("/plan/iterations_r_min_bits");
+  ASSERT_FALSE(iters.empty());
+  for (std::size_t i = 1; i < iters.size(); ++i) EXPECT_GE(iters[i], iters[i - 1]);
+  EXPECT_EQ(rd.dims("/plan/n_sweep_slots"), rd.dims("/plan/n_sweep_r_min_bits"));
   fs::remove_all(dir);
 }
 
