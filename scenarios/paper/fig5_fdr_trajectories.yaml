@@ -4,9 +4,9 @@
 # spend the battery, as the paper describes) against Algorithm 1 (trajectory, schedule and
 # N jointly, optimal schedule).
 #
-# Algorithm 1 costs ~2 s of CPU per instance (1 to 80 s wall on a loaded 2-core host), the
-# benchmarks ~0.05 s: the default 10 layouts took 5 minutes on 2 cores; --mc 1000 (the
-# paper's count) would take hours.
+# Algorithm 1 takes ~15 s per servable instance (up to 60 s; an unservable layout ends at
+# once with PlanError), the benchmarks ~0.05 s: the default 10 layouts took 4.5 minutes on
+# 2 cores; --mc 1000 (the paper's count) would take hours.
 #
 #   skyrelay sweep scenarios/paper/fig5_fdr_trajectories.yaml --out out/fig5
 name: fig5_fdr_trajectories

@@ -2,8 +2,8 @@
 # B_c = 30, 45, 60 Wh, noise "-114 dB" = -84 dBm, L = 750 m.
 #
 # Same seed as fig5_fdr_trajectories.yaml: its 45 Wh curve uses the same layouts as the
-# Algorithm 1 curve of Fig. 5 (they agree up to the MILP's wall-clock time limit, see
-# docs/REPRODUCTION.md). The default 10 layouts took 16 minutes on a loaded 2-core host.
+# Algorithm 1 curve of Fig. 5 (bit for bit, see docs/REPRODUCTION.md). The default 10 layouts
+# took 6 minutes on 2 cores.
 #
 #   skyrelay sweep scenarios/paper/fig6_fdr_battery.yaml --out out/fig6
 name: fig6_fdr_battery
