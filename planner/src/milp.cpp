@@ -288,44 +288,59 @@ void local_search(const Eigen::MatrixXd& rate_bps, std::vector<int>& served) {
 // the rounding starts from. `start` (a schedule of the model's columns) gives a primal
 // feasible basis: its assignment columns, r, and the slacks of the idle slots and of every
 // GN row but the poorest's. Starting there takes about a third of the pivots of a cold start.
-double solve_lp(const ColumnModel& m, const std::vector<int>& start, std::vector<double>& x) {
+// The schedule `served` as a point of the model: its assignment columns at 1 and r at the
+// poorest GN's bits (model units), which `gn_unit` receives per GN if not null.
+std::vector<double> as_columns(const ColumnModel& m, const std::vector<int>& served,
+                               std::vector<double>* gn_unit = nullptr) {
+  std::vector<double> x(static_cast<std::size_t>(m.cols), 0.0);
+  std::vector<double> bits(static_cast<std::size_t>(m.gns), 0.0);
+  for (int n = 0; n + m.gns < m.rows; ++n) {
+    const int k = served[static_cast<std::size_t>(n)];
+    const int c = k >= 0 ? m.column(k, n) : -1;
+    if (c < 0) continue;
+    x[static_cast<std::size_t>(c)] = 1.0;
+    bits[static_cast<std::size_t>(k)] += m.value[static_cast<std::size_t>(2 * c + 1)];
+  }
+  x[static_cast<std::size_t>(m.cols - 1)] = *std::min_element(bits.begin(), bits.end());
+  if (gn_unit) *gn_unit = std::move(bits);
+  return x;
+}
+
+// A Clp model of the LP relaxation, maximising r.
+ClpPtr load_lp(const ColumnModel& m) {
   ClpPtr lp(Clp_newModel());
   if (!lp) throw std::runtime_error("Clp_newModel failed");
   Clp_setLogLevel(lp.get(), 0);
   Clp_loadProblem(lp.get(), m.cols, m.rows, m.start.data(), m.index.data(), m.value.data(),
                   m.col_lb.data(), m.col_ub.data(), m.obj.data(), m.row_lb.data(), m.row_ub.data());
   Clp_setOptimizationDirection(lp.get(), -1.0);
+  return lp;
+}
+
+double solve_lp(const ColumnModel& m, const std::vector<int>& start, std::vector<double>& x) {
+  ClpPtr lp = load_lp(m);
   const int n_count = m.rows - m.gns;
-  std::vector<double> gn_unit(static_cast<std::size_t>(m.gns), 0.0);
-  std::vector<double> x0(static_cast<std::size_t>(m.cols), 0.0);
-  for (int c = 0; c + 1 < m.cols; ++c) Clp_setColumnStatus(lp.get(), c, kClpAtLowerBound);
+  std::vector<double> gn_unit;
+  const std::vector<double> x0 = as_columns(m, start, &gn_unit);
+  for (int c = 0; c + 1 < m.cols; ++c) {
+    Clp_setColumnStatus(lp.get(), c,
+                        x0[static_cast<std::size_t>(c)] > 0.5 ? kClpBasic : kClpAtLowerBound);
+  }
   for (int n = 0; n < n_count; ++n) {
     const int k = start[static_cast<std::size_t>(n)];
-    const int c = k >= 0 ? m.column(k, n) : -1;
-    if (c >= 0) {
-      Clp_setColumnStatus(lp.get(), c, kClpBasic);
-      x0[static_cast<std::size_t>(c)] = 1.0;
-      gn_unit[static_cast<std::size_t>(k)] += m.value[static_cast<std::size_t>(2 * c + 1)];
-    }
-    Clp_setRowStatus(lp.get(), n, c >= 0 ? kClpAtUpperBound : kClpBasic);
+    const bool assigned = k >= 0 && m.column(k, n) >= 0;
+    Clp_setRowStatus(lp.get(), n, assigned ? kClpAtUpperBound : kClpBasic);
   }
   const int limiting = poorest(gn_unit);
   for (int k = 0; k < m.gns; ++k) {
     Clp_setRowStatus(lp.get(), n_count + k, k == limiting ? kClpAtLowerBound : kClpBasic);
   }
   Clp_setColumnStatus(lp.get(), m.cols - 1, kClpBasic);
-  x0[static_cast<std::size_t>(m.cols - 1)] = gn_unit[static_cast<std::size_t>(limiting)];
   Clp_setColSolution(lp.get(), x0.data());
   Clp_primal(lp.get(), 0);
   if (!Clp_isProvenOptimal(lp.get())) {
     // Not expected (the start is feasible and the LP bounded); a cold start is the fallback.
-    ClpPtr cold(Clp_newModel());
-    if (!cold) throw std::runtime_error("Clp_newModel failed");
-    Clp_setLogLevel(cold.get(), 0);
-    Clp_loadProblem(cold.get(), m.cols, m.rows, m.start.data(), m.index.data(), m.value.data(),
-                    m.col_lb.data(), m.col_ub.data(), m.obj.data(), m.row_lb.data(),
-                    m.row_ub.data());
-    Clp_setOptimizationDirection(cold.get(), -1.0);
+    ClpPtr cold = load_lp(m);
     Clp_initialSolve(cold.get());
     if (!Clp_isProvenOptimal(cold.get())) {
       throw std::runtime_error("MILP schedule: LP relaxation not solved (Clp status " +
@@ -432,16 +447,7 @@ std::vector<int> branch_and_bound(const ColumnModel& m, const std::vector<int>& 
   if (options.max_nodes > 0) Cbc_setMaximumNodes(mip.get(), options.max_nodes);
   // The incumbent as a full column vector, r included; CBC checks it before taking it.
   // (Cbc_setMIPStartI goes through column names, which fails on this unnamed model.)
-  std::vector<double> start(static_cast<std::size_t>(m.cols), 0.0);
-  std::vector<double> gn_unit(static_cast<std::size_t>(m.gns), 0.0);
-  for (int n = 0; n + m.gns < m.rows; ++n) {
-    const int k = incumbent[static_cast<std::size_t>(n)];
-    const int c = k >= 0 ? m.column(k, n) : -1;
-    if (c < 0) continue;
-    start[static_cast<std::size_t>(c)] = 1.0;
-    gn_unit[static_cast<std::size_t>(k)] += m.value[static_cast<std::size_t>(2 * c + 1)];
-  }
-  start[static_cast<std::size_t>(m.cols - 1)] = *std::min_element(gn_unit.begin(), gn_unit.end());
+  const std::vector<double> start = as_columns(m, incumbent);
   Cbc_setInitialSolution(mip.get(), start.data());
   {
     const std::lock_guard<std::mutex> lock(cbc_solve_mutex());

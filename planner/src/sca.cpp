@@ -3,6 +3,7 @@
 #include <nlopt.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -389,7 +390,7 @@ void ScaSubproblem::constraints(const double* x, double* c, double* jac) const {
     c[k] = t;
     if (jac) jac[static_cast<std::size_t>(k) * nv + nv - 1] = 1.0;
   }
-  const Eigen::Vector2d bs_xy = problem_->bs_world_m.head<2>();
+  const Eigen::Vector2d bs = problem_->bs_world_m.head<2>();
   for (const SlotBound& sb : slots_) {
     const Eigen::Vector2d& qn = q[static_cast<std::size_t>(sb.n)];
     const Eigen::Vector2d gk = problem_->gn_world_m[static_cast<std::size_t>(sb.k)].head<2>();
@@ -410,15 +411,18 @@ void ScaSubproblem::constraints(const double* x, double* c, double* jac) const {
     c[sb.k] -= val * mbit_per_unit_rate_;
     if (jac) {
       const Eigen::Vector2d g =
-          -mbit_per_unit_rate_ * (g1 * 2.0 * (qn - gk) + g2 * 2.0 * (qn - bs_xy));
+          -mbit_per_unit_rate_ * (g1 * 2.0 * (qn - gk) + g2 * 2.0 * (qn - bs));
       add_slot_grad(jac + static_cast<std::size_t>(sb.k) * nv, sb.n, g);
     }
   }
-  for (const TrackingSlot& ts : tracking_) {
-    const Eigen::Vector2d& qn = q[static_cast<std::size_t>(ts.n)];
-    double z[2];
-    Eigen::Vector2d dz[2];
-    tracking_terms(ts, qn, z, dz);
+  // The tracked slots' hop bounds z_i and gradients, also used by their C7 rows below.
+  std::vector<std::array<double, 2>> tz(tracking_.size());
+  std::vector<std::array<Eigen::Vector2d, 2>> tdz(tracking_.size());
+  for (std::size_t t = 0; t < tracking_.size(); ++t) {
+    const TrackingSlot& ts = tracking_[t];
+    double* z = tz[t].data();
+    Eigen::Vector2d* dz = tdz[t].data();
+    tracking_terms(ts, q[static_cast<std::size_t>(ts.n)], z, dz);
     const double r0 = ts.f0[0] + ts.df0[0] * (z[0] - ts.z0[0]);
     const double r1 = ts.f0[1] + ts.df0[1] * (z[1] - ts.z0[1]);
     double w0, w1;
@@ -446,7 +450,6 @@ void ScaSubproblem::constraints(const double* x, double* c, double* jac) const {
   // Speed rows (C2): |q[n] - q[n-1]|^2 / (v_max delta_t)^2 - 1 <= 0.
   const PowerParams& pw = problem_->power;
   const double vstep = pw.max_speed_mps * pw.slot_s;
-  const Eigen::Vector2d bs = problem_->bs_world_m.head<2>();
   for (int n : speed_rows_) {
     const Eigen::Vector2d d = q[static_cast<std::size_t>(n)] - q[static_cast<std::size_t>(n - 1)];
     c[row] = d.squaredNorm() / (vstep * vstep) - 1.0 + margin_;
@@ -474,11 +477,11 @@ void ScaSubproblem::constraints(const double* x, double* c, double* jac) const {
   if (tracking_rows_ > 0) {
     const double p = problem_->link.params.path_loss_exponent / 2.0;
     const double ln_thr = std::log(problem_->link.params.snr_threshold);
-    for (const TrackingSlot& ts : tracking_) {
+    for (std::size_t t = 0; t < tracking_.size(); ++t) {
+      const TrackingSlot& ts = tracking_[t];
       const Eigen::Vector2d& qn = q[static_cast<std::size_t>(ts.n)];
-      double z[2];
-      Eigen::Vector2d dz[2];
-      tracking_terms(ts, qn, z, dz);
+      const double* z = tz[t].data();
+      const Eigen::Vector2d* dz = tdz[t].data();
       for (int i = 0; i < 2; ++i) {
         if (!ts.c7[i]) continue;
         c[row] = ln_thr - z[i] + margin_;

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <sstream>
 
 #include "detail.hpp"
@@ -98,24 +97,33 @@ std::vector<Eigen::Vector3d> benchmark_trajectory(Shape shape, int slots, double
   return q;
 }
 
-double battery_exact_size_m(const Problem& problem, Shape shape, int slots) {
+namespace {
+
+// Energy of q for any schedule: planner.power_model's thrust (eq. (14) for `paper`, the
+// kinematic thrust, where corners cost more, for `kinematic`) and the fixed power, with the
+// FDR relay at its bound P_max in every slot.
+double energy_bound_j(const Problem& problem, const std::vector<Eigen::Vector3d>& q) {
   const PowerParams& pw = problem.power;
   const double relay_bound_w =
       problem.link.payload == radio::Payload::fdr ? problem.link.fdr.relay_max_power_w : 0.0;
+  const double other_w =
+      pw.payload_fixed_power_w + pw.relay_power_factor * relay_bound_w + pw.navigation_power_w;
+  double e_j = 0.0;
+  for (double t_w : slot_thrust_powers_w(pw, pw.model, q)) e_j += (t_w + other_w) * pw.slot_s;
+  return e_j;
+}
+
+}  // namespace
+
+double battery_exact_size_m(const Problem& problem, Shape shape, int slots) {
+  const PowerParams& pw = problem.power;
   const Eigen::Vector2d start = problem.bs_world_m.head<2>();
   auto fits = [&](double size_m) {
     const auto q = benchmark_trajectory(shape, slots, size_m, start, problem.altitude_m);
-    const auto v = slot_speeds_mps(q, pw.slot_s);
-    for (double vn : v) {
+    for (double vn : slot_speeds_mps(q, pw.slot_s)) {
       if (vn > pw.max_speed_mps * (1.0 + 1e-12)) return false;
     }
-    // planner.power_model: eq. (14) (paper) or the kinematic thrust (corners cost more).
-    const std::vector<double> thrust_w = slot_thrust_powers_w(pw, pw.model, q);
-    const double other_w =
-        pw.payload_fixed_power_w + pw.relay_power_factor * relay_bound_w + pw.navigation_power_w;
-    double e_j = 0.0;
-    for (double t_w : thrust_w) e_j += (t_w + other_w) * pw.slot_s;
-    return e_j <= pw.battery_j;
+    return energy_bound_j(problem, q) <= pw.battery_j;
   };
   if (slots < 1 || !fits(0.0)) return -1.0;
   const double r_max = 0.5 * problem.area_side_m;
@@ -213,15 +221,22 @@ TourBuild tour_stops(const Problem& problem, const Tour& tour, double scale) {
   return b;
 }
 
+// The flown path: BS, the stops in order, BS.
+std::vector<Eigen::Vector2d> leg_ends(const Problem& problem, const TourBuild& b) {
+  const Eigen::Vector2d bs = problem.bs_world_m.head<2>();
+  std::vector<Eigen::Vector2d> ends{bs};
+  for (const Stop& st : b.stops) ends.push_back(st.xy);
+  ends.push_back(bs);
+  return ends;
+}
+
 // Waypoints of the stops flown at speed v in N slots, or false if the legs need more
 // than the N - 1 moves. hover_slots gets the per-GN split of the hover waypoints.
 bool fly_stops(const Problem& problem, const TourBuild& b, double speed_mps, int slots,
                std::vector<Eigen::Vector3d>& q, std::vector<int>& hover_slots) {
   const Eigen::Vector2d bs = problem.bs_world_m.head<2>();
   const double step_m = speed_mps * problem.power.slot_s;
-  std::vector<Eigen::Vector2d> ends{bs};
-  for (const Stop& st : b.stops) ends.push_back(st.xy);
-  ends.push_back(bs);
+  const std::vector<Eigen::Vector2d> ends = leg_ends(problem, b);
   std::vector<int> steps(ends.size() - 1, 0);
   long moves = 0;
   for (std::size_t j = 0; j + 1 < ends.size(); ++j) {
@@ -275,20 +290,6 @@ bool fly_stops(const Problem& problem, const TourBuild& b, double speed_mps, int
   return true;
 }
 
-// Energy of q for any schedule: evaluate_plan's thrust and fixed power with the FDR
-// relay at its bound P_max in every slot.
-double energy_bound_j(const Problem& problem, const std::vector<Eigen::Vector3d>& q) {
-  Plan p;
-  p.slot_s = problem.power.slot_s;
-  p.position_m = q;
-  p.served_gn.assign(q.size(), -1);
-  evaluate_plan(problem, p);
-  const double relay_bound_w =
-      problem.link.payload == radio::Payload::fdr ? problem.link.fdr.relay_max_power_w : 0.0;
-  return p.summary.energy_j + problem.power.relay_power_factor * relay_bound_w *
-                                  problem.power.slot_s * static_cast<double>(q.size());
-}
-
 // Fastest feasible flight of the stops (speed <= v_max, energy <= B_c); false if none.
 bool fastest_flight(const Problem& problem, const TourBuild& b, int slots, TourTrajectory& out) {
   const PowerParams& pw = problem.power;
@@ -308,10 +309,9 @@ bool fastest_flight(const Problem& problem, const TourBuild& b, int slots, TourT
   if (fits(v_max)) return take(v_max);
   // Slower flight costs less energy per metre but needs more moves: scan down to the
   // speed at which the path just takes all N - 1 slots, then bisect the last bracket.
+  const std::vector<Eigen::Vector2d> ends = leg_ends(problem, b);
   double len = 0.0;
-  Eigen::Vector2d prev = problem.bs_world_m.head<2>();
-  for (const Stop& st : b.stops) len += (st.xy - prev).norm(), prev = st.xy;
-  len += (problem.bs_world_m.head<2>() - prev).norm();
+  for (std::size_t j = 0; j + 1 < ends.size(); ++j) len += (ends[j + 1] - ends[j]).norm();
   if (slots < 2 || !(len > 0.0)) return false;
   const double v_floor = std::min(v_max, len / ((slots - 1) * pw.slot_s));
   double hi = v_max;

@@ -28,11 +28,7 @@ TEST(Alg1, FastSearchFindsTheMaximumOfNearUnimodalFunctions) {
 
 TEST(Alg1, ImprovesOnItsInitialTrajectoriesAndFillsTheTraces) {
   const Problem pr = testing::small_fdr_problem();
-  PlannerOptions o;
-  o.algorithm = Algorithm::alg1;
-  o.n_search = NSearch::exhaustive;
-  o.outer_iterations = 4;
-  o.inner_iterations = 6;
+  PlannerOptions o = testing::alg1_options(Init::best, NSearch::exhaustive, 4, 6);
   const Plan p = make_plan(pr, o);
   EXPECT_EQ(p.summary.algorithm, "alg1");
   EXPECT_GT(p.summary.r_min_bits, 0.0);
@@ -70,12 +66,7 @@ TEST(Alg1, ImprovesOnItsInitialTrajectoriesAndFillsTheTraces) {
 
 TEST(Alg1, StartedFromTheTourNeverEndsBelowTheToursOwnRmin) {
   const Problem pr = testing::small_fdr_problem();
-  PlannerOptions o;
-  o.algorithm = Algorithm::alg1;
-  o.init = Init::tour;
-  o.n_search = NSearch::fast;
-  o.outer_iterations = 2;
-  o.inner_iterations = 3;
+  const PlannerOptions o = testing::alg1_options(Init::tour, NSearch::fast, 2, 3);
   const Plan p = make_plan(pr, o);
   EXPECT_EQ(p.summary.init, "tour");
   EXPECT_GT(p.summary.r_min_bits, 0.0);

@@ -24,4 +24,15 @@ inline Problem small_fdr_problem(double battery_slots = 30.0) {
   return pr;
 }
 
+/// Algorithm 1 with a short alternation (iter_1 = outer, iter_2 = inner) for tests.
+inline PlannerOptions alg1_options(Init init, NSearch search, int outer, int inner) {
+  PlannerOptions o;
+  o.algorithm = Algorithm::alg1;
+  o.init = init;
+  o.n_search = search;
+  o.outer_iterations = outer;
+  o.inner_iterations = inner;
+  return o;
+}
+
 }  // namespace skyrelay::planner::testing

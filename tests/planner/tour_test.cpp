@@ -213,12 +213,7 @@ TEST(Tour, ServesEveryGnOfTheReferenceLayoutWhereNoBenchmarkShapeCan) {
 }
 
 TEST(Alg1, BestStartsFromTheTourWhereNoBenchmarkShapeReachesEveryGn) {
-  PlannerOptions o;
-  o.algorithm = Algorithm::alg1;
-  o.init = Init::best;
-  o.n_search = NSearch::fast;
-  o.outer_iterations = 1;
-  o.inner_iterations = 1;
+  const PlannerOptions o = testing::alg1_options(Init::best, NSearch::fast, 1, 1);
   const Problem pr = reference_problem();
   const Plan p = make_plan(pr, o);
   EXPECT_EQ(p.summary.init, "tour");
