@@ -3,6 +3,8 @@ find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
+# JSON for the CLI's --json output (Debian nlohmann-json3-dev).
+find_package(nlohmann_json 3 REQUIRED)
 # HL adds the dimension-scale API (H5DS) used for sweep grids.
 find_package(HDF5 REQUIRED COMPONENTS C HL)
 find_package(Threads REQUIRED)

@@ -8,6 +8,8 @@ add_library(skyrelay_cosim
   src/log.cpp
   src/replay.cpp
   src/sweep.cpp
+  src/sweep_dir.cpp
+  src/sweep_slurm.cpp
   src/sweep_journal.cpp
   src/sweep_stats.cpp)
 add_library(skyrelay::cosim ALIAS skyrelay_cosim)

@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 namespace skyrelay::cosim::detail {
@@ -183,73 +184,117 @@ bool decode_record(const std::string& line, InstanceResult& r) {
   return f.ok() && f.at_end();
 }
 
+namespace {
+
+/// Parses a journal's text: checks the header and appends the complete records. Returns
+/// the byte count of the valid prefix (header and complete lines).
+std::size_t parse_journal(const std::string& path, const std::string& text, const std::string& hash,
+                          std::vector<InstanceResult>& records) {
+  const std::size_t nl = text.find('\n');
+  const std::string first = text.substr(0, nl == std::string::npos ? text.size() : nl + 1);
+  std::istringstream hs(first);
+  std::string magic, their_hash;
+  int version = 0;
+  hs >> magic >> version >> their_hash;
+  if (magic != kMagic || nl == std::string::npos) {
+    throw SweepError(path + ": not a skyrelay sweep journal; remove it or choose another --out");
+  }
+  if (version != kVersion || their_hash != hash) {
+    throw SweepError(path + ": journal of a different sweep (hash " + their_hash + ", this sweep " +
+                     hash +
+                     "): the sweep file, its base scenario, --set or --fly changed; "
+                     "remove the journal or choose another --out");
+  }
+  std::size_t keep = nl + 1;
+  std::size_t pos = nl + 1;
+  while (pos < text.size()) {
+    const std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) break;  // torn last line: dropped
+    InstanceResult r;
+    if (decode_record(text.substr(pos, end - pos), r)) records.push_back(std::move(r));
+    pos = end + 1;
+    keep = pos;
+  }
+  return keep;
+}
+
+/// The whole file, or nullopt if it does not exist. Never follows a symbolic link.
+std::optional<std::string> read_all_nofollow(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) {
+    if (errno == ENOENT) return std::nullopt;
+    throw SweepError(path + ": cannot read journal: " + std::strerror(errno) +
+                     (errno == ELOOP ? " (a symbolic link; skyrelay never follows one)" : ""));
+  }
+  std::string text;
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      throw SweepError(path + ": cannot read journal: " + std::strerror(err));
+    }
+    if (n == 0) break;
+    text.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return text;
+}
+
+}  // namespace
+
+bool read_journal(const std::filesystem::path& file, const std::string& hash,
+                  std::vector<InstanceResult>& records) {
+  const auto text = read_all_nofollow(file.string());
+  if (!text) return false;
+  if (!text->empty()) (void)parse_journal(file.string(), *text, hash, records);
+  return true;
+}
+
 Journal::Journal(const std::filesystem::path& file, const std::string& hash,
                  const std::string& name, std::vector<InstanceResult>& records)
     : file_(file) {
   const std::string path = file.string();
-  // An advisory lock on a side file: two sweep processes in one folder would interleave
+  // An advisory lock on a side file: two sweep processes on one journal would interleave
   // records and race on sweep.h5.
   const std::string lock_path = path + ".lock";
-  lock_fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  lock_fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (lock_fd_ < 0) {
     throw SweepError(lock_path + ": cannot create lock file: " + std::strerror(errno));
   }
   if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
     ::close(lock_fd_);
     lock_fd_ = -1;
-    throw SweepError(path + ": another sweep process is using this folder");
+    throw SweepError(path + ": another sweep process is using this journal");
   }
 
   const std::string header = header_line(hash, name);
-  std::uintmax_t keep = 0;  // bytes of the valid prefix
+  std::size_t keep = 0;  // bytes of the valid prefix
   bool fresh = true;
-  {
-    std::ifstream in(file, std::ios::binary);
-    if (in) {
-      std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      if (!text.empty()) {
-        const std::size_t nl = text.find('\n');
-        const std::string first = text.substr(0, nl == std::string::npos ? text.size() : nl + 1);
-        std::istringstream hs(first);
-        std::string magic, their_hash;
-        int version = 0;
-        hs >> magic >> version >> their_hash;
-        if (magic != kMagic || nl == std::string::npos) {
-          ::close(lock_fd_);
-          throw SweepError(path +
-                           ": not a skyrelay sweep journal; remove it or choose another --out");
-        }
-        if (version != kVersion || their_hash != hash) {
-          ::close(lock_fd_);
-          throw SweepError(path + ": journal of a different sweep (hash " + their_hash +
-                           ", this sweep " + hash +
-                           "): the sweep file, its base scenario, --set or --fly changed; "
-                           "remove the journal or choose another --out");
-        }
-        fresh = false;
-        keep = nl + 1;
-        std::size_t pos = nl + 1;
-        while (pos < text.size()) {
-          const std::size_t end = text.find('\n', pos);
-          if (end == std::string::npos) break;  // torn last line: dropped
-          InstanceResult r;
-          if (decode_record(text.substr(pos, end - pos), r)) records.push_back(std::move(r));
-          pos = end + 1;
-          keep = pos;
-        }
-      }
+  try {
+    const auto text = read_all_nofollow(path);
+    if (text && !text->empty()) {
+      keep = parse_journal(path, *text, hash, records);
+      fresh = false;
     }
+  } catch (...) {
+    ::close(lock_fd_);
+    throw;
   }
-  if (!fresh) {
-    std::error_code ec;
-    std::filesystem::resize_file(file, keep, ec);  // drop a torn tail before appending
-    if (ec) {
-      ::close(lock_fd_);
-      throw SweepError(path + ": cannot truncate torn journal tail: " + ec.message());
-    }
+  // O_NOFOLLOW: a planted link in the output folder is refused, never written through.
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd < 0 || ::ftruncate(fd, static_cast<off_t>(fresh ? 0 : keep)) != 0 ||
+      ::lseek(fd, 0, SEEK_END) < 0) {
+    const int err = errno;
+    if (fd >= 0) ::close(fd);
+    ::close(lock_fd_);
+    throw SweepError(path + ": cannot open journal: " + std::strerror(err));
   }
-  out_ = std::fopen(path.c_str(), fresh ? "wb" : "ab");
+  out_ = ::fdopen(fd, "wb");
   if (out_ == nullptr) {
+    ::close(fd);
     ::close(lock_fd_);
     throw SweepError(path + ": cannot open journal: " + std::strerror(errno));
   }

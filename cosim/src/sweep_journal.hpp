@@ -23,6 +23,12 @@ std::string encode_record(const InstanceResult& r);
 /// False if the line is torn or corrupt.
 bool decode_record(const std::string& line, InstanceResult& r);
 
+/// Reads the records of a journal without locking or changing it (another process may be
+/// appending: a torn last line is dropped). Returns false if the file does not exist.
+/// Throws SweepError for a file that is not a journal or one of another sweep.
+bool read_journal(const std::filesystem::path& file, const std::string& hash,
+                  std::vector<InstanceResult>& records);
+
 class Journal {
  public:
   /// Opens (creating if missing) the journal for the sweep with `hash`, reads its records

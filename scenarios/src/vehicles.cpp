@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 
@@ -23,11 +25,37 @@ std::string resolved_vehicle(const Scenario& s) {
   return s.payload.type == PayloadType::ris ? "mn505s" : "at4130";
 }
 
+namespace {
+
+/// Process-wide memo of pure functions of a vehicle named in the scenario. Every scenario
+/// load checks the hover margin (a BEMT solve, milliseconds), and a sweep loads thousands of
+/// scenarios of the same vehicle. Vehicle and motor files are fixed for the process, so a
+/// name identifies their content; the memo holds only values computed deterministically.
+template <typename Key, typename Value, typename Make>
+Value memo(const Key& key, Make&& make) {
+  static std::mutex mutex;
+  static std::map<Key, Value> cache;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (const auto it = cache.find(key); it != cache.end()) return it->second;
+  }
+  Value v = make();
+  const std::lock_guard<std::mutex> lock(mutex);
+  return cache.emplace(key, std::move(v)).first->second;
+}
+
+}  // namespace
+
 HoverMargin hover_margin(const Scenario& s) {
   HoverMargin m;
   const physics::VehicleModel v = vehicle_model(s);
   m.weight_n = v.mass_kg() * v.gravity_mps2;
-  m.max_thrust_n = physics::max_collective_thrust_n(v);
+  // Static thrust at the cut-off voltage depends on the vehicle file and the air density only.
+  m.max_thrust_n = s.physics.power == PowerSource::bemt
+                       ? memo<std::pair<std::string, double>, double>(
+                             {resolved_vehicle(s), s.environment.air_density_kgpm3},
+                             [&] { return physics::max_collective_thrust_n(v); })
+                       : physics::max_collective_thrust_n(v);
   m.vehicle = s.physics.power == PowerSource::bemt ? resolved_vehicle(s) : "uav.max_thrust_kg";
   m.thrust_to_weight = m.max_thrust_n / m.weight_n;
   return m;
@@ -52,8 +80,10 @@ std::string vehicle_name(const Scenario& s) {
 }
 
 physics::VehicleFile vehicle_file(const Scenario& s) {
+  const std::string name = detail::resolved_vehicle(s);
   try {
-    return physics::load_vehicle_by_name(detail::resolved_vehicle(s));
+    return detail::memo<std::string, physics::VehicleFile>(
+        name, [&] { return physics::load_vehicle_by_name(name); });
   } catch (const std::runtime_error& e) {
     throw ScenarioError(std::string("uav.vehicle: ") + e.what());
   }
@@ -71,15 +101,18 @@ physics::VehicleModel vehicle_model(const Scenario& s) {
   m.yaw_moment_coefficient_m = s.physics.yaw_moment_coefficient_m;
   m.rotor_radius_m = s.physics.rotor_radius_m;
   const MotorSpec& motor = s.uav.motor;
-  const auto names = physics::available_motor_names();
+  static const std::vector<std::string> names = physics::available_motor_names();
   if (std::find(names.begin(), names.end(), motor.name) != names.end()) {
-    m.motor = physics::load_motor_curve_by_name(motor.name);
+    m.motor = detail::memo<std::string, physics::MotorCurve>(
+        motor.name, [&] { return physics::load_motor_curve_by_name(motor.name); });
   } else {
     // A coefficient map in the scenario: the per-motor share of that fit, tabulated.
     physics::PaperPowerFit fit{motor.c1_w_per_kg2, motor.c2_w_per_kg, motor.c3_w,
                                s.environment.gravity_mps2, 4};
+    // Nodes every quarter kilogram-force of thrust, in this scenario's gravity.
     m.motor = physics::MotorCurve::tabulate_fit(motor.name, "scenario uav.motor coefficients", fit,
-                                                m.max_thrust_per_motor_n(), 0.25 * 9.8);
+                                                m.max_thrust_per_motor_n(),
+                                                0.25 * s.environment.gravity_mps2);
   }
   m.drag_coefficient = s.uav.drag_coefficient;
   m.frame_area_m2 = s.uav.frame_area_m2;

@@ -1,3 +1,12 @@
-skyrelay_add_test(test_app SOURCES cli_test.cpp LIBS skyrelay::cosim)
+skyrelay_add_test(test_app SOURCES cli_test.cpp sweep_cli_test.cpp LIBS skyrelay::cosim nlohmann_json::nlohmann_json)
 target_compile_definitions(test_app PRIVATE SKYRELAY_BIN="$<TARGET_FILE:skyrelay>")
 add_dependencies(test_app skyrelay)
+
+# Against a real local Slurm (scripts/slurm-local, root): one test, run alone.
+add_executable(test_slurm slurm_test.cpp)
+target_link_libraries(test_slurm PRIVATE skyrelay::cosim nlohmann_json::nlohmann_json GTest::gtest
+  GTest::gtest_main skyrelay::warnings)
+target_compile_definitions(test_slurm PRIVATE SKYRELAY_BIN="$<TARGET_FILE:skyrelay>")
+add_dependencies(test_slurm skyrelay)
+gtest_discover_tests(test_slurm DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE TIMEOUT 400
+  ENVIRONMENT "SKYRELAY_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

@@ -1,5 +1,7 @@
 // Drives the skyrelay binary as a user would: exit codes, messages, files written.
 
+#include "cli.hpp"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -15,29 +17,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out;  // stdout and stderr together
-};
-
-Result sh(const std::string& args) {
-  const std::string cmd = std::string(SKYRELAY_BIN) + " " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), static_cast<int>(buf.size()), p)) r.out += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("skyrelay_cli_test_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using skyrelay::testing::Result;
+using skyrelay::testing::sh;
+using skyrelay::testing::temp_dir;
 
 const char* kFast =
     "--set physics.engine=kinematic --set physics.step_s=0.01 --set physics.log_rate_hz=5 "

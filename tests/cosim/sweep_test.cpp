@@ -5,20 +5,25 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 
 #include "skyrelay/common/rng.hpp"
 #include "skyrelay/cosim/h5.hpp"
+#include "skyrelay/cosim/sweep_slurm.hpp"
 #include "skyrelay/scenarios/scenario.hpp"
+#include "sweep_contents.hpp"
 
 namespace skyrelay::cosim {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::contents;
 
 class TempDir {
  public:
@@ -59,36 +64,18 @@ SweepSpec tiny(const fs::path& dir, const std::string& text = kTinySweep) {
   return load_sweep_file(file);
 }
 
-/// Every dataset under /grid, /instances and /stats (wall times excepted: they are the
-/// only thing that legitimately differs between runs), as raw bytes, plus root attributes.
-std::map<std::string, std::string> contents(const fs::path& file) {
-  H5Reader r(file);
-  std::map<std::string, std::string> out;
-  for (const std::string group : {"/grid", "/instances", "/stats"}) {
-    if (!r.exists(group)) continue;
-    for (const auto& name : r.list(group)) {
-      const std::string p = group + "/" + name;
-      if (name.find("wall_time") != std::string::npos) continue;
-      std::string bytes;
-      if (name == "seed") {
-        const auto v = r.read_uint64(p);
-        bytes.assign(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(v[0]));
-      } else {
-        try {
-          const auto v = r.read_double(p);
-          bytes.assign(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(v[0]));
-        } catch (const H5Error&) {
-          for (const auto& s : r.read_strings(p)) bytes += s + '\0';
-        }
-      }
-      out[p] = bytes;
-    }
+/// The message of the SweepError that loading `text` as tiny.yaml throws ("" if none).
+std::string load_error(const fs::path& dir, const std::string& text) {
+  try {
+    (void)tiny(dir, text);
+  } catch (const SweepError& e) {
+    return e.what();
   }
-  for (const char* a : {"done", "complete", "instances", "grid_points", "monte_carlo"}) {
-    out[std::string("@") + a] = std::to_string(r.attr_int("/", a));
-  }
-  out["@sweep_hash"] = r.attr_string("/", "sweep_hash");
-  return out;
+  return "";
+}
+
+bool has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
 }
 
 SweepOptions quiet(int jobs) {
@@ -250,11 +237,297 @@ TEST(Sweep, JournalOfAnotherSweepIsAnErrorNamingTheFile) {
     (void)run_sweep(other, dir.path() / "out", quiet(1));
     FAIL() << "expected SweepError";
   } catch (const SweepError& e) {
-    EXPECT_NE(std::string(e.what()).find((dir.path() / "out" / "journal.txt").string()),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find((dir.path() / "out").string()), std::string::npos)
         << e.what();
-    EXPECT_NE(std::string(e.what()).find("different sweep"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("another sweep"), std::string::npos) << e.what();
   }
+}
+
+// ---------------------------------------------------------------------------------------
+// The whole sweep file is validated before anything runs.
+
+TEST(SweepSpec, GridKeyTypoIsRefusedUpFrontWithFileLineAndDidYouMean) {
+  TempDir dir("typo");
+  const std::string e =
+      load_error(dir.path(), "monte_carlo: 2\ngrid:\n  payload.antenas: [2, 4]\n");
+  EXPECT_TRUE(has(e, "tiny.yaml:3: grid: payload.antenas: unknown key")) << e;
+  EXPECT_TRUE(has(e, "did you mean `payload.antennas`")) << e;
+  EXPECT_EQ(std::count(e.begin(), e.end(), '\n'), 0) << "one line per problem, once: " << e;
+}
+
+TEST(SweepSpec, BadGridValueAndBadCaseAreNamedAtTheirLines) {
+  TempDir dir("values");
+  const std::string e = load_error(dir.path(), R"(grid:
+  payload.antennas: [2,
+    four]
+  method:
+    - {label: a, planner.algorithm: circel}
+)");
+  EXPECT_TRUE(has(e, "tiny.yaml:3: grid: payload.antennas: expected an integer")) << e;
+  EXPECT_TRUE(has(e, "got four")) << e;
+  EXPECT_TRUE(has(e, "tiny.yaml:5: grid.method[0] (a): planner.algorithm:")) << e;
+  EXPECT_TRUE(has(e, "did you mean `circle`")) << e;
+}
+
+TEST(SweepSpec, RangeCountIsCheckedBeforeAnyValueIsMade) {
+  TempDir dir("count");
+  const std::string tiny_step =
+      load_error(dir.path(), "grid:\n  payload.elements: {start: 600, stop: 1600, step: 1e-300}\n");
+  EXPECT_TRUE(has(tiny_step, "tiny.yaml:2: grid.payload.elements:")) << tiny_step;
+  EXPECT_TRUE(has(tiny_step, "1e+303 values (at most 1000000)")) << tiny_step;
+  const std::string away =
+      load_error(dir.path(), "grid:\n  payload.elements: {start: 600, stop: 1600, step: -50}\n");
+  EXPECT_TRUE(has(away, "leads away from stop")) << away;
+  const std::string inf =
+      load_error(dir.path(), "grid:\n  payload.elements: {start: 600, stop: .inf, step: 50}\n");
+  EXPECT_TRUE(has(inf, "stop: expected a finite number")) << inf;
+  const std::string total = load_error(
+      dir.path(),
+      "monte_carlo: 1000000\ngrid:\n  payload.elements: {start: 1, stop: 100, step: 1}\n");
+  EXPECT_TRUE(has(total, "more than the 10000000 instances")) << total;
+}
+
+TEST(SweepSpec, DuplicateKeysAreRefusedWithBothLines) {
+  TempDir dir("dup");
+  const std::string grid =
+      load_error(dir.path(), "grid:\n  payload.antennas: [2, 4]\n  payload.antennas: [6]\n");
+  EXPECT_TRUE(has(grid, "tiny.yaml:3: grid.payload.antennas: duplicate key (first at line 2)"))
+      << grid;
+  const std::string top = load_error(dir.path(), "seed: 1\nmonte_carlo: 2\nseed: 2\n");
+  EXPECT_TRUE(has(top, "tiny.yaml:3: seed: duplicate key (first at line 1)")) << top;
+  const std::string scenario =
+      load_error(dir.path(), "scenario:\n  uav.mass_kg: 3\n  uav.mass_kg: 4\n");
+  EXPECT_TRUE(has(scenario, "tiny.yaml:3: scenario.uav.mass_kg: duplicate key")) << scenario;
+  const std::string value = load_error(dir.path(), "grid:\n  payload.antennas: [2, 4, 2]\n");
+  EXPECT_TRUE(has(value, "duplicate value '2' (first at line 2)")) << value;
+  const std::string two_axes = load_error(dir.path(), R"(grid:
+  planner.algorithm: [hover, circle]
+  method:
+    - {label: a, planner.algorithm: spiral}
+)");
+  EXPECT_TRUE(has(two_axes, "grid.method: sets planner.algorithm, which grid.planner.algorithm"))
+      << two_axes;
+}
+
+TEST(SweepSpec, TopLevelValuesNameTheKeyAndTheExpectedType) {
+  TempDir dir("types");
+  const std::string e = load_error(dir.path(), "monte_carlo: many\nseed: abc\nfly: maybe\n");
+  EXPECT_TRUE(has(e, "tiny.yaml:1: monte_carlo: expected an integer in [1, 1000000], got many"))
+      << e;
+  EXPECT_TRUE(
+      has(e, "tiny.yaml:2: seed: expected an integer in [0, 18446744073709551615], got abc"))
+      << e;
+  EXPECT_TRUE(has(e, "tiny.yaml:3: fly: expected true or false, got maybe")) << e;
+  EXPECT_TRUE(has(load_error(dir.path(), "monte_carlo: 0\n"), "got 0"));
+  const std::string base = load_error(dir.path(), "base: no_such_base.yaml\n");
+  EXPECT_TRUE(has(base, "tiny.yaml:1: base:")) << base;
+  EXPECT_TRUE(has(base, "no_such_base.yaml")) << base;
+}
+
+TEST(SweepSpec, GridPointsAreValidatedAsWholeScenarios) {
+  TempDir dir("joint");
+  // Each value is valid on its own (12 kg on the default AT4130, the MN505-S at the default
+  // mass); together the MN505-S cannot hover 12 kg with the required thrust margin.
+  const std::string e = load_error(dir.path(), R"(scenario: {payload.type: fdr}
+grid:
+  uav.mass_kg: [3, 12]
+  uav.vehicle: [at4130, mn505s]
+)");
+  EXPECT_TRUE(has(e, "tiny.yaml: grid point 3 (uav.mass_kg=12; uav.vehicle=mn505s)")) << e;
+  EXPECT_FALSE(has(e, "grid point 0")) << e;
+}
+
+TEST(SweepSpec, ScenarioOverrideErrorsPointAtTheirLine) {
+  TempDir dir("scenario");
+  const std::string e = load_error(dir.path(), "seed: 1\nscenario:\n  uav.mas_kg: 3\n");
+  EXPECT_TRUE(has(e, "tiny.yaml:3: scenario: uav.mas_kg: unknown key")) << e;
+  std::ofstream(dir.path() / "ok.yaml") << kTinySweep;
+  try {
+    (void)load_sweep_file(dir.path() / "ok.yaml", {"uav.mass_kg=-1"});
+    FAIL() << "expected SweepError";
+  } catch (const SweepError& err) {
+    EXPECT_TRUE(has(err.what(), "--set: uav.mass_kg:")) << err.what();
+  }
+}
+
+TEST(SweepSpec, MonteCarloOverPinnedPositionsWarns) {
+  TempDir dir("pinned");
+  const SweepSpec pinned = tiny(dir.path(), R"(monte_carlo: 5
+scenario:
+  ground_nodes.positions_m: [[10, 20], [300, 40]]
+grid:
+  payload.antennas: [2, 4]
+)");
+  ASSERT_EQ(sweep_warnings(pinned).size(), 1u);
+  EXPECT_TRUE(has(sweep_warnings(pinned)[0], "pinned GN positions")) << sweep_warnings(pinned)[0];
+  SweepSpec one = pinned;
+  one.monte_carlo = 1;
+  EXPECT_TRUE(sweep_warnings(one).empty());
+  EXPECT_TRUE(sweep_warnings(tiny(dir.path())).empty()) << "random layouts: no warning";
+}
+
+TEST(SweepSpec, MonteCarloOverrideIsBounded) {
+  TempDir dir("mc");
+  SweepSpec s = tiny(dir.path());
+  EXPECT_THROW(set_monte_carlo(s, 0), SweepError);
+  EXPECT_THROW(set_monte_carlo(s, -3), SweepError);
+  EXPECT_THROW(set_monte_carlo(s, 5'000'000), SweepError);
+  try {
+    set_monte_carlo(s, 0);
+  } catch (const SweepError& e) {
+    EXPECT_LT(std::string(e.what()).size(), 80u) << "a short message: " << e.what();
+  }
+  set_monte_carlo(s, 9);
+  EXPECT_EQ(s.instances(), 36u);
+}
+
+// ---------------------------------------------------------------------------------------
+// Shards, merge, status.
+
+TEST(SweepShard, ShardsPartitionTheInstancesInterleaved) {
+  TempDir dir("shards");
+  const SweepSpec s = tiny(dir.path());  // 16 instances
+  const auto order = run_order(s);
+  std::multiset<std::size_t> all;
+  for (int k = 0; k < 3; ++k) {
+    const auto share = shard_instances(s, {k, 3});
+    EXPECT_GE(share.size(), 5u);
+    EXPECT_LE(share.size(), 6u);
+    all.insert(share.begin(), share.end());
+    // Interleaved: the share takes every third entry of the run order.
+    for (std::size_t j = 0; j < share.size(); ++j) EXPECT_EQ(share[j], order[3 * j + k]);
+  }
+  EXPECT_EQ(all.size(), 16u);
+  EXPECT_EQ(std::set<std::size_t>(all.begin(), all.end()).size(), 16u) << "disjoint";
+  EXPECT_EQ(parse_shard("3/4"), (Shard{3, 4}));
+  for (const char* bad : {"4/4", "-1/4", "1/0", "1", "a/b", "1/4x", ""}) {
+    EXPECT_THROW((void)parse_shard(bad), SweepError) << bad;
+  }
+}
+
+TEST(SweepShard, MergedShardsEqualTheOneMachineSweep) {
+  TempDir dir("merge");
+  const SweepSpec s = tiny(dir.path());
+  const SweepOutcome whole = run_sweep(s, dir.path() / "one", quiet(2));
+  const fs::path out = dir.path() / "sharded";
+  for (int k = 0; k < 3; ++k) {
+    SweepOptions o = quiet(1);
+    o.shard = {k, 3};
+    const SweepOutcome r = run_sweep(s, out, o);
+    EXPECT_TRUE(r.complete);
+    EXPECT_TRUE(r.h5_path.empty()) << "a shard writes no sweep.h5";
+    EXPECT_EQ(r.journal_path, SweepDir{out}.journal({k, 3}));
+  }
+  EXPECT_FALSE(fs::exists(out / "sweep.h5"));
+  const MergeOutcome m = merge_sweep(out);
+  EXPECT_TRUE(m.complete);
+  EXPECT_EQ(m.journals, 3u);
+  EXPECT_EQ(contents(m.h5_path), contents(whole.h5_path));
+  // The one-machine command over the shards' folder runs nothing and writes the same file.
+  const SweepOutcome again = run_sweep(s, out, quiet(2));
+  EXPECT_EQ(again.run, 0u);
+  EXPECT_EQ(again.resumed, 16u);
+  EXPECT_EQ(contents(again.h5_path), contents(whole.h5_path));
+}
+
+TEST(SweepShard, MergeOfIncompleteShardsNamesTheMissingInstances) {
+  TempDir dir("partial");
+  const SweepSpec s = tiny(dir.path());
+  const fs::path out = dir.path() / "out";
+  for (int k : {0, 2}) {
+    SweepOptions o = quiet(1);
+    o.shard = {k, 4};
+    (void)run_sweep(s, out, o);
+  }
+  const MergeOutcome m = merge_sweep(out);
+  EXPECT_FALSE(m.complete);
+  const auto expected = shard_instances(s, {1, 4});
+  std::vector<std::size_t> missing = shard_instances(s, {3, 4});
+  missing.insert(missing.end(), expected.begin(), expected.end());
+  std::sort(missing.begin(), missing.end());
+  EXPECT_EQ(m.missing, missing);
+  const std::string text = describe_missing(s, m.missing, 4);
+  EXPECT_TRUE(has(text, "shard 1/4: 4, shard 3/4: 4")) << text;
+  H5Reader r(m.h5_path);
+  EXPECT_EQ(r.attr_int("/", "complete"), 0);
+  EXPECT_EQ(r.attr_int("/", "done"), 8);
+
+  const SweepStatus st = sweep_status(out);
+  EXPECT_EQ(st.shard_count, 4);
+  EXPECT_EQ(st.done, 8u);
+  ASSERT_EQ(st.shards.size(), 4u);
+  EXPECT_EQ(st.shards[0].done, st.shards[0].total);
+  EXPECT_EQ(st.shards[1].done, 0u);
+  EXPECT_FALSE(st.shards[1].started);
+  EXPECT_FALSE(st.h5_complete);
+  EXPECT_GT(st.remaining_core_s, 0.0);
+}
+
+TEST(SweepShard, AShardSkipsWhatAnotherLayoutOfShardsFinished) {
+  TempDir dir("relayout");
+  const SweepSpec s = tiny(dir.path());
+  const fs::path out = dir.path() / "out";
+  SweepOptions half = quiet(1);
+  half.shard = {0, 2};
+  const SweepOutcome first = run_sweep(s, out, half);
+  SweepOptions quarter = quiet(1);
+  quarter.shard = {0, 4};  // its share lies inside shard 0/2's
+  const SweepOutcome second = run_sweep(s, out, quarter);
+  EXPECT_EQ(second.run, 0u);
+  EXPECT_EQ(second.resumed, second.total);
+  EXPECT_EQ(first.run, 8u);
+}
+
+TEST(SweepShard, FolderOfAnotherSweepAndPlantedLinksAreRefused) {
+  TempDir dir("links");
+  const SweepSpec s = tiny(dir.path());
+  const fs::path out = dir.path() / "out";
+  fs::create_directories(out);
+  const fs::path target = dir.path() / "elsewhere.txt";
+  std::ofstream(target) << "precious\n";
+  fs::create_symlink(target, out / "journal.txt");
+  EXPECT_THROW((void)run_sweep(s, out, quiet(1)), SweepError);
+  std::ifstream in(target);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "precious") << "the link's target was written through";
+  EXPECT_THROW((void)merge_sweep(dir.path() / "not_a_sweep"), SweepError);
+}
+
+TEST(SweepSlurm, ArrayListsAndDryRunScripts) {
+  EXPECT_EQ(slurm_array_list({0, 1, 2, 3}), "0-3");
+  EXPECT_EQ(slurm_array_list({1, 3, 4, 5, 9}), "1,3-5,9");
+  EXPECT_EQ(slurm_array_list({7}), "7");
+  TempDir dir("slurm");
+  const SweepSpec s = tiny(dir.path());
+  SlurmOptions o;
+  o.tasks = 3;
+  o.cpus_per_task = 2;
+  o.time = "01:30:00";
+  o.dry_run = true;
+  o.skyrelay_exe = "/opt/skyrelay/bin/skyrelay";
+  o.sweep_file = "sweeps/tiny.yaml";
+  o.working_dir = dir.path();
+  const SlurmSubmission sub = submit_slurm(s, dir.path() / "out", o);
+  EXPECT_EQ(sub.tasks, 3);
+  EXPECT_EQ(sub.submitted, (std::vector<int>{0, 1, 2}));
+  EXPECT_TRUE(sub.array_job_id.empty());
+  std::ifstream in(sub.sweep_script);
+  const std::string script((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const char* part :
+       {"#SBATCH --array=0-2", "#SBATCH --cpus-per-task=2", "#SBATCH --time=01:30:00",
+        "'/opt/skyrelay/bin/skyrelay' sweep "
+        "'sweeps/tiny.yaml'",
+        "--shard \"${SLURM_ARRAY_TASK_ID}/3\"", "--jobs \"${SLURM_CPUS_PER_TASK:-1}\"", "--mc 4"}) {
+    EXPECT_TRUE(has(script, part)) << part << "\n" << script;
+  }
+  EXPECT_TRUE(fs::exists(sub.merge_script));
+  // More tasks than instances are capped; bad options are refused before anything.
+  o.tasks = 50;
+  EXPECT_EQ(submit_slurm(s, dir.path() / "out", o).tasks, 16);
+  o.time = "90 minutes";
+  EXPECT_THROW((void)submit_slurm(s, dir.path() / "out2", o), SweepError);
+  EXPECT_FALSE(fs::exists(dir.path() / "out2"));
 }
 
 TEST(SweepStats, SampleStatsAndTQuantile) {
@@ -323,38 +596,37 @@ grid:
 
 TEST(Sweep, FailingInstanceIsRecordedWithItsReasonAndTheSweepGoesOn) {
   TempDir dir("fail");
+  // 0.001 Wh is a valid scenario that no plan can serve: a PlanError while running, which
+  // is recorded and the sweep goes on (an invalid scenario is refused before anything runs).
   const SweepSpec s = tiny(dir.path(), R"(
 scenario: {planner.algorithm: hover, radio.noise_power_dbm: -114}
 monte_carlo: 3
 grid:
   uav.battery_wh: [0.001, 45]
-  payload.antennas: [12, 1000]
+  payload.antennas: [12, 6]
 )");
   const SweepOutcome o = run_sweep(s, dir.path() / "out", quiet(2));
   EXPECT_TRUE(o.complete);
-  EXPECT_EQ(o.failed, 9u);  // 3 x (0.001 Wh) + 3 x (1000 antennas) + 3 x both
+  EXPECT_EQ(o.failed, 6u);  // 3 layouts x 2 antenna counts at 0.001 Wh
   H5Reader r(o.h5_path);
   const auto status = r.read_int("/instances/status");
   const auto reason = r.read_strings("/instances/reason");
-  // Grid point 0: 0.001 Wh, 12 antennas -> PlanError.
-  EXPECT_EQ(status[0], static_cast<int>(InstanceStatus::plan_error));
-  EXPECT_NE(reason[0].find("cannot power one slot"), std::string::npos) << reason[0];
-  // Grid point 1: 1000 antennas is not a valid scenario.
-  EXPECT_EQ(status[3], static_cast<int>(InstanceStatus::scenario_error));
-  EXPECT_NE(reason[3].find("payload.antennas"), std::string::npos) << reason[3];
-  // Grid point 2: 45 Wh, 12 antennas plans.
-  for (std::size_t i = 6; i < 9; ++i) {
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_EQ(status[i], static_cast<int>(InstanceStatus::plan_error));
+    EXPECT_NE(reason[i].find("cannot power one slot"), std::string::npos) << reason[i];
+  }
+  for (std::size_t i = 6; i < 12; ++i) {
     EXPECT_EQ(status[i], 0);
     EXPECT_EQ(reason[i], "");
   }
-  // A plan error delivers nothing: it counts as r_min = 0; an invalid scenario has no value.
-  EXPECT_EQ(r.read_int("/stats/n_infeasible"), (std::vector<std::int32_t>{3, 0, 0, 0}));
-  EXPECT_EQ(r.read_int("/stats/n_failed"), (std::vector<std::int32_t>{0, 3, 0, 3}));
-  EXPECT_EQ(r.read_int("/stats/n_ok"), (std::vector<std::int32_t>{0, 0, 3, 0}));
-  EXPECT_EQ(r.read_double("/stats/outage_fraction"), (std::vector<double>{1, 1, 0, 1}));
+  // A plan error delivers nothing: it counts as r_min = 0.
+  EXPECT_EQ(r.read_int("/stats/n_infeasible"), (std::vector<std::int32_t>{3, 3, 0, 0}));
+  EXPECT_EQ(r.read_int("/stats/n_failed"), (std::vector<std::int32_t>{0, 0, 0, 0}));
+  EXPECT_EQ(r.read_int("/stats/n_ok"), (std::vector<std::int32_t>{0, 0, 3, 3}));
+  EXPECT_EQ(r.read_double("/stats/outage_fraction"), (std::vector<double>{1, 1, 0, 0}));
   const auto mean = r.read_double("/stats/r_min_bits_mean");
   EXPECT_EQ(mean[0], 0.0);
-  EXPECT_TRUE(std::isnan(mean[1]));
+  EXPECT_EQ(mean[1], 0.0);
   EXPECT_GT(mean[2], 0.0);
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 // Monte Carlo parameter sweeps: a grid of scenario values x M Monte Carlo GN layouts,
 // each instance planned (or planned and flown) on a pool of worker threads, journalled
-// for resume, and summarised in DIR/sweep.h5.
+// for resume, and summarised in DIR/sweep.h5. A sweep may be split into shards (one per
+// machine or Slurm array task, sweep_slurm.hpp) and merged into the same sweep.h5.
 //
 // Instances. Instance (g, m) is grid point g (row-major over the axes, first axis
 // slowest) with Monte Carlo index m. Its scenario is
@@ -9,9 +10,10 @@
 // with S the sweep seed. The seed depends on m only, not on g: every grid point sees the
 // same M GN layouts (common random numbers), so curves are smooth and comparisons between
 // grid points are paired. An instance's result depends only on (sweep, g, m), never on the
-// job count or the order in which instances run, as far as the planner is deterministic:
-// the MILP schedule (Algorithm 1, optimal schedule on moving trajectories) stops at CBC's
-// wall-clock planner.milp_time_limit_s, so under load its incumbent can differ.
+// job count, the shard layout or the order in which instances run: the MILP schedule
+// (Algorithm 1, optimal schedule on moving trajectories) stops at a node limit
+// (planner.milp_max_nodes), not the clock. planner.milp_time_limit_s is a safety stop only;
+// an instance that reaches it under load can end on another incumbent.
 //
 // Sweep file (YAML):
 //   name: fig3_ris_elements          # optional; defaults to the file's stem
@@ -51,11 +53,17 @@
 // scenario_error and failed instances have no value and are left out. outage_fraction =
 // (r_min == 0 + plan_error + failed) / done. slots and energy means are over ok instances.
 //
-// Journal: DIR/journal.txt, one line per finished instance, appended and flushed as it
-// finishes (a SIGKILL loses only the instances in flight). sweep.h5 is rebuilt from it
-// atomically (temporary file, rename) periodically and at the end. Its header holds the
-// sweep hash (file text, base scenario text, --set, --fly; not the Monte Carlo count, so
-// `--mc` can grow a finished sweep); a journal of another sweep is an error.
+// Journal: DIR/journal.txt (a shard: DIR/shards/journal-I-of-N.txt), one line per finished
+// instance, appended and flushed as it finishes (a SIGKILL loses only the instances in
+// flight). Every journal of a folder counts: a run skips what any of them holds, and
+// sweep.h5 is built from all of them, atomically (temporary file, rename), periodically and
+// at the end by a one-machine run, or by `sweep merge`. A journal's header holds the sweep
+// hash (file text, base scenario text, --set, --fly; not the Monte Carlo count, so `--mc`
+// can grow a finished sweep); a journal of another sweep is an error.
+//
+// Validation: the whole sweep file is checked before anything runs or is written (see
+// parse_sweep); a sweep that passes can still have instances whose plan fails (PlanError:
+// recorded, counted as r_min = 0).
 
 #include <atomic>
 #include <cstdint>
@@ -84,6 +92,7 @@ struct SweepAxis {
   std::vector<std::string> labels;  ///< value text of each point (the scale)
   std::vector<std::vector<std::string>> overrides;  ///< per point: "key=value" to apply
   std::vector<double> numeric;  ///< the labels as numbers when all are; else empty
+  std::vector<int> lines;       ///< sweep-file line of each point (a range: its line)
 };
 
 struct SweepSpec {
@@ -93,11 +102,16 @@ struct SweepSpec {
   std::string base;                    ///< "default" or the base scenario path (resolved)
   std::string base_yaml;               ///< the base scenario's text
   std::vector<std::string> overrides;  ///< `scenario:` map then --set, as key=value
+  std::vector<int> override_lines;     ///< sweep-file line of each override (0: --set)
+  std::vector<std::string> sets;       ///< the --set part of `overrides`
   std::vector<SweepAxis> axes;
   int monte_carlo = 1;
   std::uint64_t seed = 1;
   bool fly = false;
   bool record_gn_bits = false, record_layout = false, record_trajectory = false;
+  /// Every validated grid point pins its GN positions (ground_nodes.positions_m): Monte
+  /// Carlo layouts are then all the same layout.
+  bool layouts_pinned = false;
 
   std::vector<std::size_t> shape() const;  ///< points per axis ({} without a grid)
   std::size_t grid_points() const;         ///< G (1 without a grid)
@@ -111,13 +125,33 @@ struct SweepSpec {
   std::string resolved_yaml() const;
 };
 
-/// Parses a sweep file's text; `file` names errors and locates a relative base path.
-/// Throws SweepError (bad sweep keys) or scenarios::ScenarioError (bad base scenario).
-SweepSpec parse_sweep(const std::string& text, const std::string& file);
-SweepSpec load_sweep_file(const std::filesystem::path& file);
-/// Adds --set overrides (after the file's `scenario:` map, before the grid values).
-void add_overrides(SweepSpec& spec, const std::vector<std::string>& sets);
+/// Limits that keep a sweep's work and files bounded; a sweep beyond them is refused.
+inline constexpr std::size_t kMaxAxisPoints = 1'000'000;  ///< values of one grid axis
+inline constexpr std::size_t kMaxInstances = 10'000'000;  ///< grid points x Monte Carlo
+inline constexpr int kMaxMonteCarlo = 1'000'000;          ///< monte_carlo / --mc
+inline constexpr std::size_t kMaxShards = 100'000;        ///< N of --shard I/N
+/// Grid points validated jointly as whole scenarios at load; larger grids have each axis
+/// value validated on its own (a joint error then surfaces as that instance's status).
+inline constexpr std::size_t kMaxJointlyValidatedPoints = 10'000;
 
+/// Parses a sweep file's text and validates all of it before anything runs: the keys and
+/// their types, every grid key and value and every case through the scenario schema
+/// (with did-you-mean), the value count of each range, duplicate keys, the base file and
+/// every grid point as a whole scenario. `file` names errors (file:line: key: ...) and
+/// locates a relative base path. `sets` are --set overrides (after the file's
+/// `scenario:` map, before the grid values). Throws SweepError listing every problem,
+/// one per line.
+SweepSpec parse_sweep(const std::string& text, const std::string& file,
+                      const std::vector<std::string>& sets = {});
+SweepSpec load_sweep_file(const std::filesystem::path& file,
+                          const std::vector<std::string>& sets = {});
+/// Adds --set overrides and validates again. Prefer passing them to load_sweep_file.
+void add_overrides(SweepSpec& spec, const std::vector<std::string>& sets);
+/// Sets M (`--mc`), refusing values outside [1, kMaxMonteCarlo] or more than kMaxInstances
+/// instances. Throws SweepError.
+void set_monte_carlo(SweepSpec& spec, long monte_carlo);
+/// Valid but probably unintended settings, one sentence each (the CLI prints them).
+std::vector<std::string> sweep_warnings(const SweepSpec& spec);
 /// derive_seed(spec.seed, mc_index): the seed of every instance with that index.
 std::uint64_t instance_seed(const SweepSpec& spec, int mc_index);
 /// The resolved scenario of instance (g, m). Throws scenarios::ScenarioError.
@@ -172,8 +206,62 @@ struct SweepProgress {
   bool final = false;  ///< last call
 };
 
+/// A deterministic share of a sweep: shard `index` of `count`, 0 <= index < count.
+/// Shards are interleaved over the run order (instance j of the order goes to shard
+/// j mod count), so Algorithm 1's uneven costs along an axis spread over every shard.
+struct Shard {
+  int index = 0;
+  int count = 1;
+  bool whole() const { return count == 1; }
+  friend bool operator==(const Shard&, const Shard&) = default;
+};
+/// "I/N" with 0 <= I < N (Slurm's array task id / array size). Throws SweepError.
+Shard parse_shard(const std::string& text);
+std::string to_string(const Shard& s);  ///< "I/N"
+/// The order instances run in: Monte Carlo index outermost, so a partial sweep covers the
+/// whole grid with fewer layouts (entries are instance indices g * M + m).
+std::vector<std::size_t> run_order(const SweepSpec& spec);
+/// The instances of `shard`, in run order.
+std::vector<std::size_t> shard_instances(const SweepSpec& spec, const Shard& shard);
+
+/// The files of a sweep folder. Every writer has its own files, so shards running at
+/// once on a shared file system never write the same file.
+///   sweep.h5, journal.txt (+ .lock)   the sweep run on one machine, and the merge
+///   sweep-spec.yaml                   the sweep as run (file text, base, --set, --mc, --fly)
+///   shards/journal-I-of-N.txt (+ .lock), shards/progress-I-of-N.txt   shard I of N
+///   progress.txt                      the one-machine run's progress
+///   slurm/                            job scripts, submission record, task output
+struct SweepDir {
+  std::filesystem::path root;
+  std::filesystem::path h5() const { return root / "sweep.h5"; }
+  std::filesystem::path spec() const { return root / "sweep-spec.yaml"; }
+  std::filesystem::path journal(const Shard& s) const;
+  std::filesystem::path progress(const Shard& s) const;
+  std::filesystem::path slurm() const { return root / "slurm"; }
+};
+
+/// Writes DIR/sweep-spec.yaml (atomically; unchanged if identical). Throws SweepError if
+/// the folder holds another sweep.
+void write_sweep_dir_spec(const SweepSpec& spec, const std::filesystem::path& dir);
+/// The sweep a folder holds, rebuilt from DIR/sweep-spec.yaml without reading the sweep
+/// or base file again (they may have moved). Throws SweepError.
+SweepSpec load_sweep_dir_spec(const std::filesystem::path& dir);
+
+/// Finished instances of `spec` from every journal in `dir` (journal.txt and every
+/// shard's), read only: results indexed g * M + m with `done` flags. Records of another
+/// Monte Carlo count are matched by (g, m, seed). Throws SweepError for a journal of
+/// another sweep.
+struct Collected {
+  std::vector<InstanceResult> results;
+  std::vector<char> done;
+  std::size_t n_done = 0, journals = 0;
+};
+Collected collect_journals(const SweepSpec& spec, const std::filesystem::path& dir);
+
 struct SweepOptions {
   int jobs = 0;  ///< worker threads; 0: std::thread::hardware_concurrency()
+  /// Run only this share; a shard writes its own journal and no sweep.h5 (`sweep merge`).
+  Shard shard;
   /// Checked between instances: when set, no new instance starts, those in flight finish.
   const std::atomic<bool>* cancel = nullptr;
   /// Stop after this many newly run instances (< 0: no limit); a test hook for resume.
@@ -181,19 +269,64 @@ struct SweepOptions {
   double checkpoint_interval_s = 30.0;  ///< rebuild sweep.h5 from the results this often
   std::function<void(const SweepProgress&)> progress;  ///< called from the calling thread
   double progress_interval_s = 0.25;
+  double progress_file_interval_s = 5.0;  ///< rewrite the folder's progress file this often
 };
 
 struct SweepOutcome {
-  std::size_t total = 0, resumed = 0, run = 0, failed = 0;
-  bool complete = false;  ///< every instance finished
+  std::size_t total = 0;  ///< instances of this run's share (all of them unsharded)
+  std::size_t resumed = 0, run = 0, failed = 0;
+  bool complete = false;  ///< every instance of the share finished
   double wall_time_s = 0.0;
-  std::filesystem::path h5_path, journal_path;
+  std::filesystem::path h5_path;  ///< empty for a shard
+  std::filesystem::path journal_path;
 };
 
-/// Runs (or resumes) a sweep into out_dir. Throws SweepError for a journal of another
+/// Runs (or resumes) a sweep, or one shard of it, into out_dir. Instances already in any
+/// journal of the folder are not run again. Throws SweepError for a journal of another
 /// sweep or an unusable folder.
 SweepOutcome run_sweep(const SweepSpec& spec, const std::filesystem::path& out_dir,
                        const SweepOptions& options);
+
+struct MergeOutcome {
+  std::size_t total = 0, done = 0, journals = 0;
+  std::vector<std::size_t> missing;  ///< instance indices g * M + m not in any journal
+  bool complete = false;
+  std::filesystem::path h5_path;
+};
+/// Builds DIR/sweep.h5 from every journal in DIR, for the sweep in DIR/sweep-spec.yaml.
+/// Identical, but for wall times, to the sweep run on one machine. An incomplete merge
+/// still writes sweep.h5 (complete = 0) and lists what is missing.
+MergeOutcome merge_sweep(const std::filesystem::path& dir);
+/// "3, 7, 11-14 (shard 1/4: 5)" style summary of missing instances, at most `max_items`.
+std::string describe_missing(const SweepSpec& spec, const std::vector<std::size_t>& missing,
+                             int shard_count, std::size_t max_items = 20);
+
+/// Progress of one shard (or of the one-machine run), from the folder's files.
+struct ShardStatus {
+  Shard shard;
+  std::size_t done = 0, total = 0;  ///< instances of the share found in any journal
+  bool started = false;             ///< a progress file or journal exists
+  bool running = false;             ///< its progress file was updated recently, not finished
+  double rate_per_s = 0.0;          ///< of its current session
+  double eta_s = kNaN;              ///< running shards only
+  double since_update_s = kNaN;
+  std::string host;
+};
+struct SweepStatus {
+  std::string name, hash;
+  std::size_t total = 0, done = 0, failed = 0;
+  int shard_count = 1;  ///< the layout shown: the Slurm submission's or the latest shard's
+  std::vector<ShardStatus> shards;
+  double mean_instance_s = kNaN;   ///< mean wall time of the finished instances
+  double remaining_core_s = kNaN;  ///< (total - done) x mean_instance_s
+  double eta_s = kNaN;             ///< the latest running shard's ETA
+  bool h5_complete = false;        ///< DIR/sweep.h5 exists and says complete
+};
+/// The shard count N a folder was last run with: its latest Slurm submission's, else its
+/// newest shard journal's, else 1.
+int sweep_shard_layout(const std::filesystem::path& dir);
+/// What a sweep folder holds and how far it got. `shard_count` > 0 picks the layout.
+SweepStatus sweep_status(const std::filesystem::path& dir, int shard_count = 0);
 
 /// Writes sweep.h5 from results indexed g * M + m (entries with a negative grid_index are
 /// not done). Atomic. Throws H5Error.

@@ -1,0 +1,532 @@
+// A sweep folder: shards, the frozen spec, every journal read together, merge, status.
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <tuple>
+
+#include "skyrelay/cosim/h5.hpp"
+#include "skyrelay/cosim/sweep.hpp"
+#include "skyrelay/cosim/sweep_slurm.hpp"
+#include "sweep_files.hpp"
+#include "sweep_journal.hpp"
+
+namespace skyrelay::cosim {
+namespace fs = std::filesystem;
+
+// =======================================================================================
+// Files written atomically, read without following links.
+
+namespace detail {
+
+void write_text_atomic(const fs::path& file, const std::string& text) {
+  // Unique per process and call; O_EXCL so an existing (planted) name is never reused.
+  static std::atomic<unsigned> counter{0};
+  std::random_device rd;
+  const std::string tmp = file.string() + ".tmp." + std::to_string(::getpid()) + "." +
+                          std::to_string(counter.fetch_add(1)) + "." +
+                          std::to_string(rd() % 100000);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd < 0) throw SweepError(file.string() + ": cannot create: " + std::strerror(errno));
+  std::size_t off = 0;
+  while (off < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + off, text.size() - off);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw SweepError(file.string() + ": cannot write: " + std::strerror(err));
+    }
+    off += static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0 || ::rename(tmp.c_str(), file.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw SweepError(file.string() + ": cannot write: " + std::strerror(err));
+  }
+}
+
+std::optional<std::string> read_text_nofollow(const fs::path& file, std::uintmax_t max_bytes) {
+  const int fd = ::open(file.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) {
+    if (errno == ENOENT) return std::nullopt;
+    throw SweepError(file.string() + ": cannot read: " + std::strerror(errno) +
+                     (errno == ELOOP ? " (a symbolic link; skyrelay never follows one)" : ""));
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) ||
+      static_cast<std::uintmax_t>(st.st_size) > max_bytes) {
+    ::close(fd);
+    throw SweepError(file.string() + ": not a regular file of at most " +
+                     std::to_string(max_bytes >> 20) + " MiB");
+  }
+  std::string text;
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      throw SweepError(file.string() + ": cannot read: " + std::strerror(err));
+    }
+    if (n == 0) break;
+    text.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return text;
+}
+
+double unix_now_s() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+std::string encode_progress(const ProgressRecord& p) {
+  std::ostringstream o;
+  o.precision(17);
+  o << "skyrelay-sweep-progress 1\n"
+    << "shard " << to_string(p.shard) << "\n"
+    << "started_unix_s " << p.started_unix_s << "\n"
+    << "updated_unix_s " << p.updated_unix_s << "\n"
+    << "done " << p.done << "\ntotal " << p.total << "\nresumed " << p.resumed << "\nrun " << p.run
+    << "\njobs " << p.jobs << "\nfinished " << (p.finished ? 1 : 0) << "\nhost "
+    << (p.host.empty() ? "?" : p.host) << "\npid " << p.pid << "\n";
+  return o.str();
+}
+
+std::optional<ProgressRecord> decode_progress(const std::string& text) {
+  std::istringstream in(text);
+  std::string magic;
+  int version = 0;
+  if (!(in >> magic >> version) || magic != "skyrelay-sweep-progress" || version != 1)
+    return std::nullopt;
+  ProgressRecord p;
+  std::string key;
+  while (in >> key) {
+    if (key == "shard") {
+      std::string s;
+      in >> s;
+      try {
+        p.shard = parse_shard(s);
+      } catch (const SweepError&) {
+        return std::nullopt;
+      }
+    } else if (key == "started_unix_s") {
+      in >> p.started_unix_s;
+    } else if (key == "updated_unix_s") {
+      in >> p.updated_unix_s;
+    } else if (key == "done") {
+      in >> p.done;
+    } else if (key == "total") {
+      in >> p.total;
+    } else if (key == "resumed") {
+      in >> p.resumed;
+    } else if (key == "run") {
+      in >> p.run;
+    } else if (key == "jobs") {
+      in >> p.jobs;
+    } else if (key == "finished") {
+      int f = 0;
+      in >> f;
+      p.finished = f != 0;
+    } else if (key == "host") {
+      in >> p.host;
+    } else if (key == "pid") {
+      in >> p.pid;
+    } else {
+      std::string skip;
+      std::getline(in, skip);
+    }
+    if (!in) return std::nullopt;
+  }
+  return p;
+}
+
+}  // namespace detail
+
+// =======================================================================================
+// Shards.
+
+Shard parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  Shard s;
+  const auto num = [&](std::string_view t, int& v) {
+    const auto res = std::from_chars(t.data(), t.data() + t.size(), v);
+    return res.ec == std::errc() && res.ptr == t.data() + t.size() && !t.empty();
+  };
+  if (slash == std::string::npos || !num(std::string_view(text).substr(0, slash), s.index) ||
+      !num(std::string_view(text).substr(slash + 1), s.count) || s.count < 1 ||
+      s.count > static_cast<int>(kMaxShards) || s.index < 0 || s.index >= s.count) {
+    throw SweepError("--shard: expected I/N with 0 <= I < N <= " + std::to_string(kMaxShards) +
+                     " (e.g. 0/4; Slurm's array task id), got '" + text + "'");
+  }
+  return s;
+}
+
+std::string to_string(const Shard& s) {
+  return std::to_string(s.index) + "/" + std::to_string(s.count);
+}
+
+std::vector<std::size_t> run_order(const SweepSpec& spec) {
+  const std::size_t G = spec.grid_points();
+  const auto M = static_cast<std::size_t>(spec.monte_carlo);
+  std::vector<std::size_t> order;
+  order.reserve(G * M);
+  for (std::size_t m = 0; m < M; ++m)
+    for (std::size_t g = 0; g < G; ++g) order.push_back(g * M + m);
+  return order;
+}
+
+std::vector<std::size_t> shard_instances(const SweepSpec& spec, const Shard& shard) {
+  const std::vector<std::size_t> order = run_order(spec);
+  if (shard.whole()) return order;
+  std::vector<std::size_t> out;
+  out.reserve(order.size() / static_cast<std::size_t>(shard.count) + 1);
+  for (std::size_t j = static_cast<std::size_t>(shard.index); j < order.size();
+       j += static_cast<std::size_t>(shard.count)) {
+    out.push_back(order[j]);
+  }
+  return out;
+}
+
+fs::path SweepDir::journal(const Shard& s) const {
+  if (s.whole()) return root / "journal.txt";
+  return root / "shards" /
+         ("journal-" + std::to_string(s.index) + "-of-" + std::to_string(s.count) + ".txt");
+}
+
+fs::path SweepDir::progress(const Shard& s) const {
+  if (s.whole()) return root / "progress.txt";
+  return root / "shards" /
+         ("progress-" + std::to_string(s.index) + "-of-" + std::to_string(s.count) + ".txt");
+}
+
+// =======================================================================================
+// The frozen spec.
+
+namespace {
+
+constexpr const char* kSpecFormat = "skyrelay-sweep-spec 1";
+
+std::string spec_text(const SweepSpec& spec) {
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  e << YAML::Key << "format" << YAML::Value << kSpecFormat;
+  e << YAML::Key << "hash" << YAML::Value << spec.hash();
+  e << YAML::Key << "name" << YAML::Value << YAML::DoubleQuoted << spec.name;
+  e << YAML::Key << "source" << YAML::Value << YAML::DoubleQuoted << spec.source;
+  e << YAML::Key << "monte_carlo" << YAML::Value << spec.monte_carlo;
+  e << YAML::Key << "fly" << YAML::Value << spec.fly;
+  e << YAML::Key << "sets" << YAML::Value << YAML::BeginSeq;
+  for (const auto& s : spec.sets) e << YAML::DoubleQuoted << s;
+  e << YAML::EndSeq;
+  e << YAML::Key << "text" << YAML::Value << YAML::DoubleQuoted << spec.text;
+  e << YAML::Key << "base_yaml" << YAML::Value << YAML::DoubleQuoted << spec.base_yaml;
+  e << YAML::EndMap;
+  return "# The sweep this folder holds, as run: read by `skyrelay sweep merge` and `status`.\n" +
+         std::string(e.c_str()) + "\n";
+}
+
+YAML::Node load_spec_node(const fs::path& file, const std::string& text) {
+  YAML::Node n;
+  try {
+    n = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw SweepError(file.string() + ": not a sweep spec: " + e.what());
+  }
+  if (!n.IsMap() || !n["format"] || n["format"].as<std::string>("") != kSpecFormat) {
+    throw SweepError(file.string() + ": not a skyrelay sweep spec (" + kSpecFormat + ")");
+  }
+  return n;
+}
+
+}  // namespace
+
+void write_sweep_dir_spec(const SweepSpec& spec, const fs::path& dir) {
+  const SweepDir d{dir};
+  const std::string text = spec_text(spec);
+  if (const auto old = detail::read_text_nofollow(d.spec())) {
+    if (*old == text) return;
+    const YAML::Node n = load_spec_node(d.spec(), *old);
+    const std::string their = n["hash"].as<std::string>("");
+    if (their != spec.hash()) {
+      throw SweepError(
+          dir.string() + ": holds another sweep (" + n["name"].as<std::string>("?") + ", hash " +
+          their + "; this is " + spec.name + ", hash " + spec.hash() +
+          "): the sweep file, its base scenario, --set or --fly changed; choose another --out");
+    }
+  }
+  detail::write_text_atomic(d.spec(), text);
+}
+
+SweepSpec load_sweep_dir_spec(const fs::path& dir) {
+  const SweepDir d{dir};
+  const auto text = detail::read_text_nofollow(d.spec());
+  if (!text) {
+    throw SweepError(d.spec().string() +
+                     ": missing: not a sweep folder (run `skyrelay sweep FILE --out " +
+                     dir.string() + "` first)");
+  }
+  const YAML::Node n = load_spec_node(d.spec(), *text);
+  SweepSpec spec;
+  try {
+    std::vector<std::string> sets;
+    for (const auto& s : n["sets"]) sets.push_back(s.as<std::string>());
+    spec = detail::parse_sweep_with_base(n["text"].as<std::string>(), n["source"].as<std::string>(),
+                                         sets, n["base_yaml"].as<std::string>());
+    set_monte_carlo(spec, n["monte_carlo"].as<long>());
+    spec.fly = n["fly"].as<bool>();
+  } catch (const YAML::Exception& e) {
+    throw SweepError(d.spec().string() + ": incomplete sweep spec: " + e.what());
+  } catch (const SweepError& e) {
+    throw SweepError(d.spec().string() + ": the frozen sweep no longer loads: " + e.what());
+  }
+  if (spec.hash() != n["hash"].as<std::string>("")) {
+    throw SweepError(d.spec().string() + ": the frozen sweep has hash " + spec.hash() +
+                     " under this skyrelay, not " + n["hash"].as<std::string>("") +
+                     " as recorded (written by another version?)");
+  }
+  return spec;
+}
+
+// =======================================================================================
+// Every journal of a folder.
+
+namespace {
+
+struct JournalFile {
+  fs::path path;
+  Shard shard;
+};
+
+std::vector<JournalFile> journal_files(const fs::path& dir) {
+  const SweepDir d{dir};
+  std::vector<JournalFile> out;
+  std::error_code ec;
+  if (fs::exists(fs::symlink_status(d.journal({}), ec))) out.push_back({d.journal({}), {}});
+  const fs::path shards = dir / "shards";
+  if (!fs::is_directory(fs::symlink_status(shards, ec))) return out;
+  static const std::regex kName(R"(journal-(\d+)-of-(\d+)\.txt)");
+  std::vector<JournalFile> found;
+  for (const auto& e : fs::directory_iterator(shards, ec)) {
+    std::smatch m;
+    const std::string name = e.path().filename().string();
+    if (!std::regex_match(name, m, kName)) continue;
+    try {
+      found.push_back({e.path(), parse_shard(m[1].str() + "/" + m[2].str())});
+    } catch (const SweepError&) {
+      continue;  // not one of ours
+    }
+  }
+  std::sort(found.begin(), found.end(), [](const JournalFile& a, const JournalFile& b) {
+    return std::tie(a.shard.count, a.shard.index) < std::tie(b.shard.count, b.shard.index);
+  });
+  out.insert(out.end(), found.begin(), found.end());
+  return out;
+}
+
+void add_records(const SweepSpec& spec, std::vector<InstanceResult>& records, Collected& c) {
+  const std::size_t G = spec.grid_points();
+  const auto M = static_cast<std::size_t>(spec.monte_carlo);
+  for (auto& r : records) {
+    // Records beyond this run's grid or Monte Carlo count (an earlier, larger --mc) are
+    // kept in their journal but not used.
+    if (r.grid_index < 0 || static_cast<std::size_t>(r.grid_index) >= G || r.mc_index < 0 ||
+        static_cast<std::size_t>(r.mc_index) >= M) {
+      continue;
+    }
+    const std::size_t i =
+        static_cast<std::size_t>(r.grid_index) * M + static_cast<std::size_t>(r.mc_index);
+    if (c.done[i] || r.seed != instance_seed(spec, r.mc_index)) continue;
+    c.results[i] = std::move(r);
+    c.done[i] = 1;
+    ++c.n_done;
+  }
+  records.clear();
+}
+
+}  // namespace
+
+Collected collect_journals(const SweepSpec& spec, const fs::path& dir) {
+  Collected c;
+  c.results.resize(spec.instances());
+  c.done.assign(spec.instances(), 0);
+  for (const JournalFile& j : journal_files(dir)) {
+    std::vector<InstanceResult> records;
+    if (detail::read_journal(j.path, spec.hash(), records)) ++c.journals;
+    add_records(spec, records, c);
+  }
+  return c;
+}
+
+namespace detail {
+/// As collect_journals, skipping `own` (the caller's journal, already read).
+void collect_other_journals(const SweepSpec& spec, const fs::path& dir, const fs::path& own,
+                            std::vector<InstanceResult>& own_records, Collected& c) {
+  c.results.resize(spec.instances());
+  c.done.assign(spec.instances(), 0);
+  add_records(spec, own_records, c);
+  ++c.journals;
+  for (const JournalFile& j : journal_files(dir)) {
+    if (j.path == own) continue;
+    std::vector<InstanceResult> records;
+    if (read_journal(j.path, spec.hash(), records)) ++c.journals;
+    add_records(spec, records, c);
+  }
+}
+}  // namespace detail
+
+// =======================================================================================
+// Merge.
+
+MergeOutcome merge_sweep(const fs::path& dir) {
+  const SweepSpec spec = load_sweep_dir_spec(dir);
+  Collected c = collect_journals(spec, dir);
+  MergeOutcome out;
+  out.total = spec.instances();
+  out.done = c.n_done;
+  out.journals = c.journals;
+  for (const std::size_t i : run_order(spec)) {
+    if (!c.done[i]) out.missing.push_back(i);
+  }
+  std::sort(out.missing.begin(), out.missing.end());
+  out.complete = out.missing.empty();
+  out.h5_path = SweepDir{dir}.h5();
+  write_sweep_h5(out.h5_path, spec, c.results, c.done);
+  return out;
+}
+
+std::string describe_missing(const SweepSpec& spec, const std::vector<std::size_t>& missing,
+                             int shard_count, std::size_t max_items) {
+  std::string out;
+  std::size_t items = 0, k = 0;
+  while (k < missing.size() && items < max_items) {
+    std::size_t e = k;
+    while (e + 1 < missing.size() && missing[e + 1] == missing[e] + 1) ++e;
+    if (!out.empty()) out += ", ";
+    out += std::to_string(missing[k]);
+    if (e > k) {
+      out += '-';
+      out += std::to_string(missing[e]);
+    }
+    ++items;
+    k = e + 1;
+  }
+  if (k < missing.size()) out += ", ...";
+  if (shard_count > 1) {
+    std::vector<char> is_missing(spec.instances(), 0);
+    for (const std::size_t i : missing) is_missing[i] = 1;
+    std::string per;
+    for (int s = 0; s < shard_count; ++s) {
+      std::size_t n = 0;
+      for (const std::size_t i : shard_instances(spec, {s, shard_count})) n += is_missing[i];
+      if (n > 0) {
+        if (!per.empty()) per += ", ";
+        per += "shard " + std::to_string(s) + "/" + std::to_string(shard_count) + ": " +
+               std::to_string(n);
+      }
+    }
+    if (!per.empty()) out += " (" + per + ")";
+  }
+  return out;
+}
+
+// =======================================================================================
+// Status.
+
+int sweep_shard_layout(const fs::path& dir) {
+  int n = last_slurm_task_count(dir);
+  if (n > 0) return n;
+  fs::file_time_type newest{};
+  for (const JournalFile& j : journal_files(dir)) {
+    std::error_code ec;
+    const auto t = fs::last_write_time(j.path, ec);
+    if (!ec && (n <= 0 || t > newest)) {
+      newest = t;
+      n = j.shard.count;
+    }
+  }
+  return std::max(1, n);
+}
+
+SweepStatus sweep_status(const fs::path& dir, int shard_count) {
+  const SweepSpec spec = load_sweep_dir_spec(dir);
+  const Collected c = collect_journals(spec, dir);
+  const SweepDir d{dir};
+  SweepStatus st;
+  st.name = spec.name;
+  st.hash = spec.hash();
+  st.total = spec.instances();
+  st.done = c.n_done;
+  double wall_sum = 0.0;
+  for (std::size_t i = 0; i < c.done.size(); ++i) {
+    if (!c.done[i]) continue;
+    wall_sum += c.results[i].wall_time_s;
+    st.failed += c.results[i].status != InstanceStatus::ok;
+  }
+  if (st.done > 0) st.mean_instance_s = wall_sum / static_cast<double>(st.done);
+  if (std::isfinite(st.mean_instance_s))
+    st.remaining_core_s = static_cast<double>(st.total - st.done) * st.mean_instance_s;
+
+  // The layout to show: asked for, else the folder's latest.
+  const int n = shard_count > 0 ? shard_count : sweep_shard_layout(dir);
+  st.shard_count = std::max(1, n);
+  const double now = detail::unix_now_s();
+  for (int s = 0; s < st.shard_count; ++s) {
+    ShardStatus sh;
+    sh.shard = {s, st.shard_count};
+    const auto share = shard_instances(spec, sh.shard);
+    sh.total = share.size();
+    for (const std::size_t i : share) sh.done += c.done[i] != 0;
+    std::error_code ec;
+    sh.started = fs::exists(fs::symlink_status(d.journal(sh.shard), ec));
+    std::optional<detail::ProgressRecord> p;
+    try {
+      if (const auto text = detail::read_text_nofollow(d.progress(sh.shard), 1u << 16))
+        p = detail::decode_progress(*text);
+    } catch (const SweepError&) {
+      p.reset();  // unreadable progress: shown as not running
+    }
+    if (p) {
+      sh.started = true;
+      sh.host = p->host;
+      sh.since_update_s = now - p->updated_unix_s;
+      const double session_s = p->updated_unix_s - p->started_unix_s;
+      if (session_s > 0.0) sh.rate_per_s = static_cast<double>(p->run) / session_s;
+      // A live run rewrites its progress file every few seconds.
+      sh.running = !p->finished && sh.since_update_s < 120.0 && sh.done < sh.total;
+      if (sh.running && sh.rate_per_s > 0.0)
+        sh.eta_s = static_cast<double>(sh.total - sh.done) / sh.rate_per_s;
+    }
+    if (sh.running && std::isfinite(sh.eta_s))
+      st.eta_s = std::isfinite(st.eta_s) ? std::max(st.eta_s, sh.eta_s) : sh.eta_s;
+    st.shards.push_back(std::move(sh));
+  }
+  try {
+    std::error_code ec;
+    if (fs::is_regular_file(fs::symlink_status(d.h5(), ec))) {
+      H5Reader r(d.h5());
+      st.h5_complete = r.attr_int("/", "complete") == 1 &&
+                       r.attr_string("/", "sweep_hash") == spec.hash() &&
+                       r.attr_int("/", "instances") == static_cast<std::int64_t>(st.total);
+    }
+  } catch (const std::exception&) {
+    st.h5_complete = false;
+  }
+  return st;
+}
+
+}  // namespace skyrelay::cosim
