@@ -7,10 +7,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#ifndef SKYRELAY_MOTOR_DIR
-#error "SKYRELAY_MOTOR_DIR must be defined by the build (physics/CMakeLists.txt)"
-#endif
-
 #include "data_files.hpp"
 
 namespace skyrelay::physics {
@@ -108,12 +104,12 @@ MotorCurve MotorCurve::tabulate_fit(std::string name, std::string source, const 
   return c;
 }
 
-std::filesystem::path default_motor_dir() {
-  return std::filesystem::path(SKYRELAY_MOTOR_DIR);
+std::vector<std::string> available_motor_names() {
+  return detail::names_of(detail::embedded_motors());
 }
 
 std::vector<std::string> available_motor_names(const std::filesystem::path& dir) {
-  return detail::yaml_stems(dir);
+  return detail::yaml_stems(dir, "motor");
 }
 
 namespace {
@@ -129,20 +125,18 @@ double read_number(const YAML::Node& node, const std::string& key, const std::st
 
 }  // namespace
 
-MotorCurve load_motor_curve(const std::filesystem::path& path) {
-  const std::string where = path.string();
+MotorCurve parse_motor_curve(const std::string& text, const std::string& where,
+                             const std::string& stem) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path.string());
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error(where + ": cannot open motor file");
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw std::runtime_error(where + ": " + e.what());
   }
   if (!root.IsMap()) throw std::runtime_error(where + ": expected a mapping at top level");
   MotorCurve c;
   try {
-    c.name = root["name"] ? root["name"].as<std::string>() : path.stem().string();
+    c.name = root["name"] ? root["name"].as<std::string>() : stem;
     if (!root["source"]) throw std::runtime_error(where + ": missing key 'source'");
     c.source = root["source"].as<std::string>();
     if (const YAML::Node f = root["paper_fit"]) {
@@ -175,17 +169,25 @@ MotorCurve load_motor_curve(const std::filesystem::path& path) {
   return c;
 }
 
-MotorCurve load_motor_curve_by_name(const std::string& name, const std::filesystem::path& dir) {
-  const auto path = dir / (name + ".yaml");
-  if (!std::filesystem::is_regular_file(path)) {
-    std::ostringstream msg;
-    msg << "unknown motor '" << name << "' in " << dir.string() << "; available:";
-    const auto names = available_motor_names(dir);
-    if (names.empty()) msg << " (none)";
-    for (const auto& n : names) msg << ' ' << n;
-    throw std::runtime_error(msg.str());
+MotorCurve load_motor_curve(const std::filesystem::path& path) {
+  return parse_motor_curve(detail::read_file_text(path, "motor file"), path.string(),
+                           path.stem().string());
+}
+
+MotorCurve load_motor_curve_by_name(const std::string& name) {
+  const detail::EmbeddedFile* f = detail::find_embedded(detail::embedded_motors(), name);
+  if (f == nullptr) {
+    throw std::runtime_error(detail::unknown_name("motor", name, available_motor_names()));
   }
-  return load_motor_curve(path);
+  return parse_motor_curve(f->text, f->source, f->name);
+}
+
+MotorCurve load_motor_curve_by_name(const std::string& name, const std::filesystem::path& dir) {
+  const auto names = available_motor_names(dir);  // throws for a missing folder
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    throw std::runtime_error(dir.string() + ": " + detail::unknown_name("motor", name, names));
+  }
+  return load_motor_curve(dir / (name + ".yaml"));
 }
 
 MotorLag::MotorLag(double time_constant_s, double max_thrust_n, double initial_thrust_n)

@@ -7,22 +7,17 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "skyrelay/common/units.hpp"
-
-#ifndef SKYRELAY_VEHICLE_DIR
-#error "SKYRELAY_VEHICLE_DIR must be defined by the build (physics/CMakeLists.txt)"
-#endif
-
 #include "data_files.hpp"
+#include "skyrelay/common/units.hpp"
 
 namespace skyrelay::physics {
 
-std::filesystem::path default_vehicle_dir() {
-  return std::filesystem::path(SKYRELAY_VEHICLE_DIR);
+std::vector<std::string> available_vehicle_names() {
+  return detail::names_of(detail::embedded_vehicles());
 }
 
 std::vector<std::string> available_vehicle_names(const std::filesystem::path& dir) {
-  return detail::yaml_stems(dir);
+  return detail::yaml_stems(dir, "vehicle");
 }
 
 namespace {
@@ -69,20 +64,19 @@ struct Reader {
 
 }  // namespace
 
-VehicleFile load_vehicle_file(const std::filesystem::path& path) {
-  const Reader r{path.string()};
+VehicleFile parse_vehicle_file(const std::string& text, const std::string& where,
+                               const std::string& stem) {
+  const Reader r{where};
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path.string());
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error(r.file + ": cannot open vehicle file");
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw std::runtime_error(r.file + ": " + e.what());
   }
   if (!root.IsMap()) throw std::runtime_error(r.file + ": expected a mapping at top level");
   VehicleFile v;
   try {
-    v.name = root["name"] ? root["name"].as<std::string>() : path.stem().string();
+    v.name = root["name"] ? root["name"].as<std::string>() : stem;
     if (!root["source"]) r.fail(root, "source", "missing");
     v.source = root["source"].as<std::string>();
 
@@ -174,17 +168,25 @@ VehicleFile load_vehicle_file(const std::filesystem::path& path) {
   return v;
 }
 
-VehicleFile load_vehicle_by_name(const std::string& name, const std::filesystem::path& dir) {
-  const auto path = dir / (name + ".yaml");
-  if (!std::filesystem::is_regular_file(path)) {
-    std::ostringstream msg;
-    msg << "unknown vehicle '" << name << "'; available:";
-    const auto names = available_vehicle_names(dir);
-    if (names.empty()) msg << " (none)";
-    for (const auto& n : names) msg << ' ' << n;
-    throw std::runtime_error(msg.str());
+VehicleFile load_vehicle_file(const std::filesystem::path& path) {
+  return parse_vehicle_file(detail::read_file_text(path, "vehicle file"), path.string(),
+                            path.stem().string());
+}
+
+VehicleFile load_vehicle_by_name(const std::string& name) {
+  const detail::EmbeddedFile* f = detail::find_embedded(detail::embedded_vehicles(), name);
+  if (f == nullptr) {
+    throw std::runtime_error(detail::unknown_name("vehicle", name, available_vehicle_names()));
   }
-  return load_vehicle_file(path);
+  return parse_vehicle_file(f->text, f->source, f->name);
+}
+
+VehicleFile load_vehicle_by_name(const std::string& name, const std::filesystem::path& dir) {
+  const auto names = available_vehicle_names(dir);  // throws for a missing folder
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    throw std::runtime_error(dir.string() + ": " + detail::unknown_name("vehicle", name, names));
+  }
+  return load_vehicle_file(dir / (name + ".yaml"));
 }
 
 namespace {

@@ -12,18 +12,16 @@
 
 #include "skyrelay/common/rng.hpp"
 #include "skyrelay/physics/mixer.hpp"
+#include "skyrelay/physics/vehicle_file.hpp"
 
 namespace sp = skyrelay::physics;
 
 namespace {
 
-// Motor folder in the source tree: from ctest's SKYRELAY_SOURCE_DIR when set, else the one the
-// library was built with.
+// Motor folder in the source tree (ctest sets SKYRELAY_SOURCE_DIR).
 std::filesystem::path motor_dir() {
-  if (const char* src = std::getenv("SKYRELAY_SOURCE_DIR")) {
-    return std::filesystem::path(src) / "physics" / "motors";
-  }
-  return sp::default_motor_dir();
+  const char* src = std::getenv("SKYRELAY_SOURCE_DIR");
+  return std::filesystem::path(src ? src : ".") / "physics" / "motors";
 }
 
 struct PaperRow {
@@ -74,6 +72,38 @@ TEST(Motor, UnknownMotorNameListsAvailableOnes) {
     EXPECT_NE(what.find("AT4130_KV230"), std::string::npos) << what;
     EXPECT_NE(what.find("MN505S_KV320"), std::string::npos) << what;
   }
+}
+
+TEST(Motor, CompiledInFilesEqualTheSourceFolders) {
+  // The binary needs no source tree: the files are compiled in, and equal the folder's.
+  EXPECT_EQ(sp::available_motor_names(), sp::available_motor_names(motor_dir()));
+  for (const auto& name : sp::available_motor_names()) {
+    SCOPED_TRACE(name);
+    const sp::MotorCurve a = sp::load_motor_curve_by_name(name);
+    const sp::MotorCurve b = sp::load_motor_curve_by_name(name, motor_dir());
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(a.table_thrust_n, b.table_thrust_n);
+    EXPECT_EQ(a.table_power_w, b.table_power_w);
+  }
+  const std::filesystem::path vehicles = motor_dir().parent_path() / "vehicles";
+  EXPECT_EQ(sp::available_vehicle_names(), sp::available_vehicle_names(vehicles));
+  for (const auto& name : sp::available_vehicle_names()) {
+    SCOPED_TRACE(name);
+    EXPECT_EQ(sp::load_vehicle_by_name(name).rotorcraft.rotor.blade.radius_m,
+              sp::load_vehicle_by_name(name, vehicles).rotorcraft.rotor.blade.radius_m);
+  }
+}
+
+TEST(Motor, AnExplicitFolderThatIsWrongFailsLoudly) {
+  const std::filesystem::path missing = motor_dir() / "no_such_folder";
+  EXPECT_THROW((void)sp::available_motor_names(missing), std::runtime_error);
+  try {
+    (void)sp::load_motor_curve_by_name("AT4130_KV230", missing);
+    FAIL() << "expected std::runtime_error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no such motor folder"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((void)sp::load_vehicle_by_name("at4130", missing), std::runtime_error);
 }
 
 TEST(Motor, TabulatedFitIsExactBetweenNodes) {

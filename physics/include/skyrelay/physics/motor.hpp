@@ -67,20 +67,25 @@ struct MotorCurve {
   std::vector<double> slope_w_per_n_;  // dP/dT at each node, from finalize()
 };
 
-/// Folder of the motor files shipped with the source tree (physics/motors), fixed at build time.
-std::filesystem::path default_motor_dir();
+/// Names of the motor files compiled into the binary (physics/motors/*.yaml), sorted.
+std::vector<std::string> available_motor_names();
+/// Names (file stems) of the *.yaml motor files in `dir`, sorted. A folder that does not
+/// exist or cannot be read is an error (std::runtime_error), never an empty list.
+std::vector<std::string> available_motor_names(const std::filesystem::path& dir);
 
-/// Names (file stems) of the *.yaml motor files in `dir`, sorted.
-std::vector<std::string> available_motor_names(
-    const std::filesystem::path& dir = default_motor_dir());
-
-/// Reads a motor file (YAML: name, source, optional paper_fit, table of {thrust_n, power_w}).
+/// Parses a motor file's text (YAML: name, source, optional paper_fit, table of {thrust_n,
+/// power_w}); `where` names it in errors, `stem` is the name when the file gives none.
 /// Throws std::runtime_error naming the file and the problem.
+MotorCurve parse_motor_curve(const std::string& text, const std::string& where,
+                             const std::string& stem);
+/// Reads a motor file. Throws std::runtime_error naming the file and the problem.
 MotorCurve load_motor_curve(const std::filesystem::path& path);
 
-/// Reads `<dir>/<name>.yaml`. Unknown name: std::runtime_error listing the available names.
-MotorCurve load_motor_curve_by_name(const std::string& name,
-                                    const std::filesystem::path& dir = default_motor_dir());
+/// The compiled-in motor `name`. Unknown name: std::runtime_error listing the available names.
+MotorCurve load_motor_curve_by_name(const std::string& name);
+/// Reads `<dir>/<name>.yaml` from a folder named explicitly; a missing folder or file is an
+/// error listing what the folder holds.
+MotorCurve load_motor_curve_by_name(const std::string& name, const std::filesystem::path& dir);
 
 /// First-order thrust lag of one rotor, dT/dt = (T_cmd - T) / tau, with the command clamped to
 /// [0, max_thrust_n]. Discretised exactly for a command held over the step, so the step response

@@ -38,16 +38,21 @@ struct VehicleFile {
   std::optional<ZengVehicleParams> zeng;  ///< as stated by the source, if it states them
 };
 
-/// Folder of the vehicle files shipped with the source tree, fixed at build time.
-std::filesystem::path default_vehicle_dir();
-/// Names (file stems) of the vehicle files in `dir`, sorted.
-std::vector<std::string> available_vehicle_names(
-    const std::filesystem::path& dir = default_vehicle_dir());
+/// Names of the vehicle files compiled into the binary (physics/vehicles/*.yaml), sorted.
+std::vector<std::string> available_vehicle_names();
+/// Names (file stems) of the vehicle files in `dir`, sorted; a folder that cannot be read is an
+/// error (std::runtime_error).
+std::vector<std::string> available_vehicle_names(const std::filesystem::path& dir);
+/// Parses a vehicle file's text; `where` names it in errors, `stem` is the default name.
+/// Throws std::runtime_error naming the file, the key and the problem.
+VehicleFile parse_vehicle_file(const std::string& text, const std::string& where,
+                               const std::string& stem);
 /// Reads a vehicle file. Throws std::runtime_error naming the file, the key and the problem.
 VehicleFile load_vehicle_file(const std::filesystem::path& path);
-/// Reads `<dir>/<name>.yaml`; unknown name: std::runtime_error listing the available ones.
-VehicleFile load_vehicle_by_name(const std::string& name,
-                                 const std::filesystem::path& dir = default_vehicle_dir());
+/// The compiled-in vehicle `name`; unknown name: std::runtime_error listing the available ones.
+VehicleFile load_vehicle_by_name(const std::string& name);
+/// Reads `<dir>/<name>.yaml` from a folder named explicitly; missing folder or file: an error.
+VehicleFile load_vehicle_by_name(const std::string& name, const std::filesystem::path& dir);
 
 /// Static (hover, still air) operating point of one rotor of a vehicle model carrying
 /// thrust_n at bus voltage v_bus_v.
