@@ -8,6 +8,8 @@ add_library(skyrelay_cosim
   src/log.cpp
   src/replay.cpp
   src/sweep.cpp
+  src/sweep_spec.cpp
+  src/sweep_h5.cpp
   src/sweep_dir.cpp
   src/sweep_slurm.cpp
   src/sweep_journal.cpp

@@ -12,6 +12,15 @@
 
 namespace skyrelay::cosim::detail {
 
+inline std::string join(const std::vector<std::string>& v, const char* sep) {
+  std::string out;
+  for (const auto& x : v) {
+    if (!out.empty()) out += sep;
+    out += x;
+  }
+  return out;
+}
+
 /// Writes `text` to `file` through an exclusively created temporary file in the same
 /// folder, then renames it into place: a reader sees the old or the new file, never a
 /// half one, and a planted link at `file` is replaced, never followed. Throws SweepError.

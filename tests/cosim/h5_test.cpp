@@ -32,7 +32,10 @@ const std::string& python_with_h5py() {
 }
 
 std::string quoted(const fs::path& p) {
-  return "'" + p.string() + "'";
+  std::string s = "'";  // appended, not "'" + ...: GCC 12 warns falsely (-Wrestrict) on that
+  s += p.string();
+  s += '\'';
+  return s;
 }
 
 // A fresh folder per test (ctest runs each test in its own process, hence the pid).

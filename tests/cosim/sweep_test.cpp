@@ -549,6 +549,46 @@ TEST(SweepStats, SampleStatsAndTQuantile) {
   EXPECT_TRUE(std::isnan(one.ci_low));
 }
 
+TEST(SweepStats, AggregationIsPureAndFollowsTheStatisticsRules) {
+  TempDir dir("aggregate");
+  // 2 grid points x 4 layouts of made-up results: no planning, no file.
+  const SweepSpec s = tiny(dir.path(), "monte_carlo: 4\ngrid:\n  payload.antennas: [2, 12]\n");
+  std::vector<InstanceResult> results(8);
+  std::vector<char> done(8, 1);
+  const double bits[8] = {4e6, 0.0, 2e6, 6e6, 1e6, 1e6, 1e6, 1e6};
+  for (std::size_t i = 0; i < 8; ++i) {
+    results[i].grid_index = static_cast<std::int32_t>(i / 4);
+    results[i].mc_index = static_cast<std::int32_t>(i % 4);
+    results[i].r_min_bits = bits[i];
+    results[i].slots = 10;
+    results[i].energy_j = 100.0 * static_cast<double>(i);
+  }
+  results[2].status = InstanceStatus::plan_error;  // counts as 0 delivered
+  results[3].status = InstanceStatus::failed;      // left out of r_min
+  done[7] = 0;                                     // not finished
+  const SweepAggregate a = aggregate_sweep(s, results, done);
+  ASSERT_EQ(a.points.size(), 2u);
+  EXPECT_EQ(a.n_done, 7u);
+  const GridPointStats& p0 = a.points[0];
+  EXPECT_EQ(p0.n_done, 4u);
+  EXPECT_EQ(p0.n_ok, 2u);
+  EXPECT_EQ(p0.n_infeasible, 1u);
+  EXPECT_EQ(p0.n_failed, 1u);
+  EXPECT_DOUBLE_EQ(p0.r_min_bits.mean, (4e6 + 0.0 + 0.0) / 3.0);  // ok + infeasible as 0
+  EXPECT_DOUBLE_EQ(p0.outage_fraction, 3.0 / 4.0);                // zero, infeasible, failed
+  EXPECT_DOUBLE_EQ(p0.energy_j_mean, (0.0 + 100.0) / 2.0);        // ok instances only
+  const GridPointStats& p1 = a.points[1];
+  EXPECT_EQ(p1.n_done, 3u);
+  EXPECT_DOUBLE_EQ(p1.r_min_bits.mean, 1e6);
+  EXPECT_EQ(p1.r_min_bits.std, 0.0);
+  EXPECT_EQ(p1.outage_fraction, 0.0);
+  EXPECT_EQ(a.instances.status[7], -1);
+  EXPECT_TRUE(std::isnan(a.instances.r_min_bits[7]));
+  EXPECT_EQ(a.instances.seed[5], derive_seed(s.seed, 1));
+  EXPECT_THROW((void)aggregate_sweep(s, std::vector<InstanceResult>(3), std::vector<char>(3)),
+               SweepError);
+}
+
 TEST(SweepStats, GridPointStatisticsMatchHandComputation) {
   TempDir dir("stats");
   // RIS at -84 dBm is in outage for almost every layout (the paper's closing remark);

@@ -328,8 +328,41 @@ int sweep_shard_layout(const std::filesystem::path& dir);
 /// What a sweep folder holds and how far it got. `shard_count` > 0 picks the layout.
 SweepStatus sweep_status(const std::filesystem::path& dir, int shard_count = 0);
 
-/// Writes sweep.h5 from results indexed g * M + m (entries with a negative grid_index are
-/// not done). Atomic. Throws H5Error.
+/// The per-instance columns of sweep.h5 (/instances), I = G * M entries each, and the
+/// record extras (empty when not recorded).
+struct InstanceColumns {
+  std::vector<std::int32_t> grid_index, mc_index, status, slots, done;
+  std::vector<std::uint64_t> seed;
+  std::vector<std::string> reason;
+  std::vector<double> r_min_bits, energy_j, wall_time_s, flown_r_min_bits, flown_energy_j,
+      energy_error_j, energy_error_rel;
+  std::vector<double> gn_bits;        ///< I x k_max, NaN-padded
+  std::vector<double> gn_position_m;  ///< I x k_max x 2, NaN-padded
+  std::vector<std::int32_t> trajectory_offset, trajectory_served_gn;
+  std::vector<double> trajectory_position_m;
+};
+/// The statistics of one grid point over its Monte Carlo instances (/stats; rules in the
+/// header comment above).
+struct GridPointStats {
+  std::size_t n_done = 0, n_ok = 0, n_infeasible = 0, n_failed = 0;
+  double outage_fraction = kNaN;
+  SampleStats r_min_bits, flown_r_min_bits;
+  double slots_mean = kNaN, energy_j_mean = kNaN, wall_time_s_mean = kNaN;
+  double energy_error_rel_mean = kNaN, energy_error_rel_max_abs = kNaN;
+};
+struct SweepAggregate {
+  InstanceColumns instances;
+  std::vector<GridPointStats> points;  ///< G, row-major over the axes
+  std::size_t n_done = 0, k_max = 0;
+};
+/// Everything sweep.h5 holds, computed from results indexed g * M + m (`done` flags which
+/// finished). Pure: no file is touched.
+SweepAggregate aggregate_sweep(const SweepSpec& spec, const std::vector<InstanceResult>& results,
+                               const std::vector<char>& done);
+/// Writes sweep.h5 from an aggregate, atomically. Throws H5Error.
+void write_sweep_h5(const std::filesystem::path& file, const SweepSpec& spec,
+                    const SweepAggregate& aggregate);
+/// aggregate_sweep, then write_sweep_h5.
 void write_sweep_h5(const std::filesystem::path& file, const SweepSpec& spec,
                     const std::vector<InstanceResult>& results, const std::vector<char>& done);
 
