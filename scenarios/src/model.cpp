@@ -116,6 +116,8 @@ planner::PlannerOptions planner_options(const Scenario& s) {
   o.milp.time_limit_s = s.planner.milp_time_limit_s;
   o.milp.relative_gap = s.planner.milp_relative_gap;
   o.milp.max_nodes = s.planner.milp_max_nodes;
+  o.sca.rate_bound = s.planner.sca.rate_bound;
+  o.sca.relay_power = s.planner.sca.relay_power;
   return o;
 }
 

@@ -267,6 +267,17 @@ inline const std::vector<Row>& schema() {
                        "Algorithm 1's initial trajectory (tour: visit every GN; best: the best of all)"));
     t.push_back(choice(SKYRELAY_FIELD(planner.n_search), {"fast", "exhaustive"},
                        "search over N in [N_min, N_max]: golden section + local, or every N"));
+    t.push_back(choice<planner::RateBound>(
+        SKYRELAY_FIELD(planner.sca.rate_bound),
+        {{"exact", planner::RateBound::exact}, {"high_snr", planner::RateBound::high_snr}},
+        "rate bound Algorithm 1's SCA step maximises: exact (tangent of log2(1 + gamma), a "
+        "global under-estimator) or high_snr (the paper's log2(gamma) of PQ.4)"));
+    t.push_back(choice<planner::RelayPowerBound>(
+        SKYRELAY_FIELD(planner.sca.relay_power),
+        {{"tracking", planner::RelayPowerBound::tracking},
+         {"fixed", planner::RelayPowerBound::fixed}},
+        "FDR relay power in the SCA step: tracking (follows the move, keeps the hops "
+        "balanced) or fixed (at the iterate's Remark 1 value, as in the paper's PQ.4-FDR)"));
     t.push_back(real(SKYRELAY_FIELD(planner.milp_time_limit_s), positive(),
                      "wall-clock safety limit of each MILP schedule solve (CBC), s; results "
                      "stopped by it depend on the machine's load"));

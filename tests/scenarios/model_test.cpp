@@ -53,6 +53,17 @@ TEST(ScenarioModel, ZengPowerModelUsesTheScenariosWeightAndAir) {
                    planner::zeng_power_w(p.zeng, 0.0) + 12 * 1.5);
 }
 
+TEST(ScenarioModel, ScaKeysReachThePlannersOptions) {
+  const Scenario d = load_default_scenario();
+  EXPECT_EQ(planner_options(d).sca.rate_bound, planner::RateBound::exact);
+  EXPECT_EQ(planner_options(d).sca.relay_power, planner::RelayPowerBound::tracking);
+  const Scenario s = load_default_scenario(
+      {"planner.sca.rate_bound=high_snr", "planner.sca.relay_power=fixed"});
+  EXPECT_EQ(planner_options(s).sca.rate_bound, planner::RateBound::high_snr);
+  EXPECT_EQ(planner_options(s).sca.relay_power, planner::RelayPowerBound::fixed);
+  EXPECT_THROW((void)load_default_scenario({"planner.sca.relay_power=tracked"}), ScenarioError);
+}
+
 TEST(ScenarioModel, KinematicPowerModelMaps) {
   Scenario s = fdr_scenario();
   s.planner.power_model = "kinematic";

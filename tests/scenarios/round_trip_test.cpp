@@ -80,6 +80,8 @@ std::vector<std::string> differing_fields(const Scenario& a, const Scenario& b) 
   SKYRELAY_COMPARE(planner.milp_time_limit_s);
   SKYRELAY_COMPARE(planner.milp_relative_gap);
   SKYRELAY_COMPARE(planner.milp_max_nodes);
+  SKYRELAY_COMPARE(planner.sca.rate_bound);
+  SKYRELAY_COMPARE(planner.sca.relay_power);
   SKYRELAY_COMPARE(physics.controller_rate_hz);
   SKYRELAY_COMPARE(physics.motor_time_constant_s);
   SKYRELAY_COMPARE(physics.yaw_moment_coefficient_m);
@@ -113,7 +115,7 @@ std::vector<std::string> differing_fields(const Scenario& a, const Scenario& b) 
   return out;
 }
 
-constexpr std::size_t kFieldCount = 90;
+constexpr std::size_t kFieldCount = 92;
 
 void expect_same(const Scenario& a, const Scenario& b) {
   const auto differ = differing_fields(a, b);
@@ -191,6 +193,8 @@ Scenario every_field_changed() {
   s.planner.milp_time_limit_s = 2.5;
   s.planner.milp_relative_gap = 0.01;
   s.planner.milp_max_nodes = 7;
+  s.planner.sca.rate_bound = planner::RateBound::high_snr;
+  s.planner.sca.relay_power = planner::RelayPowerBound::fixed;
   s.physics.controller_rate_hz = 250.0;
   s.physics.motor_time_constant_s = 0.03;
   s.physics.yaw_moment_coefficient_m = 0.02;
@@ -319,6 +323,7 @@ TEST(ScenarioRoundTrip, ToYamlWritesEveryKeyInNestedSections) {
                                          "planner.milp_time_limit_s",
                                          "planner.milp_relative_gap",
                                          "planner.milp_max_nodes",
+                                         "planner.sca",
                                          "physics.controller_rate_hz",
                                          "physics.motor_time_constant_s",
                                          "physics.yaw_moment_coefficient_m",

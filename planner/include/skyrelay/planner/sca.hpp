@@ -4,13 +4,15 @@
 //
 // Each step replaces the rate of every served slot by a concave under-estimator that
 // is tight at the current trajectory (C8: tangent of the convex function
-// log2(1 + A / d^2) in d^2 for the FDR hops with P_u fixed at the current iterate's
-// Remark 1 value, or of log2(1 + A_R / (d1^2 d2^2)^{n_p/2}) in (ln d1^2, ln d2^2) with
-// ln d^2 bounded above by its tangent for the RIS), keeps C1 (closure at the BS),
-// C2 (v <= v_max), C3/C4 (energy, eq. (14) with planner.power_model's thrust: eq. (20)
-// speed weight, the kinematic thrust or Zeng's eq. (12); relay power at its bound P_max),
-// C6 (area box), C7 (SNR threshold, convex with P_u fixed) and
-// maximises the minimum per-GN bound. The step is then checked on the true models;
+// log2(1 + A / d^2) in d^2 for the FDR hops, or of log2(1 + A_R / (d1^2 d2^2)^{n_p/2}) in
+// (ln d1^2, ln d2^2) with ln d^2 bounded above by its tangent for the RIS), keeps C1
+// (closure at the BS), C2 (v <= v_max), C3/C4 (energy, eq. (14) with planner.power_model's
+// thrust: eq. (20) speed weight, the kinematic thrust or Zeng's eq. (12), and the relay
+// power the FDR slots draw), C6 (area box), C7 (SNR threshold) and maximises the minimum
+// per-GN bound. The FDR relay power P_u follows planner.sca.relay_power: by default
+// (tracking) it moves with the trajectory so the two hops stay balanced, with a convex row
+// keeping it <= P_max; `fixed` holds it at the iterate's Remark 1 value, as the paper's
+// PQ.4-FDR does (ScaOptions in plan.hpp). The step is then checked on the true models;
 // it is accepted only if it is feasible and does not lower the true r_min (it is
 // shortened by halving otherwise), so r_min never decreases along the SCA.
 

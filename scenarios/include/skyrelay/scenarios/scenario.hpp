@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "skyrelay/physics/power_source.hpp"
+#include "skyrelay/planner/plan.hpp"
 
 #include "skyrelay/common/thrust_power_fit.hpp"
 
@@ -107,6 +108,12 @@ struct Scenario {
     double milp_time_limit_s = 10.0;  ///< CBC wall-clock safety limit per PA.2 solve
     double milp_relative_gap = 1e-3;  ///< CBC relative gap
     int milp_max_nodes = 20;          ///< CBC node limit (0: none); reproducible, unlike time
+    /// Algorithm 1's SCA step (planner::ScaOptions): the rate bound maximised and how the FDR
+    /// relay power moves with the trajectory.
+    struct Sca {
+      planner::RateBound rate_bound = planner::RateBound::exact;
+      planner::RelayPowerBound relay_power = planner::RelayPowerBound::tracking;
+    } sca;
   } planner;
 
   struct Physics {
