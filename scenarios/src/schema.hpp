@@ -130,7 +130,9 @@ inline Row positions_row() {
     if (n.size() == 0) throw ValueError{"", "expected at least 1 [x, y] position, got []"};
     std::vector<Eigen::Vector2d> positions;
     for (std::size_t i = 0; i < n.size(); ++i) {
-      const std::string suffix = "[" + std::to_string(i) + "]";
+      std::string suffix = "[";  // appended: GCC 12 warns falsely (-Wrestrict) on "[" + ...
+      suffix += std::to_string(i);
+      suffix += ']';
       positions.push_back(read_point<2>(n[i], "[x, y] (2 numbers)", suffix));
       lines[suffix] = line_of(n[i]);
     }
