@@ -165,6 +165,46 @@ void write_run_log(const std::filesystem::path& file, const RunRecord& r) {
   w.write("/radio/gn_bits", to_vector(r.flown_gn_bits),
           fixed({k}, "bit", "bits delivered in the flight, integrated every step"));
   w.attr("/radio", "r_min_bits", r.flown_r_min_bits);
+  if (r.radio_v2) {
+    const bool ris = r.payload == "ris";
+    w.write("/radio/theta_in_rad", tr.theta_in_rad,
+            series(t, 0, "rad",
+                   ris ? "incidence angle: GN from the panel normal, panel frame, NaN = idle"
+                       : "GN from the antenna boresight, NaN = idle"));
+    w.write("/radio/theta_out_rad", tr.theta_out_rad,
+            series(t, 0, "rad",
+                   ris ? "reflection angle: BS from the panel normal, panel frame, NaN = idle"
+                       : "BS from the antenna boresight, NaN = idle"));
+    w.write("/radio/gain_in", tr.gain_in,
+            series(t, 0, "1", ris ? "element pattern cos^q(theta_in)" : "antenna gain towards GN"));
+    w.write("/radio/gain_out", tr.gain_out,
+            series(t, 0, "1", ris ? "element pattern cos^q(theta_out)" : "antenna gain towards BS"));
+    w.write("/radio/array_factor", tr.array_factor,
+            series(t, 0, "1", "RIS |AF|^2 / M^2 of the phases aligned for the slot (1 = aligned)"));
+    w.write("/radio/hop1_gain", tr.hop1_gain, series(t, 0, "1", "GN -> UAV channel power gain"));
+    w.write("/radio/hop2_gain", tr.hop2_gain, series(t, 0, "1", "UAV -> BS channel power gain"));
+    std::vector<double> planned_db(n), flown_db(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool idle = plan.served_gn[i] < 0;
+      planned_db[i] = idle ? std::nan("") : linear_to_db(plan.slot_snr[i]);
+      flown_db[i] = idle ? std::nan("") : linear_to_db(r.slot_snr_flown[i]);
+    }
+    w.write("/radio/slot_snr_planned_db", planned_db,
+            fixed({n}, "dB", "served GN's SNR the plan priced, NaN = idle"));
+    w.write("/radio/slot_snr_flown_db", flown_db,
+            fixed({n}, "dB", "served GN's SNR averaged (linear) over the slot's flown steps"));
+    w.write("/radio/slot_bits_planned", [&] {
+      std::vector<double> b(n);
+      for (std::size_t i = 0; i < n; ++i) b[i] = plan.slot_rate_bps[i] * plan.slot_s;
+      return b;
+    }(), fixed({n}, "bit", "bits the plan expects in slot n"));
+    w.write("/radio/slot_bits_flown", r.slot_bits_flown,
+            fixed({n}, "bit", "bits delivered while flying slot n"));
+    w.attr("/radio", "attitude_aware", static_cast<std::int64_t>(r.attitude_aware ? 1 : 0));
+    w.attr("/radio", "channel", r.channel);
+    w.attr("/radio", "phase_tracking", r.phase_tracking);
+    w.attr("/radio", "channel_seed", static_cast<std::int64_t>(r.channel_seed));
+  }
   w.commit();
 }
 

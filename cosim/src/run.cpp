@@ -9,7 +9,9 @@
 
 #include "skyrelay/common/units.hpp"
 #include "skyrelay/cosim/flight.hpp"
+#include "skyrelay/common/rng.hpp"
 #include "skyrelay/radio/link.hpp"
+#include "skyrelay/radio/oriented.hpp"
 #include "skyrelay/scenarios/model.hpp"
 #include "skyrelay/scenarios/physics_model.hpp"
 
@@ -68,6 +70,17 @@ void record(Trace& tr, const FlightSample& f, int served, const radio::LinkSampl
   tr.state_of_charge.push_back(f.state_of_charge);
 }
 
+void record_v2(Trace& tr, const radio::OrientedDetail* d) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  tr.theta_in_rad.push_back(d ? d->theta_in_rad : nan);
+  tr.theta_out_rad.push_back(d ? d->theta_out_rad : nan);
+  tr.gain_in.push_back(d ? d->gain_in : nan);
+  tr.gain_out.push_back(d ? d->gain_out : nan);
+  tr.array_factor.push_back(d ? d->array_factor : nan);
+  tr.hop1_gain.push_back(d ? d->hops.hop1 : nan);
+  tr.hop2_gain.push_back(d ? d->hops.hop2 : nan);
+}
+
 }  // namespace
 
 RunRecord run(const scenarios::Scenario& s) {
@@ -120,6 +133,23 @@ RunRecord fly_plan(const scenarios::Scenario& s, planner::Plan plan) {
   if (r.rigid_body && s.physics.power == scenarios::PowerSource::bemt) {
     r.vehicle = scenarios::vehicle_name(s);
   }
+  // Radio v2: links from the flown pose (radio/oriented.hpp); off, the paper's link as before.
+  const radio::OrientedModel oriented = scenarios::oriented_model(s);
+  r.radio_v2 = oriented.attitude_aware || oriented.channel != radio::Channel::free_space;
+  r.attitude_aware = oriented.attitude_aware;
+  r.channel = std::string(radio::name_of(radio::kChannelNames, oriented.channel));
+  r.phase_tracking =
+      std::string(radio::name_of(radio::kPhaseTrackingNames, oriented.ris.phase_tracking));
+  r.channel_seed = derive_seed(s.seed, 2);
+  Rng channel_rng(r.channel_seed);
+  radio::HopGains hops;
+  int hops_slot = -1;
+  std::vector<long> slot_steps;
+  if (r.radio_v2) {
+    r.slot_snr_flown.assign(n_slots, 0.0);
+    r.slot_bits_flown.assign(n_slots, 0.0);
+    slot_steps.assign(n_slots, 0);
+  }
   long i = 0;
   for (; i < total_steps; ++i) {
     const FlightSample& f = engine->state();
@@ -127,13 +157,33 @@ RunRecord fly_plan(const scenarios::Scenario& s, planner::Plan plan) {
     const int slot = engine->slot_at(f.t_s + 0.5 * dt);
     const int served = slot >= 0 ? r.plan.served_gn[static_cast<std::size_t>(slot)] : -1;
     radio::LinkSample link;
-    if (served >= 0) {
+    radio::OrientedDetail detail;
+    if (served >= 0 && !r.radio_v2) {
       link = radio::evaluate(problem.link, problem.gn_world_m[static_cast<std::size_t>(served)],
                              f.p_world_m, problem.bs_world_m);
       r.flown_gn_bits[served] += link.rate_bps * dt;
+    } else if (served >= 0) {
+      const auto n = static_cast<std::size_t>(slot);
+      const Eigen::Vector3d& p_gn = problem.gn_world_m[static_cast<std::size_t>(served)];
+      if (slot != hops_slot) {  // block fading: one draw per slot, at its first step
+        hops = radio::draw_hop_gains(oriented, p_gn, f.p_world_m, problem.bs_world_m,
+                                     channel_rng);
+        hops_slot = slot;
+      }
+      const radio::Pose flown{f.p_world_m, f.q_world_body.toRotationMatrix()};
+      // The phases of slot n were set for its GN and the BS at the plan's pose: q[n], level
+      // (or at the steady tilt, planner.attitude_aware).
+      const radio::Pose nominal = planner::nominal_pose(problem, r.plan.position_m, n);
+      link = radio::evaluate_oriented(problem.link, oriented, p_gn, flown, problem.bs_world_m,
+                                      nominal, hops, &detail);
+      r.flown_gn_bits[served] += link.rate_bps * dt;
+      r.slot_snr_flown[n] += link.snr;
+      r.slot_bits_flown[n] += link.rate_bps * dt;
+      ++slot_steps[n];
     }
     if (i % decimation == 0) {
       record(r.trace, f, served, served >= 0 ? &link : nullptr);
+      if (r.radio_v2) record_v2(r.trace, served >= 0 ? &detail : nullptr);
     }
     const double energy_before_j = f.energy_j;
     engine->set_external_power_w(relay_factor * link.relay_power_w);
@@ -154,6 +204,12 @@ RunRecord fly_plan(const scenarios::Scenario& s, planner::Plan plan) {
   r.outcome_time_s = end.outcome_time_s;
   // Final state at touch-down (or where the flight ended), so the log ends there.
   record(r.trace, end, -1, nullptr);
+  if (r.radio_v2) {
+    record_v2(r.trace, nullptr);
+    for (std::size_t n = 0; n < n_slots; ++n) {
+      r.slot_snr_flown[n] = slot_steps[n] > 0 ? r.slot_snr_flown[n] / slot_steps[n] : 0.0;
+    }
+  }
   r.steps = i;
   r.flight_time_s = end.t_s;
   r.flown_energy_j = end.energy_j;
@@ -183,6 +239,12 @@ std::string summary_text(const RunRecord& r) {
   o << std::setprecision(3);
   o << "r_min flown      " << r.flown_r_min_bits / 1e6 << " Mbit (" << r.engine << " flight, "
     << r.steps << " steps)\n";
+  if (r.radio_v2) {
+    o << "radio            " << (r.attitude_aware ? "links from the flown pose" : "ideal orientation")
+      << ", " << r.channel;
+    if (r.attitude_aware && r.payload == "ris") o << ", RIS phases per " << r.phase_tracking;
+    o << "\n";
+  }
   if (!p.outage_gns.empty()) {
     o << "outage           GN";
     for (int k : p.outage_gns) o << " " << k;

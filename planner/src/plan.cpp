@@ -52,6 +52,44 @@ std::string to_string(NSearch s) {
   return s == NSearch::fast ? "fast" : "exhaustive";
 }
 
+Eigen::Matrix3d steady_R_world_body(const SteadyTilt& tilt, const Eigen::Vector3d& v_world_mps) {
+  const Eigen::Vector3d v_rel = v_world_mps - tilt.wind_world_mps;
+  const Eigen::Vector3d drag_n =
+      -0.5 * tilt.air_density_kgpm3 * tilt.drag_area_m2 * v_rel.norm() * v_rel;
+  const Eigen::Vector3d thrust = tilt.mass_kg * tilt.gravity_mps2 * Eigen::Vector3d::UnitZ() -
+                                 drag_n;
+  const Eigen::Vector3d z = thrust.normalized();
+  // Yaw 0: body x in the plane of world x and z_body.
+  const Eigen::Vector3d y = z.cross(Eigen::Vector3d::UnitX()).normalized();
+  const Eigen::Vector3d x = y.cross(z);
+  Eigen::Matrix3d r;
+  r.col(0) = x;
+  r.col(1) = y;
+  r.col(2) = z;
+  return r;
+}
+
+radio::Pose nominal_pose(const Problem& problem, const std::vector<Eigen::Vector3d>& q_world_m,
+                         std::size_t n) {
+  radio::Pose pose{q_world_m[n], Eigen::Matrix3d::Identity()};
+  if (problem.tilt.enabled) {
+    const Eigen::Vector3d& from = q_world_m[n == 0 ? q_world_m.size() - 1 : n - 1];
+    pose.R_world_body =
+        steady_R_world_body(problem.tilt, (q_world_m[n] - from) / problem.power.slot_s);
+  }
+  return pose;
+}
+
+radio::LinkSample planned_link(const Problem& problem, std::size_t k,
+                               const std::vector<Eigen::Vector3d>& q_world_m, std::size_t n) {
+  if (!problem.tilt.enabled) {
+    return radio::evaluate(problem.link, problem.gn_world_m[k], q_world_m[n], problem.bs_world_m);
+  }
+  const radio::Pose pose = nominal_pose(problem, q_world_m, n);
+  return radio::evaluate_oriented(problem.link, problem.oriented, problem.gn_world_m[k], pose,
+                                  problem.bs_world_m, pose, radio::HopGains{});
+}
+
 void link_tables(const Problem& problem, const std::vector<Eigen::Vector3d>& q_world_m,
                  Eigen::MatrixXd& rate_bps, Eigen::MatrixXd& relay_power_w, Eigen::MatrixXd* snr) {
   const auto k_count = static_cast<Eigen::Index>(problem.gn_world_m.size());
@@ -60,18 +98,21 @@ void link_tables(const Problem& problem, const std::vector<Eigen::Vector3d>& q_w
   relay_power_w.resize(k_count, n_count);
   if (snr) snr->resize(k_count, n_count);
   for (Eigen::Index n = 0; n < n_count; ++n) {
-    // A waypoint equal to the previous one (hovering, holds) has the same links: copy them.
+    // A waypoint equal to the previous one (hovering, holds) has the same links: copy them
+    // (with the steady tilt, only if the slot before was a hover too).
     if (n > 0 &&
-        q_world_m[static_cast<std::size_t>(n)] == q_world_m[static_cast<std::size_t>(n - 1)]) {
+        q_world_m[static_cast<std::size_t>(n)] == q_world_m[static_cast<std::size_t>(n - 1)] &&
+        (!problem.tilt.enabled ||
+         q_world_m[static_cast<std::size_t>(n - 1)] ==
+             q_world_m[n == 1 ? q_world_m.size() - 1 : static_cast<std::size_t>(n - 2)])) {
       rate_bps.col(n) = rate_bps.col(n - 1);
       relay_power_w.col(n) = relay_power_w.col(n - 1);
       if (snr) snr->col(n) = snr->col(n - 1);
       continue;
     }
     for (Eigen::Index k = 0; k < k_count; ++k) {
-      const radio::LinkSample s =
-          radio::evaluate(problem.link, problem.gn_world_m[static_cast<std::size_t>(k)],
-                          q_world_m[static_cast<std::size_t>(n)], problem.bs_world_m);
+      const radio::LinkSample s = planned_link(problem, static_cast<std::size_t>(k), q_world_m,
+                                               static_cast<std::size_t>(n));
       rate_bps(k, n) = s.rate_bps;
       relay_power_w(k, n) = s.relay_power_w;
       if (snr) (*snr)(k, n) = s.snr;
@@ -101,9 +142,9 @@ void evaluate_plan(const Problem& problem, Plan& plan) {
     const int k = plan.served_gn[n];
     if (k >= 0) {
       // Same GN from the same waypoint as the previous slot (hovering): same link.
-      if (k != last_k || n == 0 || plan.position_m[n] != plan.position_m[n - 1]) {
-        s = radio::evaluate(problem.link, problem.gn_world_m[static_cast<std::size_t>(k)],
-                            plan.position_m[n], problem.bs_world_m);
+      if (k != last_k || n == 0 || plan.position_m[n] != plan.position_m[n - 1] ||
+          problem.tilt.enabled) {
+        s = planned_link(problem, static_cast<std::size_t>(k), plan.position_m, n);
       }
       plan.slot_relay_power_w[n] = s.relay_power_w;
       plan.slot_snr[n] = s.snr;

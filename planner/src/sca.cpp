@@ -571,9 +571,8 @@ double true_r_min_bits(const Problem& problem, const std::vector<Eigen::Vector3d
   for (std::size_t n = 0; n < q_world_m.size(); ++n) {
     const int k = served_gn[n];
     if (k < 0) continue;
-    bits[k] += radio::evaluate(problem.link, problem.gn_world_m[static_cast<std::size_t>(k)],
-                               q_world_m[n], problem.bs_world_m)
-                   .rate_bps *
+    // The plan's priced link (with planner.attitude_aware, at the steady tilt).
+    bits[k] += planned_link(problem, static_cast<std::size_t>(k), q_world_m, n).rate_bps *
                problem.power.slot_s;
   }
   return k_count > 0 ? bits.minCoeff() : 0.0;

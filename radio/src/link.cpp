@@ -22,23 +22,27 @@ double ris_snr(const LinkParams& p, const RisParams& ris, double d1_m, double d2
   return gamma_t * p.gain_tx * p.gain_rx * path_gain(p, d1_m) * path_gain(p, d2_m) * m * m;
 }
 
-double fdr_gamma1(const LinkParams& p, const FdrParams& fdr, double d1_m, double relay_power_w) {
+double fdr_gamma1(const LinkParams& p, const FdrParams& fdr, double d1_m, double relay_power_w,
+                  double rx_pattern_gain) {
   const double interference_w = fdr.antennas_tx * p.gain_rx * relay_power_w * fdr.sic;
-  return p.gn_tx_power_w * path_gain(p, d1_m) * p.gain_tx * fdr.antennas_rx /
+  return p.gn_tx_power_w * path_gain(p, d1_m) * p.gain_tx * fdr.antennas_rx * rx_pattern_gain /
          (interference_w + p.noise_power_w);
 }
 
-double fdr_gamma2(const LinkParams& p, const FdrParams& fdr, double d2_m, double relay_power_w) {
-  return fdr.antennas_tx * p.gain_rx * relay_power_w * path_gain(p, d2_m) / p.noise_power_w;
+double fdr_gamma2(const LinkParams& p, const FdrParams& fdr, double d2_m, double relay_power_w,
+                  double tx_pattern_gain) {
+  return fdr.antennas_tx * p.gain_rx * relay_power_w * path_gain(p, d2_m) * tx_pattern_gain /
+         p.noise_power_w;
 }
 
 double fdr_optimal_relay_power_w(const LinkParams& p, const FdrParams& fdr, double d1_m,
-                                 double d2_m) {
+                                 double d2_m, double rx_pattern_gain,
+                                 double tx_pattern_gain) {
   // gamma_1 = gamma_2 with x = A_t G_r P_u, l1, l2 the hop gains, s = sigma^2:
   //   P_t l1 G_t A_r / (omega x + s) = x l2 / s
   //   => a x^2 + b x - c = 0, a = omega l2, b = s l2, c = P_t l1 G_t A_r s.
-  const double l1 = path_gain(p, d1_m);
-  const double l2 = path_gain(p, d2_m);
+  const double l1 = path_gain(p, d1_m) * rx_pattern_gain;
+  const double l2 = path_gain(p, d2_m) * tx_pattern_gain;
   const double s = p.noise_power_w;
   const double a = fdr.sic * l2;
   const double b = s * l2;

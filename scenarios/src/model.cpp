@@ -1,8 +1,10 @@
 #include "skyrelay/scenarios/model.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "skyrelay/common/units.hpp"
+#include "skyrelay/scenarios/physics_model.hpp"
 
 namespace skyrelay::scenarios {
 
@@ -24,6 +26,37 @@ radio::LinkModel link_model(const Scenario& s) {
   m.fdr.antennas_rx = s.payload.antennas - m.fdr.antennas_tx;
   m.fdr.relay_max_power_w = dbm_to_w(s.payload.relay_max_power_dbm);
   m.fdr.sic = db_to_linear(s.payload.sic_db);
+  return m;
+}
+
+int ris_rows(const Scenario& s) {
+  const int m = std::max(1, s.payload.elements);
+  if (s.radio.ris.rows > 0) return s.radio.ris.rows;
+  int rows = 1;
+  for (int r = 1; static_cast<long>(r) * r <= m; ++r) {
+    if (m % r == 0) rows = r;
+  }
+  return rows;
+}
+
+radio::OrientedModel oriented_model(const Scenario& s) {
+  radio::OrientedModel m;
+  m.attitude_aware = s.radio.attitude_aware;
+  m.channel = s.radio.channel;
+  const double deg = kPi / 180.0;
+  m.ris.rows = ris_rows(s);
+  m.ris.columns = std::max(1, s.payload.elements) / m.ris.rows;
+  m.ris.spacing_m = s.radio.ris.spacing_m;
+  m.ris.pattern_q = s.radio.ris.pattern_q;
+  m.ris.element_gain = db_to_linear(s.radio.ris.element_gain_db);
+  const Eigen::Vector3d& rpy = s.radio.ris.mount_rpy_deg;
+  m.ris.R_body_panel = radio::rotation_rpy(rpy.x() * deg, rpy.y() * deg, rpy.z() * deg);
+  m.ris.phase_tracking = s.radio.ris.phase_tracking;
+  m.fdr.pattern = s.radio.fdr.pattern;
+  m.fdr.pattern_q = s.radio.fdr.pattern_q;
+  m.fdr.boresight_body = s.radio.fdr.boresight_body.normalized();
+  m.a2g.environment = s.radio.a2g.environment;
+  m.a2g.rician_k = db_to_linear(s.radio.a2g.rician_k_db);
   return m;
 }
 
@@ -89,6 +122,21 @@ planner::Problem planner_problem(const Scenario& s) {
   pr.area_side_m = s.area.side_m;
   pr.link = link_model(s);
   pr.power = power_params(s);
+  pr.oriented = oriented_model(s);
+  if (s.planner.attitude_aware) {
+    // The drag the flight will see: the vehicle file's frame drag area along body x (bemt),
+    // or C_d A_UAV (table_fit); both in the mean wind of the scenario.
+    pr.tilt.enabled = true;
+    pr.tilt.mass_kg = s.uav.mass_kg + payload_weight_kg(s);
+    pr.tilt.drag_area_m2 = s.physics.power == PowerSource::bemt
+                               ? vehicle_model(s).rotorcraft.drag_area_body_m2.x()
+                               : s.uav.drag_coefficient * s.uav.frame_area_m2;
+    pr.tilt.air_density_kgpm3 = s.environment.air_density_kgpm3;
+    pr.tilt.gravity_mps2 = s.environment.gravity_mps2;
+    const double dir = s.environment.wind_direction_deg * kPi / 180.0;
+    pr.tilt.wind_world_mps =
+        s.environment.wind_speed_mps * Eigen::Vector3d(std::cos(dir), std::sin(dir), 0.0);
+  }
   return pr;
 }
 

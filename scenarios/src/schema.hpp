@@ -153,6 +153,15 @@ inline Row positions_row() {
   return r;
 }
 
+/// choice() options from one of radio's name tables (radio/oriented.hpp).
+template <class E, std::size_t N>
+std::vector<std::pair<std::string, E>> options_of(
+    const std::array<std::pair<std::string_view, E>, N>& table) {
+  std::vector<std::pair<std::string, E>> out;
+  for (const auto& [name, value] : table) out.emplace_back(std::string(name), value);
+  return out;
+}
+
 /// Every key, in file order.
 inline const std::vector<Row>& schema() {
   static const std::vector<Row> rows = [] {
@@ -248,6 +257,43 @@ inline const std::vector<Row>& schema() {
     t.push_back(real(SKYRELAY_FIELD(radio.path_loss_exponent), positive(), "n_p"));
     t.push_back(real(SKYRELAY_FIELD(radio.gn_antenna_gain_db), any_number(), "G_t, dB"));
     t.push_back(real(SKYRELAY_FIELD(radio.bs_antenna_gain_db), any_number(), "G_r, dB"));
+    t.push_back(boolean(SKYRELAY_FIELD(radio.attitude_aware),
+                        "links from the flown pose: RIS element pattern, array and phase "
+                        "alignment, FDR antenna patterns (docs/RADIO.md); false = the paper's "
+                        "ideal orientation"));
+    t.push_back(choice<radio::Channel>(
+        SKYRELAY_FIELD(radio.channel), options_of(radio::kChannelNames),
+        "hops: free_space (the paper's) or air_to_ground (Al-Hourani probabilistic line of "
+        "sight + Rician fading, drawn per slot from derive_seed(seed, 2))"));
+    t.push_back(integer(SKYRELAY_FIELD(radio.ris.rows), integer_at_least(0),
+                        "RIS element rows (panel y), a divisor of payload.elements; columns = "
+                        "M / rows; 0 = the largest divisor <= sqrt(M)"));
+    t.push_back(real(SKYRELAY_FIELD(radio.ris.spacing_m), positive(),
+                     "RIS element pitch, m (lambda/10 of Table I)"));
+    t.push_back(real(SKYRELAY_FIELD(radio.ris.pattern_q), non_negative(),
+                     "q of the RIS element power pattern cos^q(theta) (Tang et al. 2021: 3)"));
+    t.push_back(real(SKYRELAY_FIELD(radio.ris.element_gain_db), any_number(),
+                     "G_e: RIS element gain, dB; lossless cos^q: 10 log10(2 (q + 1))"));
+    t.push_back(point<3>(SKYRELAY_FIELD(radio.ris.mount_rpy_deg),
+                         "panel frame in the body frame as [roll, pitch, yaw], degrees; the "
+                         "panel faces its z axis; [180, 0, 0] faces down"));
+    t.push_back(choice<radio::PhaseTracking>(
+        SKYRELAY_FIELD(radio.ris.phase_tracking), options_of(radio::kPhaseTrackingNames),
+        "RIS phases aligned once per slot at the plan's nominal pose (the paper), or at every "
+        "step to the flown pose"));
+    t.push_back(choice<radio::AntennaPattern>(
+        SKYRELAY_FIELD(radio.fdr.pattern), options_of(radio::kAntennaPatternNames),
+        "FDR antenna power pattern, fixed in the body frame: isotropic (the paper) or cos_q "
+        "(patch-like, gain 2 (q + 1) cos^q)"));
+    t.push_back(real(SKYRELAY_FIELD(radio.fdr.pattern_q), non_negative(),
+                     "q of the FDR cos_q antenna pattern"));
+    t.push_back(point<3>(SKYRELAY_FIELD(radio.fdr.boresight_body),
+                         "FDR antenna boresight in the body frame (normalised); [0, 0, -1] = down"));
+    t.push_back(choice<radio::A2gEnvironment>(
+        SKYRELAY_FIELD(radio.a2g.environment), options_of(radio::kA2gEnvironmentNames),
+        "air_to_ground: Al-Hourani et al. (IEEE WCL 2014) environment"));
+    t.push_back(real(SKYRELAY_FIELD(radio.a2g.rician_k_db), any_number(),
+                     "air_to_ground: Rician K factor in line of sight, dB (Rayleigh out of it)"));
 
     t.push_back(choice(SKYRELAY_FIELD(planner.algorithm), planner_algorithms,
                        "trajectory: hover, a benchmark shape, or Algorithm 1"));
@@ -275,6 +321,9 @@ inline const std::vector<Row>& schema() {
     t.push_back(integer(SKYRELAY_FIELD(planner.milp_max_nodes), integer_at_least(0),
                         "branch-and-bound node limit of a MILP solve (0: none); unlike the time "
                         "limit it makes results independent of machine load"));
+    t.push_back(boolean(SKYRELAY_FIELD(planner.attitude_aware),
+                        "price the steady-flight tilt (drag in the mean wind at each slot's "
+                        "speed) in the planned links; needs radio.attitude_aware"));
 
     t.push_back(choice(SKYRELAY_FIELD(physics.engine), {"kinematic", "bullet"},
                        "kinematic playback of the plan, or Bullet rigid-body dynamics"));
@@ -362,6 +411,9 @@ inline const std::vector<std::pair<std::string, std::string>>& section_docs() {
       {"environment", "air and gravity (Table I)"},
       {"payload", "RIS or FDR (Tables I-II)"},
       {"radio", "links (Table II)"},
+      {"radio.ris", "the RIS as a planar array with a cos^q element pattern (attitude_aware)"},
+      {"radio.fdr", "the FDR's antenna pattern (attitude_aware)"},
+      {"radio.a2g", "the air_to_ground channel"},
       {"planner", "trajectory and schedule"},
       {"physics", "co-simulation"},
       {"render", "offscreen frames and video of the flight (docs/RENDER.md)"},
@@ -445,6 +497,27 @@ inline const std::vector<CrossCheck>& cross_checks() {
               {{"uav.motor", "uav.mass_kg", "payload.type"},
                "expected a motor fit with positive thrust power at the hover weight W = " +
                    format_double(w) + " kg, got c1 W^2 + c2 W + c3 = " + format_double(p) + " W"});
+        }
+        return out;
+      }},
+      {[](const Scenario& s) {
+        F out;
+        if (s.payload.type == PayloadType::ris && s.radio.ris.rows > 0 &&
+            s.payload.elements % s.radio.ris.rows != 0) {
+          out.push_back({{"radio.ris.rows", "payload.elements"},
+                         "expected a divisor of payload.elements = " +
+                             std::to_string(s.payload.elements) + " (columns = M / rows), got " +
+                             std::to_string(s.radio.ris.rows)});
+        }
+        if (!(s.radio.fdr.boresight_body.norm() > 1e-9)) {
+          out.push_back({{"radio.fdr.boresight_body"},
+                         "expected a non-zero direction, got " +
+                             point_text(s.radio.fdr.boresight_body)});
+        }
+        if (s.planner.attitude_aware && !s.radio.attitude_aware) {
+          out.push_back({{"planner.attitude_aware", "radio.attitude_aware"},
+                         "expected radio.attitude_aware = true (the planner prices the tilt in "
+                         "the attitude-aware link), got false"});
         }
         return out;
       }},

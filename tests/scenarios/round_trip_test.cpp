@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -63,6 +64,19 @@ std::vector<std::string> differing_fields(const Scenario& a, const Scenario& b) 
   SKYRELAY_COMPARE(radio.path_loss_exponent);
   SKYRELAY_COMPARE(radio.gn_antenna_gain_db);
   SKYRELAY_COMPARE(radio.bs_antenna_gain_db);
+  SKYRELAY_COMPARE(radio.attitude_aware);
+  SKYRELAY_COMPARE(radio.channel);
+  SKYRELAY_COMPARE(radio.ris.rows);
+  SKYRELAY_COMPARE(radio.ris.spacing_m);
+  SKYRELAY_COMPARE(radio.ris.pattern_q);
+  SKYRELAY_COMPARE(radio.ris.element_gain_db);
+  SKYRELAY_COMPARE(radio.ris.mount_rpy_deg);
+  SKYRELAY_COMPARE(radio.ris.phase_tracking);
+  SKYRELAY_COMPARE(radio.fdr.pattern);
+  SKYRELAY_COMPARE(radio.fdr.pattern_q);
+  SKYRELAY_COMPARE(radio.fdr.boresight_body);
+  SKYRELAY_COMPARE(radio.a2g.environment);
+  SKYRELAY_COMPARE(radio.a2g.rician_k_db);
   SKYRELAY_COMPARE(planner.algorithm);
   SKYRELAY_COMPARE(planner.schedule);
   SKYRELAY_COMPARE(planner.power_model);
@@ -80,6 +94,7 @@ std::vector<std::string> differing_fields(const Scenario& a, const Scenario& b) 
   SKYRELAY_COMPARE(planner.milp_time_limit_s);
   SKYRELAY_COMPARE(planner.milp_relative_gap);
   SKYRELAY_COMPARE(planner.milp_max_nodes);
+  SKYRELAY_COMPARE(planner.attitude_aware);
   SKYRELAY_COMPARE(physics.controller_rate_hz);
   SKYRELAY_COMPARE(physics.motor_time_constant_s);
   SKYRELAY_COMPARE(physics.yaw_moment_coefficient_m);
@@ -113,7 +128,7 @@ std::vector<std::string> differing_fields(const Scenario& a, const Scenario& b) 
   return out;
 }
 
-constexpr std::size_t kFieldCount = 90;
+constexpr std::size_t kFieldCount = 104;
 
 void expect_same(const Scenario& a, const Scenario& b) {
   const auto differ = differing_fields(a, b);
@@ -174,6 +189,20 @@ Scenario every_field_changed() {
   s.radio.path_loss_exponent = 2.2;
   s.radio.gn_antenna_gain_db = 1.0;
   s.radio.bs_antenna_gain_db = -1.0;
+  s.radio.attitude_aware = true;
+  s.radio.channel = radio::Channel::air_to_ground;
+  s.radio.ris.rows = 2;  // divides payload.elements = 1234
+  s.radio.ris.spacing_m = 0.011;
+  s.radio.ris.pattern_q = 2.5;
+  s.radio.ris.element_gain_db = 8.5;
+  s.radio.ris.mount_rpy_deg = {170.0, 5.0, -3.0};
+  s.radio.ris.phase_tracking = radio::PhaseTracking::step;
+  s.radio.fdr.pattern = radio::AntennaPattern::cos_q;
+  s.radio.fdr.pattern_q = 1.5;
+  s.radio.fdr.boresight_body = {0.1, 0.0, -1.0};
+  s.radio.a2g.environment = radio::A2gEnvironment::dense_urban;
+  s.radio.a2g.rician_k_db = 7.0;
+  s.planner.attitude_aware = true;
   s.planner.algorithm = "alg1";
   s.planner.schedule = "benchmark";
   s.planner.power_model = "kinematic";
@@ -302,12 +331,26 @@ TEST(ScenarioRoundTrip, ToYamlWritesEveryKeyInNestedSections) {
                                          "radio.path_loss_exponent",
                                          "radio.gn_antenna_gain_db",
                                          "radio.bs_antenna_gain_db",
+                                         "radio.attitude_aware",
+                                         "radio.channel",
+                                         "radio.ris.rows",
+                                         "radio.ris.spacing_m",
+                                         "radio.ris.pattern_q",
+                                         "radio.ris.element_gain_db",
+                                         "radio.ris.mount_rpy_deg",
+                                         "radio.ris.phase_tracking",
+                                         "radio.fdr.pattern",
+                                         "radio.fdr.pattern_q",
+                                         "radio.fdr.boresight_body",
+                                         "radio.a2g.environment",
+                                         "radio.a2g.rician_k_db",
                                          "planner.algorithm",
                                          "planner.schedule",
                                          "planner.power_model",
                                          "planner.slot_s",
                                          "planner.outer_iterations",
                                          "planner.inner_iterations",
+                                         "planner.attitude_aware",
                                          "physics.engine",
                                          "physics.step_s",
                                          "physics.log_rate_hz",
@@ -348,13 +391,27 @@ TEST(ScenarioRoundTrip, ToYamlWritesEveryKeyInNestedSections) {
                                          "render.fps",
                                          "render.speed",
                                          "render.video"};
+  // Leaves of nested sections (radio.ris.rows) count one each; lists are values.
+  const std::function<std::size_t(const YAML::Node&)> count_leaves = [&](const YAML::Node& n) {
+    if (!n.IsMap()) return std::size_t{1};
+    std::size_t c = 0;
+    for (const auto& kv : n) {
+      const bool motor_map = kv.first.Scalar() == "motor";
+      c += motor_map ? 1 : count_leaves(kv.second);
+    }
+    return c;
+  };
   std::size_t leaves = 0;
-  for (const auto& section : root) leaves += section.second.IsMap() ? section.second.size() : 1;
+  for (const auto& section : root) leaves += count_leaves(section.second);
   EXPECT_EQ(leaves, keys.size());
+  const std::function<YAML::Node(const YAML::Node&, const std::string&)> find =
+      [&](const YAML::Node& n, const std::string& key) {
+        const auto dot = key.find('.');
+        if (dot == std::string::npos) return YAML::Node(n[key]);
+        return find(n[key.substr(0, dot)], key.substr(dot + 1));
+      };
   for (const auto& key : keys) {
-    const auto dot = key.find('.');
-    const YAML::Node node =
-        dot == std::string::npos ? root[key] : root[key.substr(0, dot)][key.substr(dot + 1)];
+    const YAML::Node node = find(root, key);
     EXPECT_TRUE(node.IsDefined() && !node.IsNull()) << key;
   }
   ASSERT_EQ(root["ground_nodes"]["positions_m"].size(), 3u);

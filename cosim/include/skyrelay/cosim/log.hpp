@@ -14,6 +14,12 @@
 //                energy_model_j, rel_error (sim vs model), power_model
 //   /radio       served_gn (T), snr_db (T, NaN when idle), rate_bps, relay_power_w (T),
 //                gn_bits (K); attr r_min_bits
+//                radio v2 (radio.attitude_aware or radio.channel != free_space), per step:
+//                theta_in_rad, theta_out_rad (incidence / reflection angle in the panel
+//                frame; FDR: from the boresight), gain_in, gain_out (pattern gains),
+//                array_factor, hop1_gain, hop2_gain (T); per slot: slot_snr_planned_db,
+//                slot_snr_flown_db, slot_bits_planned, slot_bits_flown (N); attrs
+//                attitude_aware, channel, phase_tracking, channel_seed (a uint64 stored as int64, like seed)
 
 #include <filesystem>
 #include <string>

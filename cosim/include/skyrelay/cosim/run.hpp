@@ -29,6 +29,11 @@ struct Trace {
   // bemt physics only.
   std::vector<std::array<double, 4>> rotor_speed_radps;
   std::vector<double> shaft_power_w, battery_voltage_v, battery_current_a, state_of_charge;
+  // Radio v2 only (radio.attitude_aware or a channel other than free space); NaN when idle.
+  std::vector<double> theta_in_rad, theta_out_rad;  ///< GN / BS from the panel normal (FDR: boresight)
+  std::vector<double> gain_in, gain_out;            ///< pattern gains towards GN / BS, linear
+  std::vector<double> array_factor;                 ///< RIS |AF|^2 / M^2 (phase misalignment)
+  std::vector<double> hop1_gain, hop2_gain;         ///< channel power gains of the two hops
 };
 
 /// Everything one run produced; what the log holds.
@@ -63,6 +68,13 @@ struct RunRecord {
   std::string vehicle;       ///< the vehicle file flown (bemt)
   long steps = 0;
   double wall_time_plan_s = 0.0, wall_time_fly_s = 0.0;
+  // Radio v2: set when radio.attitude_aware or radio.channel != free_space.
+  bool radio_v2 = false;
+  bool attitude_aware = false;
+  std::string channel, phase_tracking;
+  std::uint64_t channel_seed = 0;                ///< derive_seed(seed, 2), air_to_ground draws
+  std::vector<double> slot_snr_flown;            ///< mean flown SNR of each slot, linear (N)
+  std::vector<double> slot_bits_flown;           ///< bits delivered while flying slot n (N)
 };
 
 /// Runs a scenario end to end. Throws planner::PlanError if it cannot be planned.

@@ -10,8 +10,25 @@
 #include "skyrelay/planner/power.hpp"
 #include "skyrelay/planner/schedule.hpp"
 #include "skyrelay/radio/link.hpp"
+#include "skyrelay/radio/oriented.hpp"
 
 namespace skyrelay::planner {
+
+/// Steady flight of a quadrotor (planner.attitude_aware): the rotors' thrust balances weight
+/// and body drag, T = m g e_z - F_drag with F_drag = -1/2 rho C_D A |v_rel| v_rel and
+/// v_rel = v - wind, so the body z axis tilts by arctan(|F_drag| / (m g)) into the relative
+/// wind; yaw is held at 0.
+struct SteadyTilt {
+  bool enabled = false;
+  double mass_kg = 0.0;                ///< frame + payload
+  double drag_area_m2 = 0.0;           ///< horizontal C_D A
+  double air_density_kgpm3 = 1.225;
+  double gravity_mps2 = 9.8;
+  Eigen::Vector3d wind_world_mps = Eigen::Vector3d::Zero();  ///< mean wind (blowing towards)
+};
+
+/// R_world_body of steady flight at velocity v (world frame, m/s), see SteadyTilt.
+Eigen::Matrix3d steady_R_world_body(const SteadyTilt& tilt, const Eigen::Vector3d& v_world_mps);
 
 /// What the planner plans for. Immutable.
 struct Problem {
@@ -21,7 +38,21 @@ struct Problem {
   double area_side_m = 750.0;  ///< L; C6 keeps q in [-L/2, L/2]^2
   radio::LinkModel link;
   PowerParams power;
+  /// Links from the pose (radio v2); the planner uses them only when tilt.enabled.
+  radio::OrientedModel oriented;
+  SteadyTilt tilt;  ///< planner.attitude_aware: price the steady tilt in the links
 };
+
+/// The pose the plan assumes in slot n of trajectory q: at q[n], level (the paper), or with
+/// tilt.enabled at the steady tilt of the slot's velocity (q[n] - q[n-1]) / delta_t, q[-1] :=
+/// q[N-1]. The RIS phases of slot n are aligned to it.
+radio::Pose nominal_pose(const Problem& problem, const std::vector<Eigen::Vector3d>& q_world_m,
+                         std::size_t n);
+
+/// The link the plan prices for GN k in slot n: radio::evaluate at q[n] (the paper), or with
+/// tilt.enabled radio::evaluate_oriented at nominal_pose() with phases aligned to it.
+radio::LinkSample planned_link(const Problem& problem, std::size_t k,
+                               const std::vector<Eigen::Vector3d>& q_world_m, std::size_t n);
 
 enum class Algorithm { hover, circle, rhombus, spiral, alg1 };
 enum class ScheduleKind { benchmark, optimal };

@@ -62,16 +62,23 @@ double path_gain(const LinkParams& p, double distance_m);
 /// RIS receive SNR, eq. (6) (double path loss), with the exponent n_p kept general.
 double ris_snr(const LinkParams& p, const RisParams& ris, double d1_m, double d2_m);
 
-/// FDR first-hop SNR gamma_1 at relay power P_u, eq. (10).
-double fdr_gamma1(const LinkParams& p, const FdrParams& fdr, double d1_m, double relay_power_w);
-/// FDR second-hop SNR gamma_2 at relay power P_u, eq. (11).
-double fdr_gamma2(const LinkParams& p, const FdrParams& fdr, double d2_m, double relay_power_w);
+/// FDR first-hop SNR gamma_1 at relay power P_u, eq. (10). `rx_pattern_gain` (linear, 1 for the
+/// paper's isotropic antennas) weights the receive antennas' gain towards the GN; the
+/// self-interference coupling does not depend on it.
+double fdr_gamma1(const LinkParams& p, const FdrParams& fdr, double d1_m, double relay_power_w,
+                  double rx_pattern_gain = 1.0);
+/// FDR second-hop SNR gamma_2 at relay power P_u, eq. (11); `tx_pattern_gain` (linear) weights
+/// the transmit antennas' gain towards the BS.
+double fdr_gamma2(const LinkParams& p, const FdrParams& fdr, double d2_m, double relay_power_w,
+                  double tx_pattern_gain = 1.0);
 
 /// Relay power that equalises gamma_1 and gamma_2 (Remark 1, eq. (13)), clipped to
 /// [0, P_max]. Computed in the cancellation-free form 2c / (b + sqrt(b^2 + 4ac)) of the
 /// same root, so it stays exact for omega -> 0 and keeps the general exponent n_p.
+/// The pattern gains enter as in fdr_gamma1/fdr_gamma2 (hop gains l1, l2 of the derivation).
 double fdr_optimal_relay_power_w(const LinkParams& p, const FdrParams& fdr, double d1_m,
-                                 double d2_m);
+                                 double d2_m, double rx_pattern_gain = 1.0,
+                                 double tx_pattern_gain = 1.0);
 
 /// Achievable rate of eq. (P1): B log2(1 + snr) if snr >= gamma_thr, else 0 (outage).
 double rate_bps(const LinkParams& p, double snr);

@@ -12,6 +12,12 @@
 namespace skyrelay::scenarios {
 
 radio::LinkModel link_model(const Scenario& s);
+/// Radio v2 (radio.attitude_aware, radio.channel, radio.ris.*, radio.fdr.*, radio.a2g.*) in SI:
+/// the RIS grid (rows x columns = payload.elements), angles in rad, gains linear.
+radio::OrientedModel oriented_model(const Scenario& s);
+/// radio.ris.rows resolved: the key, or for 0 the largest divisor of payload.elements that is
+/// at most its square root.
+int ris_rows(const Scenario& s);
 /// Payload weight R_w,d: M E_w (RIS) or A_n A_w (FDR), kg.
 double payload_weight_kg(const Scenario& s);
 /// Zeng et al.'s rotor and airframe for planner.power_model = zeng: the weight of frame and

@@ -13,6 +13,7 @@
 #include "skyrelay/physics/power_source.hpp"
 
 #include "skyrelay/common/thrust_power_fit.hpp"
+#include "skyrelay/radio/oriented.hpp"
 
 namespace skyrelay::scenarios {
 
@@ -93,6 +94,31 @@ struct Scenario {
     double path_loss_exponent = 2.0;  ///< n_p
     double gn_antenna_gain_db = 0.0;  ///< G_t
     double bs_antenna_gain_db = 0.0;  ///< G_r
+    /// Links from the flown pose (docs/RADIO.md): RIS element pattern, array and phase
+    /// alignment, FDR antenna patterns. false: the paper's ideal orientation.
+    bool attitude_aware = false;
+    radio::Channel channel = radio::Channel::free_space;  ///< free_space | air_to_ground
+
+    struct Ris {
+      int rows = 0;                  ///< element rows (panel y); 0: the largest divisor of M <= sqrt(M)
+      double spacing_m = 0.0125;     ///< element pitch (lambda/10, Table I)
+      double pattern_q = 3.0;        ///< q of the element power pattern cos^q (Tang et al.)
+      double element_gain_db = 9.030899869919436;  ///< G_e; lossless 2 (q + 1) = 8 for q = 3
+      /// Panel frame in the body frame, roll/pitch/yaw in degrees; [180, 0, 0] faces down.
+      Eigen::Vector3d mount_rpy_deg{180.0, 0.0, 0.0};
+      radio::PhaseTracking phase_tracking = radio::PhaseTracking::slot;
+    } ris;
+
+    struct Fdr {
+      radio::AntennaPattern pattern = radio::AntennaPattern::isotropic;
+      double pattern_q = 1.0;                               ///< q of cos^q
+      Eigen::Vector3d boresight_body{0.0, 0.0, -1.0};       ///< antenna boresight, body frame
+    } fdr;
+
+    struct AirToGround {
+      radio::A2gEnvironment environment = radio::A2gEnvironment::urban;
+      double rician_k_db = 10.0;  ///< K factor in line of sight
+    } a2g;
   } radio;
 
   struct Planner {
@@ -107,6 +133,9 @@ struct Scenario {
     double milp_time_limit_s = 10.0;  ///< CBC wall-clock safety limit per PA.2 solve
     double milp_relative_gap = 1e-3;  ///< CBC relative gap
     int milp_max_nodes = 20;          ///< CBC node limit (0: none); reproducible, unlike time
+    /// Price the steady-flight tilt (drag against the mean wind and the slot's speed) in the
+    /// planned links (needs radio.attitude_aware).
+    bool attitude_aware = false;
   } planner;
 
   struct Physics {
