@@ -73,14 +73,15 @@ Replay::Replay(const std::filesystem::path& run_h5) {
   if (served.size() != t) throw H5Error(where + "/radio/served_gn: expected one value per sample");
   served_gn_.assign(served.begin(), served.end());
 
-  // The resolved scenario gives the area, payload and vehicle; without it, sensible guesses.
+  // The resolved scenario gives the area, payload and vehicle. A log without one that this
+  // skyrelay reads is refused: drawing it from made-up masses and sizes would mislead.
+  if (!rd.has_attr("/", "scenario")) throw H5Error(where + "attribute /scenario: missing");
   std::optional<scenarios::Scenario> sc;
-  if (rd.has_attr("/", "scenario")) {
-    try {
-      sc = scenarios::load_scenario(rd.attr_string("/", "scenario"), run_h5.string());
-    } catch (const scenarios::ScenarioError&) {
-      sc.reset();  // a log from another version: draw what the datasets say
-    }
+  try {
+    sc = scenarios::load_scenario(rd.attr_string("/", "scenario"), run_h5.string());
+  } catch (const scenarios::ScenarioError& e) {
+    throw H5Error(where + "attribute /scenario: not a scenario this skyrelay reads (a log of " +
+                  "another version?): " + e.what());
   }
   render::Scene& b = base_;
   const std::vector<double> gn = rd.read_double("/scenario/gn_position_m");
@@ -90,36 +91,34 @@ Replay::Replay(const std::filesystem::path& run_h5) {
   const std::size_t k = gn.size() / 3;
   std::vector<double> gn_bits(k, 0.0);
   if (rd.exists("/radio/gn_bits")) gn_bits = column(rd, "/radio/gn_bits", k);
-  double extent_m = std::max(std::abs(bs[0]), std::abs(bs[1]));
   for (std::size_t i = 0; i < k; ++i) {
     render::GroundNode g;
     g.position_m = {gn[3 * i], gn[3 * i + 1], gn[3 * i + 2]};
     g.target_bits = gn_bits[i];
-    extent_m = std::max({extent_m, std::abs(g.position_m.x), std::abs(g.position_m.y)});
     b.gns.push_back(g);
   }
-  b.area_side_m = sc ? sc->area.side_m : std::max(2.2 * extent_m, 10.0);
-  b.snr_threshold_db = sc ? sc->radio.snr_threshold_db : 0.0;
+  b.area_side_m = sc->area.side_m;
+  b.snr_threshold_db = sc->radio.snr_threshold_db;
 
   const std::string payload = rd.has_attr("/", "payload") ? rd.attr_string("/", "payload") : "";
   render::Uav& u = b.uav;
-  const double wavelength_m = sc ? sc->radio.wavelength_m : 0.125;
-  const double frame_area_m2 = sc ? sc->uav.frame_area_m2 : 0.25;
+  const double wavelength_m = sc->radio.wavelength_m;
+  const double frame_area_m2 = sc->uav.frame_area_m2;
   u.frame_diagonal_m = std::sqrt(2.0 * frame_area_m2);  // A_UAV is a square frame
   double payload_kg = 0.0;
   if (payload == "ris") {
     u.payload = render::PayloadKind::ris;
-    u.ris_elements = sc ? sc->payload.elements : 0;
+    u.ris_elements = sc->payload.elements;
     u.ris_element_side_m = wavelength_m / 10.0;
-    payload_kg = sc ? sc->payload.elements * sc->payload.element_weight_kg : 0.0;
+    payload_kg = sc->payload.elements * sc->payload.element_weight_kg;
   } else if (payload == "fdr") {
     u.payload = render::PayloadKind::fdr;
-    u.fdr_antennas = sc ? sc->payload.antennas : 2;
+    u.fdr_antennas = sc->payload.antennas;
     u.fdr_antenna_spacing_m = wavelength_m / 2.0;
-    payload_kg = sc ? sc->payload.antennas * sc->payload.antenna_weight_kg : 0.0;
+    payload_kg = sc->payload.antennas * sc->payload.antenna_weight_kg;
   }
-  const double mass_kg = (sc ? sc->uav.mass_kg : 3.25) + payload_kg;
-  u.hover_thrust_n = mass_kg * (sc ? sc->environment.gravity_mps2 : 9.8) / 4.0;
+  const double mass_kg = sc->uav.mass_kg + payload_kg;
+  u.hover_thrust_n = mass_kg * sc->environment.gravity_mps2 / 4.0;
 
   // Plan: waypoints and the model's energy.
   if (rd.exists("/plan/position_m")) {

@@ -74,6 +74,33 @@ TEST(Replay, DeliveredBitsGrowToTheLoggedTotals) {
   }
 }
 
+TEST(Replay, ALogWhoseScenarioCannotBeReadIsRefusedNotGuessed) {
+  const fs::path p = fs::temp_directory_path() / "skyrelay_replay_bad_scenario.h5";
+  for (const bool with_attr : {false, true}) {
+    {
+      H5Writer w(p);
+      const std::vector<double> t{0.0, 1.0}, pos(6, 1.0), gn{10.0, 20.0, 0.0}, bs{0.0, 0.0, 0.0};
+      w.write("/sim/time_s", t, {{2}, "s", true, ""});
+      w.write("/sim/position_m", pos, {{2, 3}, "m", true, ""});
+      w.write("/scenario/gn_position_m", gn, {{1, 3}, "m", false, ""});
+      w.write("/scenario/bs_position_m", bs, {{3}, "m", false, ""});
+      w.write("/radio/served_gn", std::vector<std::int32_t>{0, 0}, {{2}, "1", true, ""});
+      if (with_attr) w.attr("/", "scenario", std::string("uav: {mass_kg: heavy}\n"));
+      w.commit();
+    }
+    try {
+      const Replay r(p);
+      FAIL() << "expected H5Error";
+    } catch (const H5Error& e) {
+      EXPECT_NE(std::string(e.what()).find("attribute /scenario"), std::string::npos) << e.what();
+      if (with_attr) {
+        EXPECT_NE(std::string(e.what()).find("uav.mass_kg"), std::string::npos) << e.what();
+      }
+    }
+  }
+  fs::remove(p);
+}
+
 TEST(Replay, NotARunLogIsAnError) {
   const fs::path p = fs::temp_directory_path() / "skyrelay_replay_missing.h5";
   EXPECT_THROW({ const Replay r(p); }, H5Error);
