@@ -411,21 +411,7 @@ MergeOutcome merge_sweep(const fs::path& dir) {
 
 std::string describe_missing(const SweepSpec& spec, const std::vector<std::size_t>& missing,
                              int shard_count, std::size_t max_items) {
-  std::string out;
-  std::size_t items = 0, k = 0;
-  while (k < missing.size() && items < max_items) {
-    std::size_t e = k;
-    while (e + 1 < missing.size() && missing[e + 1] == missing[e] + 1) ++e;
-    if (!out.empty()) out += ", ";
-    out += std::to_string(missing[k]);
-    if (e > k) {
-      out += '-';
-      out += std::to_string(missing[e]);
-    }
-    ++items;
-    k = e + 1;
-  }
-  if (k < missing.size()) out += ", ...";
+  std::string out = detail::ranges_text(missing, ", ", max_items);
   if (shard_count > 1) {
     std::vector<char> is_missing(spec.instances(), 0);
     for (const std::size_t i : missing) is_missing[i] = 1;

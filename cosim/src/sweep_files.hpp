@@ -21,6 +21,29 @@ inline std::string join(const std::vector<std::string>& v, const char* sep) {
   return out;
 }
 
+/// Sorted integers as ranges, "0-3,7,9-10" (sep ",") or "0-3, 7, 9-10" (sep ", "); at most
+/// max_items ranges, then ", ...".
+template <typename Int>
+std::string ranges_text(const std::vector<Int>& ids, const char* sep,
+                        std::size_t max_items = static_cast<std::size_t>(-1)) {
+  std::string out;
+  std::size_t k = 0, items = 0;
+  while (k < ids.size() && items < max_items) {
+    std::size_t e = k;
+    while (e + 1 < ids.size() && ids[e + 1] == ids[e] + 1) ++e;
+    if (!out.empty()) out += sep;
+    out += std::to_string(ids[k]);
+    if (e > k) {
+      out += '-';
+      out += std::to_string(ids[e]);
+    }
+    ++items;
+    k = e + 1;
+  }
+  if (k < ids.size()) out += ", ...";
+  return out;
+}
+
 /// Writes `text` to `file` through an exclusively created temporary file in the same
 /// folder, then renames it into place: a reader sees the old or the new file, never a
 /// half one, and a planted link at `file` is replaced, never followed. Throws SweepError.

@@ -11,11 +11,15 @@
 #include <optional>
 #include <sstream>
 
+#include "sweep_files.hpp"
+
 namespace skyrelay::cosim::detail {
 namespace {
 
 constexpr const char* kMagic = "skyrelay-sweep-journal";
 constexpr int kVersion = 1;
+// Far above any sweep within kMaxInstances (a record is ~200 bytes without extras).
+constexpr std::uintmax_t kMaxJournalBytes = std::uintmax_t{16} << 30;
 
 void put_double(std::string& out, double v) {
   char buf[64];
@@ -218,36 +222,11 @@ std::size_t parse_journal(const std::string& path, const std::string& text, cons
   return keep;
 }
 
-/// The whole file, or nullopt if it does not exist. Never follows a symbolic link.
-std::optional<std::string> read_all_nofollow(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
-  if (fd < 0) {
-    if (errno == ENOENT) return std::nullopt;
-    throw SweepError(path + ": cannot read journal: " + std::strerror(errno) +
-                     (errno == ELOOP ? " (a symbolic link; skyrelay never follows one)" : ""));
-  }
-  std::string text;
-  char buf[1 << 16];
-  for (;;) {
-    const ssize_t n = ::read(fd, buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const int err = errno;
-      ::close(fd);
-      throw SweepError(path + ": cannot read journal: " + std::strerror(err));
-    }
-    if (n == 0) break;
-    text.append(buf, static_cast<std::size_t>(n));
-  }
-  ::close(fd);
-  return text;
-}
-
 }  // namespace
 
 bool read_journal(const std::filesystem::path& file, const std::string& hash,
                   std::vector<InstanceResult>& records) {
-  const auto text = read_all_nofollow(file.string());
+  const auto text = read_text_nofollow(file, kMaxJournalBytes);
   if (!text) return false;
   if (!text->empty()) (void)parse_journal(file.string(), *text, hash, records);
   return true;
@@ -274,7 +253,7 @@ Journal::Journal(const std::filesystem::path& file, const std::string& hash,
   std::size_t keep = 0;  // bytes of the valid prefix
   bool fresh = true;
   try {
-    const auto text = read_all_nofollow(path);
+    const auto text = read_text_nofollow(file, kMaxJournalBytes);
     if (text && !text->empty()) {
       keep = parse_journal(path, *text, hash, records);
       fresh = false;

@@ -288,20 +288,7 @@ std::string parsable_job_id(const std::string& out) {
 }  // namespace
 
 std::string slurm_array_list(const std::vector<int>& ids) {
-  std::string out;
-  std::size_t k = 0;
-  while (k < ids.size()) {
-    std::size_t e = k;
-    while (e + 1 < ids.size() && ids[e + 1] == ids[e] + 1) ++e;
-    if (!out.empty()) out += ",";
-    out += std::to_string(ids[k]);
-    if (e > k) {
-      out += '-';
-      out += std::to_string(ids[e]);
-    }
-    k = e + 1;
-  }
-  return out;
+  return detail::ranges_text(ids, ",");
 }
 
 int last_slurm_task_count(const fs::path& out_dir) {
