@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -166,10 +167,20 @@ Command add_propeller_command(CLI::App& app) {
         std::ostringstream os;
         os << std::setprecision(6);
         if (o->json) {
-          os << "{\"ct\": " << ct << ", \"cp\": " << cp << ", \"thrust_n\": " << l.thrust_n
-             << ", \"torque_nm\": " << l.torque_nm << ", \"shaft_power_w\": " << l.shaft_power_w
-             << ", \"advance_ratio\": " << o->advance_ratio << ", \"rpm\": " << o->rpm
-             << ", \"air_speed_mps\": " << v << ", \"air_density_kgpm3\": " << o->rho << "}\n";
+          const auto num = [](double x) {
+            return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json();
+          };
+          nlohmann::ordered_json j;
+          j["ct"] = num(ct);
+          j["cp"] = num(cp);
+          j["thrust_n"] = num(l.thrust_n);
+          j["torque_nm"] = num(l.torque_nm);
+          j["shaft_power_w"] = num(l.shaft_power_w);
+          j["advance_ratio"] = num(o->advance_ratio);
+          j["rpm"] = num(o->rpm);
+          j["air_speed_mps"] = num(v);
+          j["air_density_kgpm3"] = num(o->rho);
+          os << j.dump() << "\n";
         } else {
           os << "CT               " << ct << "\nCP               " << cp << "\nthrust           "
              << l.thrust_n << " N\ntorque           " << l.torque_nm << " N m\nshaft power      "

@@ -22,5 +22,6 @@ target_compile_definitions(skyrelay_cosim PRIVATE ${HDF5_DEFINITIONS}
 target_link_libraries(skyrelay_cosim
   PUBLIC skyrelay::scenarios skyrelay::planner skyrelay::radio skyrelay::render_scene
   PRIVATE skyrelay::physics ${HDF5_C_HL_LIBRARIES} ${HDF5_C_LIBRARIES} Threads::Threads yaml-cpp
+  nlohmann_json::nlohmann_json
   skyrelay::common
   skyrelay::warnings)

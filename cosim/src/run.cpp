@@ -5,11 +5,12 @@
 #include <iomanip>
 #include <limits>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "skyrelay/common/rng.hpp"
 #include "skyrelay/common/units.hpp"
 #include "skyrelay/cosim/flight.hpp"
-#include "skyrelay/common/rng.hpp"
 #include "skyrelay/radio/link.hpp"
 #include "skyrelay/radio/oriented.hpp"
 #include "skyrelay/scenarios/model.hpp"
@@ -166,8 +167,7 @@ RunRecord fly_plan(const scenarios::Scenario& s, planner::Plan plan) {
       const auto n = static_cast<std::size_t>(slot);
       const Eigen::Vector3d& p_gn = problem.gn_world_m[static_cast<std::size_t>(served)];
       if (slot != hops_slot) {  // block fading: one draw per slot, at its first step
-        hops = radio::draw_hop_gains(oriented, p_gn, f.p_world_m, problem.bs_world_m,
-                                     channel_rng);
+        hops = radio::draw_hop_gains(oriented, p_gn, f.p_world_m, problem.bs_world_m, channel_rng);
         hops_slot = slot;
       }
       const radio::Pose flown{f.p_world_m, f.q_world_body.toRotationMatrix()};
@@ -240,8 +240,9 @@ std::string summary_text(const RunRecord& r) {
   o << "r_min flown      " << r.flown_r_min_bits / 1e6 << " Mbit (" << r.engine << " flight, "
     << r.steps << " steps)\n";
   if (r.radio_v2) {
-    o << "radio            " << (r.attitude_aware ? "links from the flown pose" : "ideal orientation")
-      << ", " << r.channel;
+    o << "radio            "
+      << (r.attitude_aware ? "links from the flown pose" : "ideal orientation") << ", "
+      << r.channel;
     if (r.attitude_aware && r.payload == "ris") o << ", RIS phases per " << r.phase_tracking;
     o << "\n";
   }
@@ -273,37 +274,43 @@ std::string summary_text(const RunRecord& r) {
 
 std::string summary_json(const RunRecord& r, const std::filesystem::path& log_path) {
   const planner::PlanSummary& p = r.plan.summary;
-  std::ostringstream o;
-  o << std::setprecision(17);
-  auto str = [](const std::string& v) {
-    std::string out = "\"";
-    for (char c : v) {
-      if (c == '"' || c == '\\') out += '\\';
-      out += c;
-    }
-    return out + "\"";
-  };
-  o << "{\"log\": " << str(log_path.string()) << ", \"payload\": " << str(r.payload)
-    << ", \"seed\": " << r.seed << ", \"algorithm\": " << str(p.algorithm)
-    << ", \"schedule\": " << str(p.schedule) << ", \"schedule_status\": " << str(p.schedule_status)
-    << ", \"termination\": " << str(p.termination) << ", \"slots\": " << p.slots
-    << ", \"slot_s\": " << r.plan.slot_s << ", \"min_slots\": " << p.min_slots
-    << ", \"max_slots\": " << p.max_slots << ", \"r_min_mbit\": " << p.r_min_bits / 1e6
-    << ", \"r_min_bits\": " << p.r_min_bits
-    << ", \"schedule_bound_bits\": " << p.schedule_bound_bits
-    << ", \"schedule_gap\": " << p.schedule_gap << ", \"flown_r_min_bits\": " << r.flown_r_min_bits
-    << ", \"planned_energy_j\": " << p.energy_j << ", \"flown_energy_j\": " << r.flown_energy_j
-    << ", \"battery_j\": " << r.battery_j << ", \"flight_time_s\": " << r.flight_time_s
-    << ", \"engine\": " << str(r.engine) << ", \"steps\": " << r.steps
-    << ", \"outcome\": " << str(physics::to_string(r.outcome))
-    << ", \"crash_cause\": " << str(physics::to_string(r.crash_cause))
-    << ", \"outcome_time_s\": " << r.outcome_time_s << ", \"power_source\": " << str(r.power_source)
-    << ", \"vehicle\": " << str(r.vehicle)
-    << ", \"takeoff_landing_energy_j\": " << r.takeoff_landing_energy_j << ", \"outage_gns\": [";
-  for (std::size_t i = 0; i < p.outage_gns.size(); ++i) o << (i ? ", " : "") << p.outage_gns[i];
-  o << "], \"wall_time_plan_s\": " << r.wall_time_plan_s
-    << ", \"wall_time_fly_s\": " << r.wall_time_fly_s << "}";
-  return o.str();
+  // A library, not hand-written text: any path or name is escaped, and a non-finite number
+  // becomes null rather than invalid JSON.
+  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+  nlohmann::ordered_json j;
+  j["log"] = log_path.string();
+  j["payload"] = r.payload;
+  j["seed"] = r.seed;
+  j["algorithm"] = p.algorithm;
+  j["schedule"] = p.schedule;
+  j["schedule_status"] = p.schedule_status;
+  j["termination"] = p.termination;
+  j["slots"] = p.slots;
+  j["slot_s"] = num(r.plan.slot_s);
+  j["min_slots"] = p.min_slots;
+  j["max_slots"] = p.max_slots;
+  j["r_min_mbit"] = num(p.r_min_bits / 1e6);
+  j["r_min_bits"] = num(p.r_min_bits);
+  j["schedule_bound_bits"] = num(p.schedule_bound_bits);
+  j["schedule_gap"] = num(p.schedule_gap);
+  j["flown_r_min_bits"] = num(r.flown_r_min_bits);
+  j["planned_energy_j"] = num(p.energy_j);
+  j["flown_energy_j"] = num(r.flown_energy_j);
+  j["battery_j"] = num(r.battery_j);
+  j["flight_time_s"] = num(r.flight_time_s);
+  j["engine"] = r.engine;
+  j["steps"] = r.steps;
+  j["outcome"] = physics::to_string(r.outcome);
+  j["crash_cause"] = physics::to_string(r.crash_cause);
+  j["outcome_time_s"] = num(r.outcome_time_s);
+  j["power_source"] = r.power_source;
+  j["vehicle"] = r.vehicle;
+  j["takeoff_landing_energy_j"] = num(r.takeoff_landing_energy_j);
+  j["outage_gns"] = p.outage_gns;
+  j["wall_time_plan_s"] = num(r.wall_time_plan_s);
+  j["wall_time_fly_s"] = num(r.wall_time_fly_s);
+  // Invalid UTF-8 in a name is replaced, never an exception out of a summary.
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace skyrelay::cosim

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "skyrelay/cosim/h5.hpp"
@@ -63,13 +64,24 @@ TEST(Cli, RunWritesLogAndJsonSummary) {
   const fs::path dir = temp_dir("run");
   const Result r = sh(std::string("run --json ") + kFast + " --out " + dir.string());
   ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_EQ(r.out.front(), '{');
-  EXPECT_NE(r.out.find("\"r_min_mbit\""), std::string::npos);
-  EXPECT_NE(r.out.find("\"slots\": 223"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j.contains("r_min_mbit")) << r.out;
+  EXPECT_EQ(j["slots"], 223) << r.out;
+  EXPECT_EQ(j["log"], (dir / "run.h5").string());
   ASSERT_TRUE(fs::exists(dir / "run.h5"));
   const Result info = sh("info " + (dir / "run.h5").string());
   EXPECT_EQ(info.code, 0);
   EXPECT_NE(info.out.find("r_min"), std::string::npos) << info.out;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, JsonSummaryIsValidJsonWhateverThePath) {
+  // A tab and a quote in the folder name: hand-written JSON broke on both.
+  const fs::path dir = temp_dir("json\tpath\"q");
+  const Result r = sh(std::string("run --json ") + kFast + " --out '" + dir.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["log"], (dir / "run.h5").string());
   fs::remove_all(dir);
 }
 
@@ -107,7 +119,9 @@ TEST(Cli, PropellerPrintsCoefficientsAndRejectsBadGeometryWithExitTwo) {
   const Result ok =
       sh("propeller " + (dir / "g.txt").string() + " --diameter-in 10 --rpm 6000 --json");
   EXPECT_EQ(ok.code, 0) << ok.out;
-  EXPECT_NE(ok.out.find("\"ct\""), std::string::npos) << ok.out;
+  const nlohmann::json pj = nlohmann::json::parse(ok.out);
+  EXPECT_GT(pj["ct"].get<double>(), 0.0) << ok.out;
+  EXPECT_EQ(pj["rpm"], 6000.0);
   const Result bad = sh("propeller " + (dir / "bad.csv").string() + " --diameter-in 10 --rpm 6000");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.out.find("bad.csv:3"), std::string::npos) << bad.out;
