@@ -13,7 +13,6 @@
 #include <cmath>
 #include <cstring>
 #include <random>
-#include <regex>
 #include <sstream>
 #include <tuple>
 
@@ -319,14 +318,20 @@ std::vector<JournalFile> journal_files(const fs::path& dir) {
   if (fs::exists(fs::symlink_status(d.journal({}), ec))) out.push_back({d.journal({}), {}});
   const fs::path shards = dir / "shards";
   if (!fs::is_directory(fs::symlink_status(shards, ec))) return out;
-  static const std::regex kName(R"(journal-(\d+)-of-(\d+)\.txt)");
   std::vector<JournalFile> found;
   for (const auto& e : fs::directory_iterator(shards, ec)) {
-    std::smatch m;
-    const std::string name = e.path().filename().string();
-    if (!std::regex_match(name, m, kName)) continue;
+    // journal-I-of-N.txt
+    std::string name = e.path().filename().string();
+    static const std::string kPrefix = "journal-", kSuffix = ".txt";
+    if (name.size() <= kPrefix.size() + kSuffix.size() || name.rfind(kPrefix, 0) != 0 ||
+        name.compare(name.size() - kSuffix.size(), kSuffix.size(), kSuffix) != 0) {
+      continue;
+    }
+    name = name.substr(kPrefix.size(), name.size() - kPrefix.size() - kSuffix.size());
+    const auto of = name.find("-of-");
+    if (of == std::string::npos) continue;
     try {
-      found.push_back({e.path(), parse_shard(m[1].str() + "/" + m[2].str())});
+      found.push_back({e.path(), parse_shard(name.substr(0, of) + "/" + name.substr(of + 4))});
     } catch (const SweepError&) {
       continue;  // not one of ours
     }

@@ -13,7 +13,6 @@
 #include <cerrno>
 #include <cstring>
 #include <map>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -143,6 +142,31 @@ std::string job_name(const std::string& sweep_name) {
   return n.substr(0, 64);
 }
 
+/// [D-]HH:MM:SS, as sbatch --time takes it.
+bool is_slurm_time(const std::string& t) {
+  std::size_t i = 0;
+  const auto digits = [&](std::size_t lo, std::size_t hi) {
+    std::size_t n = 0;
+    while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i, ++n;
+    return n >= lo && n <= hi;
+  };
+  if (const auto dash = t.find('-'); dash != std::string::npos) {
+    if (!digits(1, 3) || i != dash) return false;
+    ++i;
+  }
+  if (!digits(1, 2) || i >= t.size() || t[i++] != ':') return false;
+  if (!digits(2, 2) || i >= t.size() || t[i++] != ':') return false;
+  return digits(2, 2) && i == t.size();
+}
+
+/// A partition or account name: letters, digits and _ . + -, at most 128.
+bool is_slurm_name(const std::string& n) {
+  return !n.empty() && n.size() <= 128 && std::all_of(n.begin(), n.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '+' ||
+           c == '-';
+  });
+}
+
 void check_options(const SlurmOptions& o) {
   if (o.tasks < 0 || o.tasks > static_cast<int>(kMaxShards)) {
     throw SweepError("--tasks: expected an integer in [1, " + std::to_string(kMaxShards) +
@@ -152,15 +176,13 @@ void check_options(const SlurmOptions& o) {
     throw SweepError("--cpus-per-task: expected an integer in [1, 4096], got " +
                      std::to_string(o.cpus_per_task));
   }
-  static const std::regex kTime(R"((\d{1,3}-)?\d{1,2}:\d{2}:\d{2})");
-  if (!o.time.empty() && !std::regex_match(o.time, kTime)) {
+  if (!o.time.empty() && !is_slurm_time(o.time)) {
     throw SweepError("--time: expected [D-]HH:MM:SS (e.g. 04:00:00), got '" + o.time + "'");
   }
-  static const std::regex kName(R"([A-Za-z0-9_.+-]{1,128})");
-  if (!o.partition.empty() && !std::regex_match(o.partition, kName)) {
+  if (!o.partition.empty() && !is_slurm_name(o.partition)) {
     throw SweepError("--partition: expected a Slurm partition name, got '" + o.partition + "'");
   }
-  if (!o.account.empty() && !std::regex_match(o.account, kName)) {
+  if (!o.account.empty() && !is_slurm_name(o.account)) {
     throw SweepError("--account: expected a Slurm account name, got '" + o.account + "'");
   }
 }
@@ -241,11 +263,18 @@ int read_max_array_size(bool& known) {
   known = false;
   const Process p = run_process({"scontrol", "show", "config"});
   if (p.exit_code != 0) return kSlurmDefaultMaxArraySize;
-  static const std::regex kLine(R"(MaxArraySize\s*=\s*(\d+))");
-  std::smatch m;
-  if (!std::regex_search(p.out, m, kLine)) return kSlurmDefaultMaxArraySize;
-  known = true;
-  return std::max(1, std::stoi(m[1].str()));
+  // A line "MaxArraySize            = 1001".
+  std::istringstream in(p.out);
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream ls(line);
+    std::string key, eq;
+    long value = 0;
+    if (ls >> key >> eq >> value && key == "MaxArraySize" && eq == "=" && value >= 1) {
+      known = true;
+      return static_cast<int>(std::min<long>(value, kMaxShards));
+    }
+  }
+  return kSlurmDefaultMaxArraySize;
 }
 
 /// Jobs of this user still in the queue: job id -> state, and array job id -> its tasks'.

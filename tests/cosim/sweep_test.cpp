@@ -525,7 +525,16 @@ TEST(SweepSlurm, ArrayListsAndDryRunScripts) {
   // More tasks than instances are capped; bad options are refused before anything.
   o.tasks = 50;
   EXPECT_EQ(submit_slurm(s, dir.path() / "out", o).tasks, 16);
-  o.time = "90 minutes";
+  for (const char* good : {"04:00:00", "1-04:00:00", "120-00:30:00"}) {
+    o.time = good;
+    EXPECT_NO_THROW((void)submit_slurm(s, dir.path() / "out", o)) << good;
+  }
+  for (const char* bad : {"90 minutes", "4:0:00", "04:00", "-04:00:00", "1-04:00:00x"}) {
+    o.time = bad;
+    EXPECT_THROW((void)submit_slurm(s, dir.path() / "out2", o), SweepError) << bad;
+  }
+  o.time.clear();
+  o.partition = "gpu; rm -rf /";
   EXPECT_THROW((void)submit_slurm(s, dir.path() / "out2", o), SweepError);
   EXPECT_FALSE(fs::exists(dir.path() / "out2"));
 }
