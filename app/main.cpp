@@ -2,6 +2,7 @@
 // Exit codes: 0 success, 2 bad usage or bad input, 1 failure while running, 3 the simulated
 // flight crashed (logged like any run).
 
+#include <csignal>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -17,6 +18,9 @@ constexpr int kExitBadInput = 2;
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A closed pipe (ffmpeg exiting early, `skyrelay ... | head`) must be an EPIPE error that
+  // the code reports, not a silent death by SIGPIPE. Process-wide, so it is set here.
+  std::signal(SIGPIPE, SIG_IGN);
   namespace app = skyrelay::app;
   CLI::App cli{
       "skyrelay: co-simulation of flight physics and radio link for UAV-mounted relays.\n"

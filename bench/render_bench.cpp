@@ -1,16 +1,19 @@
 // Frames per second of the offscreen renderer at 1280x720 (chase camera) on a real run's
-// scenes: rendering only, with PNG writing, and with H.264 encoding through ffmpeg.
-// items_per_second = frames per second (real time: llvmpipe renders on its own threads).
+// scenes: rendering only, with PNG writing, and with H.264 encoding through ffmpeg; and the
+// CPU geometry build alone. items_per_second = frames per second (real time: llvmpipe
+// renders on its own threads). Figures and machine load: docs/PERFORMANCE.md, Rendering.
 
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <memory>
+#include <vector>
 
 #include "skyrelay/cosim/log.hpp"
 #include "skyrelay/cosim/replay.hpp"
 #include "skyrelay/cosim/run.hpp"
+#include "skyrelay/render/geometry.hpp"
 #include "skyrelay/render/renderer.hpp"
 #include "skyrelay/scenarios/scenario.hpp"
 
@@ -95,6 +98,24 @@ void BM_RenderEncode(benchmark::State& state) {
   set_label(state);
 }
 
+// The per-frame CPU part of a frame's 3D geometry (the static world is built once per run).
+void BM_DynamicGeometry(benchmark::State& state) {
+  const auto& rp = replay();
+  std::vector<render::Scene> scenes;
+  for (double t = rp.start_s(); t <= rp.end_s(); t += 0.33 * 50) scenes.push_back(rp.scene_at(t));
+  const render::GeometryView view =
+      render::geometry_view(scenes.front(), render::CameraKind::chase);
+  std::size_t i = 0, vertices = 0;
+  for (auto _ : state) {
+    const render::DynamicGeometry g = render::build_dynamic_geometry(scenes[i], view);
+    vertices = g.gn_discs.size() + g.opaque.size() + g.translucent.size();
+    benchmark::DoNotOptimize(g.opaque.data());
+    i = (i + 1) % scenes.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["mesh_vertices"] = static_cast<double>(vertices);
+}
+
 // Args: camera (0 chase, 1 top, 2 orbit), MSAA samples.
 BENCHMARK(BM_Render)
     ->Args({0, 4})
@@ -103,6 +124,7 @@ BENCHMARK(BM_Render)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(3.0)
     ->UseRealTime();
+BENCHMARK(BM_DynamicGeometry)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RenderPng)->Args({0, 4})->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
 BENCHMARK(BM_RenderEncode)
     ->Args({0, 4})

@@ -1,14 +1,20 @@
-// The OSMesa renderer. Every frame: build the scene's geometry on the CPU (a few thousand
-// vertices), upload it, draw the 3D pass into a 4x multisampled framebuffer, resolve it with a
-// shader into the OSMesa buffer, draw the 2D overlay (panel, legend, labels) on top and hand
-// the OSMesa buffer (row 0 at the top) out as the RGB image.
+// The OSMesa renderer. Geometry comes from geometry.cpp (CPU, no GL): the static world is
+// uploaded once into its own vertex buffers and re-uploaded only when it changes; the dynamic
+// part (a few thousand vertices) is re-specified every frame. Each frame draws the 3D pass
+// into a 4x multisampled framebuffer, resolves it with a shader into the OSMesa buffer, draws
+// the 2D overlay (panel, legend, labels) on top and hands the OSMesa buffer (row 0 at the
+// top) out as the RGB image. Uniform locations are looked up once, at construction.
 
 #include "skyrelay/render/renderer.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
+#include <initializer_list>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -79,7 +85,6 @@ Program make_program(const char* name, const char* vertex_src, const char* geome
 
 namespace {
 
-using Eigen::Matrix3d;
 using Eigen::Matrix4d;
 using Eigen::Vector3d;
 using Eigen::Vector4d;
@@ -95,9 +100,10 @@ struct Rgba {
 Rgba rgba(const std::array<float, 3>& c, float a = 1.0f) {
   return {c[0], c[1], c[2], a};
 }
-Rgba shade(Rgba c, float k) {
-  return {c.r * k, c.g * k, c.b * k, c.a};
-}
+
+// Light and fog of the 3D pass (world frame, unit vector to the sun; RGB).
+const Vector3d kSun = Vector3d(0.35, -0.55, 0.76).normalized();
+const Vector3d kFog(0.80, 0.86, 0.92);
 
 // ---------------------------------------------------------------- shaders
 
@@ -227,8 +233,10 @@ void main() {
   o = vec4(mix(horizon_colour, top_colour, sqrt(t)), 1.0);
 }
 )";
-constexpr const char* kResolveFs = R"(#version 330 core
-uniform sampler2DMS tex; uniform int samples;
+// The sample count is a compile-time constant (prepended as `const int samples = N;`), so
+// llvmpipe's JIT unrolls the loop instead of running a dynamic one for every pixel.
+constexpr const char* kResolveFs = R"(
+uniform sampler2DMS tex;
 out vec4 o;
 void main() {
   ivec2 c = ivec2(gl_FragCoord.xy);
@@ -261,152 +269,19 @@ void main() {
 }
 )";
 
-// ---------------------------------------------------------------- geometry on the CPU
+// ---------------------------------------------------------------- overlay and camera
 
-struct MeshVertex {
-  float p[3], n[3], c[4];
-};
-struct LineVertex {
-  float p[3], c[4], along;
-};
 struct OverlayVertex {
   float p[2], uv[2], c[4];
-};
-
-/// Triangles with normals; everything built in world coordinates through `xf`.
-struct Mesh {
-  std::vector<MeshVertex> v;
-  Eigen::Affine3d xf = Eigen::Affine3d::Identity();
-
-  void vert(const Vector3d& p, const Vector3d& n, Rgba c) {
-    const Vector3d wp = xf * p;
-    Vector3d wn = xf.linear() * n;
-    if (wn.squaredNorm() > 0) wn.normalize();
-    v.push_back({{float(wp.x()), float(wp.y()), float(wp.z())},
-                 {float(wn.x()), float(wn.y()), float(wn.z())},
-                 {c.r, c.g, c.b, c.a}});
-  }
-  void tri(const Vector3d& a, const Vector3d& b, const Vector3d& c, Rgba col) {
-    const Vector3d n = (b - a).cross(c - a);
-    vert(a, n, col);
-    vert(b, n, col);
-    vert(c, n, col);
-  }
-  void quad(const Vector3d& a, const Vector3d& b, const Vector3d& c, const Vector3d& d, Rgba col) {
-    tri(a, b, c, col);
-    tri(a, c, d, col);
-  }
-  /// Box centred at c with half extents h, rotated by r (body axes).
-  void box(const Vector3d& c, const Vector3d& h, Rgba col,
-           const Matrix3d& r = Matrix3d::Identity()) {
-    Vector3d corner[8];
-    for (int i = 0; i < 8; ++i) {
-      corner[i] = c + r * Vector3d((i & 1 ? 1 : -1) * h.x(), (i & 2 ? 1 : -1) * h.y(),
-                                   (i & 4 ? 1 : -1) * h.z());
-    }
-    quad(corner[0], corner[2], corner[3], corner[1], shade(col, 0.9f));  // -z
-    quad(corner[4], corner[5], corner[7], corner[6], col);               // +z
-    quad(corner[0], corner[1], corner[5], corner[4], col);               // -y
-    quad(corner[2], corner[6], corner[7], corner[3], col);               // +y
-    quad(corner[0], corner[4], corner[6], corner[2], col);               // -x
-    quad(corner[1], corner[3], corner[7], corner[5], col);               // +x
-  }
-  /// Frustum of a cylinder from base (radius r0) to base + axis (radius r1), with caps.
-  void cylinder(const Vector3d& base, const Vector3d& axis, double r0, double r1, int segments,
-                Rgba col, bool caps = true) {
-    const Vector3d a = axis.normalized();
-    const Vector3d u =
-        (std::abs(a.z()) < 0.9 ? a.cross(Vector3d::UnitZ()) : a.cross(Vector3d::UnitX()))
-            .normalized();
-    const Vector3d w = a.cross(u);
-    const Vector3d top = base + axis;
-    for (int i = 0; i < segments; ++i) {
-      const double t0 = 2 * kPi * i / segments, t1 = 2 * kPi * (i + 1) / segments;
-      const Vector3d d0 = std::cos(t0) * u + std::sin(t0) * w;
-      const Vector3d d1 = std::cos(t1) * u + std::sin(t1) * w;
-      const Vector3d n0 = d0 * axis.norm() + a * (r0 - r1), n1 = d1 * axis.norm() + a * (r0 - r1);
-      vert(base + r0 * d0, n0, col);
-      vert(base + r0 * d1, n1, col);
-      vert(top + r1 * d1, n1, col);
-      vert(base + r0 * d0, n0, col);
-      vert(top + r1 * d1, n1, col);
-      vert(top + r1 * d0, n0, col);
-      if (caps) {
-        if (r1 > 0) {
-          vert(top, a, col);
-          vert(top + r1 * d0, a, col);
-          vert(top + r1 * d1, a, col);
-        }
-        if (r0 > 0) {
-          vert(base, -a, col);
-          vert(base + r0 * d1, -a, col);
-          vert(base + r0 * d0, -a, col);
-        }
-      }
-    }
-  }
-  void sphere(const Vector3d& c, double r, Rgba col, int rings = 8, int segments = 14) {
-    auto at = [&](int i, int j) {
-      const double th = kPi * i / rings, ph = 2 * kPi * j / segments;
-      return Vector3d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
-    };
-    for (int i = 0; i < rings; ++i) {
-      for (int j = 0; j < segments; ++j) {
-        const Vector3d a = at(i, j), b = at(i + 1, j), d = at(i, j + 1), e = at(i + 1, j + 1);
-        vert(c + r * a, a, col);
-        vert(c + r * b, b, col);
-        vert(c + r * e, e, col);
-        vert(c + r * a, a, col);
-        vert(c + r * e, e, col);
-        vert(c + r * d, d, col);
-      }
-    }
-  }
-  /// Flat annulus sector in the plane z = c.z, facing up, angles from +x counter-clockwise.
-  void ring(const Vector3d& c, double r0, double r1, double a0, double a1, Rgba col,
-            bool lit = true) {
-    const int segments = std::max(3, static_cast<int>(std::ceil(48 * (a1 - a0) / (2 * kPi))));
-    const Vector3d n = lit ? Vector3d(Vector3d::UnitZ()) : Vector3d(Vector3d::Zero());
-    for (int i = 0; i < segments; ++i) {
-      const double t0 = a0 + (a1 - a0) * i / segments, t1 = a0 + (a1 - a0) * (i + 1) / segments;
-      const Vector3d d0(std::cos(t0), std::sin(t0), 0), d1(std::cos(t1), std::sin(t1), 0);
-      vert(c + r0 * d0, n, col);
-      vert(c + r1 * d0, n, col);
-      vert(c + r1 * d1, n, col);
-      vert(c + r0 * d0, n, col);
-      vert(c + r1 * d1, n, col);
-      vert(c + r0 * d1, n, col);
-    }
-  }
-};
-
-struct Lines {
-  std::vector<LineVertex> v;
-  void segment(const Vector3d& a, const Vector3d& b, Rgba ca, Rgba cb, double along_a,
-               double along_b) {
-    v.push_back(
-        {{float(a.x()), float(a.y()), float(a.z())}, {ca.r, ca.g, ca.b, ca.a}, float(along_a)});
-    v.push_back(
-        {{float(b.x()), float(b.y()), float(b.z())}, {cb.r, cb.g, cb.b, cb.a}, float(along_b)});
-  }
-  /// A polyline; `along` runs in metres from its start (dashes).
-  void polyline(const std::vector<Vector3d>& pts, Rgba c, double start_along = 0.0) {
-    double s = start_along;
-    for (std::size_t i = 1; i < pts.size(); ++i) {
-      const double len = (pts[i] - pts[i - 1]).norm();
-      if (len <= 0) continue;
-      segment(pts[i - 1], pts[i], c, c, s, s + len);
-      s += len;
-    }
-  }
 };
 
 struct Camera {
   Matrix4d view = Matrix4d::Identity(), proj = Matrix4d::Identity();
   Vector3d eye = Vector3d::Zero();
   bool ortho = false;
-  double uav_scale = 1.0;  ///< the UAV is drawn this many times its real size
+  double uav_scale = 1.0;  ///< the UAV is drawn this many times its real size (geometry_view)
   double horizon_v = 0.5;  ///< where the horizon crosses the screen (0 bottom, 1 top)
+  double far_m = 1.0;      ///< far clipping distance (perspective)
   double map_left_px = 0, map_right_px = 0;  // top camera: the map's free band
   Matrix4d vp() const { return proj * view; }
 };
@@ -461,12 +336,12 @@ struct Layout {
 
 Camera make_camera(const Scene& sc, const RenderOptions& o) {
   Camera cam;
+  cam.uav_scale = geometry_view(sc, o.camera).uav_scale;
   const double w = o.width_px, h = o.height_px, aspect = w / h;
   const double side = std::max(sc.area_side_m, 1.0);
   const Vector3d uav = v3(sc.uav.position_m);
   switch (o.camera) {
     case CameraKind::chase: {
-      cam.uav_scale = 1.0;
       const double d = std::max(sc.uav.frame_diagonal_m, 0.1) * cam.uav_scale;
       const Vector3d f(std::cos(sc.uav.heading_rad), std::sin(sc.uav.heading_rad), 0.0);
       // Behind and above so the UAV sits in the lower middle with the ground ahead in view.
@@ -474,19 +349,20 @@ Camera make_camera(const Scene& sc, const RenderOptions& o) {
       const double pitch = 17.0 * kPi / 180.0, fovy = 52.0 * kPi / 180.0;
       const Vector3d dir = f * std::cos(pitch) - Vector3d::UnitZ() * std::sin(pitch);
       cam.view = look_at(cam.eye, cam.eye + dir, Vector3d::UnitZ());
-      cam.proj = perspective(fovy, aspect, 0.05, 8.0 * side);
+      cam.far_m = 8.0 * side;
+      cam.proj = perspective(fovy, aspect, 0.05, cam.far_m);
       cam.horizon_v = 0.5 + 0.5 * std::tan(pitch) / std::tan(fovy / 2);
       break;
     }
     case CameraKind::orbit: {
-      cam.uav_scale = std::max(1.0, side / 28.0 / std::max(sc.uav.frame_diagonal_m, 0.1));
       const double az = 2 * kPi * sc.overlay.time_s / std::max(o.orbit_period_s, 1e-3) - 0.75 * kPi;
       cam.eye =
           Vector3d(std::cos(az), std::sin(az), 0.0) * 0.95 * side + Vector3d::UnitZ() * 0.50 * side;
       const Vector3d target(0.0, 0.0, 0.0);
       cam.view = look_at(cam.eye, target, Vector3d::UnitZ());
       const double fovy = 46.0 * kPi / 180.0;
-      cam.proj = perspective(fovy, aspect, 0.5, 8.0 * side);
+      cam.far_m = 8.0 * side;
+      cam.proj = perspective(fovy, aspect, 0.5, cam.far_m);
       const double pitch =
           std::atan2(cam.eye.z() - target.z(), (cam.eye - target).head<2>().norm());
       cam.horizon_v = 0.5 + 0.5 * std::tan(pitch) / std::tan(fovy / 2);
@@ -494,7 +370,6 @@ Camera make_camera(const Scene& sc, const RenderOptions& o) {
     }
     case CameraKind::top: {
       cam.ortho = true;
-      cam.uav_scale = std::max(1.0, side / 13.0 / std::max(sc.uav.frame_diagonal_m, 0.1));
       const Layout lay(o.width_px, o.height_px);
       // The map fills the band between the panel (left) and the legend (right).
       double x0 = lay.margin * 2 + lay.panel_w, x1 = w - lay.margin * 2 - lay.legend_w;
@@ -515,6 +390,49 @@ Camera make_camera(const Scene& sc, const RenderOptions& o) {
     }
   }
   return cam;
+}
+
+/// Window rows [0, result) (GL convention, row 0 at the bottom) in which every sample shows
+/// the ground quad [-ground_half_m, ground_half_m]^2 at z = 0: h when the ground fills the frame
+/// (top view), the rows a few below where the far plane cuts the ground in perspective (the
+/// camera has no roll, so that cut is a horizontal line), 0 when that cannot be shown.
+int ground_rows(const Camera& cam, int h, double ground_half_m) {
+  // The ground inside the view volume is the convex polygon where the frustum's 12 edges
+  // cross z = 0; it is all ground quad if those crossings are.
+  const Matrix4d inv = cam.vp().inverse();
+  Vector3d corner[8];  // index bits: x, y, z of the NDC cube (0: -1, 1: +1); z 0 = near
+  for (int i = 0; i < 8; ++i) {
+    const Vector4d c = inv * Vector4d(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1, 1);
+    corner[i] = c.head<3>() / c.w();
+  }
+  for (int i = 0; i < 8; ++i) {
+    for (int bit : {1, 2, 4}) {
+      if ((i & bit) != 0) continue;
+      const Vector3d& a = corner[i];
+      const Vector3d& b = corner[i | bit];
+      if ((a.z() > 0) == (b.z() > 0)) continue;
+      const Vector3d x = a + (b - a) * (a.z() / (a.z() - b.z()));
+      if (std::max(std::abs(x.x()), std::abs(x.y())) > 0.999 * ground_half_m) return 0;
+    }
+  }
+  if (cam.ortho) {
+    const bool spans = corner[0].z() > 0 && corner[4].z() < 0;      // near above, far below
+    return spans && std::abs(cam.view(2, 2)) > 1.0 - 1e-9 ? h : 0;  // looking straight down
+  }
+  // Perspective: the near plane must be clear of the ground (all four corners above it).
+  for (int i = 0; i < 4; ++i) {
+    if (corner[i].z() <= 0) return 0;
+  }
+  const Vector3d up = cam.view.block<1, 3>(1, 0).transpose();
+  const Vector3d fwd = -cam.view.block<1, 3>(2, 0).transpose();
+  if (up.z() <= 1e-6 || std::abs(cam.view(0, 2)) > 1e-9) return 0;  // rolled or upside down
+  // The point straight ahead on the far plane at z = 0: eye + y up + far fwd.
+  const double y_eye = -(cam.eye.z() + cam.far_m * fwd.z()) / up.z();
+  const double ndc_y = cam.proj(1, 1) * y_eye / cam.far_m;
+  // 4 rows of margin: ground samples whose depth rounds to the far plane's show the sky
+  // (GL_LEQUAL), and those lie well within a row of the cut.
+  const double row = std::floor((ndc_y + 1.0) * 0.5 * h) - 4.0;
+  return static_cast<int>(std::clamp(row, 0.0, static_cast<double>(h)));
 }
 
 std::optional<Pixel> project_with(const Camera& cam, const Vector3d& p, int w, int h) {
@@ -558,6 +476,27 @@ std::string rate_text(double bps) {
 
 }  // namespace
 
+/// RGBA -> RGB for n pixels. Four pixels at a time as 32-bit words (about 0.4 ms instead of
+/// 0.65 ms per 1280x720 frame byte by byte); byte order as in memory on little-endian hosts.
+void strip_alpha(const std::uint8_t* src, std::uint8_t* dst, std::size_t n) {
+  std::size_t i = 0;
+  if constexpr (std::endian::native == std::endian::little) {
+    for (; i + 4 <= n; i += 4, src += 16, dst += 12) {
+      std::uint32_t p[4];
+      std::memcpy(p, src, sizeof p);
+      const std::uint32_t out[3] = {(p[0] & 0xFFFFFFu) | (p[1] << 24),
+                                    ((p[1] >> 8) & 0xFFFFu) | (p[2] << 16),
+                                    ((p[2] >> 16) & 0xFFu) | (p[3] << 8)};
+      std::memcpy(dst, out, sizeof out);
+    }
+  }
+  for (; i < n; ++i, src += 4, dst += 3) {
+    dst[0] = src[0];
+    dst[1] = src[1];
+    dst[2] = src[2];
+  }
+}
+
 // ---------------------------------------------------------------- the renderer
 
 struct Renderer::Impl {
@@ -570,8 +509,33 @@ struct Renderer::Impl {
   gl::Renderbuffer msaa_depth;
   gl::Framebuffer msaa_fbo;
   gl::Program mesh_prog, ground_prog, line_prog, sky_prog, resolve_prog, overlay_prog;
-  gl::VertexArray mesh_vao, ground_vao, line_vao, empty_vao, overlay_vao;
-  gl::Buffer mesh_vbo, ground_vbo, line_vbo, overlay_vbo;
+  // Uniform locations, looked up once after linking.
+  struct {
+    GLint vp, sun, eye, fog_colour, fog_per_m;
+  } mesh_u{};
+  struct {
+    GLint vp, eye, half_side_m, grid_m, fog_colour, fog_per_m;
+  } ground_u{};
+  struct {
+    GLint vp, viewport_px, width_px, dash_m, dash_offset_m;
+  } line_u{};
+  struct {
+    GLint top_colour, horizon_colour, horizon_v;
+  } sky_u{};
+  struct {
+    GLint tex;
+  } resolve_u{};
+  struct {
+    GLint viewport_px, atlas;
+  } overlay_u{};
+  // Vertex buffers: the static world (uploaded when it changes), the per-frame geometry
+  // (re-specified every frame) and the overlay. One VAO per buffer and vertex layout.
+  gl::Buffer ground_vbo, static_mesh_vbo, static_line_vbo, mesh_vbo, line_vbo, overlay_vbo;
+  gl::VertexArray ground_vao, static_mesh_vao, static_line_vao, mesh_vao, line_vao, overlay_vao,
+      empty_vao;
+  std::optional<StaticWorld> static_world_drawn;  // what the static buffers hold
+  GLsizei static_opaque_n = 0, static_planned_n = 0;
+  double ground_half_m = 0.0;
   gl::Texture atlas_tex;
   text::Atlas atlas;
   enum FontId { kRegular = 0, kBold = 1, kSmall = 2, kTitle = 3 };
@@ -638,28 +602,68 @@ struct Renderer::Impl {
     ground_prog = gl::make_program("ground", kGroundVs, nullptr, kGroundFs);
     line_prog = gl::make_program("line", kLineVs, kLineGs, kLineFs);
     sky_prog = gl::make_program("sky", kSkyVs, nullptr, kSkyFs);
-    resolve_prog = gl::make_program("resolve", kFullscreenVs, nullptr, kResolveFs);
+    const std::string resolve_fs =
+        "#version 330 core\nconst int samples = " + std::to_string(samples) + ";" + kResolveFs;
+    resolve_prog = gl::make_program("resolve", kFullscreenVs, nullptr, resolve_fs.c_str());
     overlay_prog = gl::make_program("overlay", kOverlayVs, nullptr, kOverlayFs);
 
-    mesh_vao = gl::make_vertex_array();
-    mesh_vbo = gl::make_buffer();
-    glBindVertexArray(mesh_vao.get());
-    glBindBuffer(GL_ARRAY_BUFFER, mesh_vbo.get());
-    attrib(0, 3, sizeof(MeshVertex), offsetof(MeshVertex, p));
-    attrib(1, 3, sizeof(MeshVertex), offsetof(MeshVertex, n));
-    attrib(2, 4, sizeof(MeshVertex), offsetof(MeshVertex, c));
+    mesh_u = {uniform(mesh_prog, "vp"), uniform(mesh_prog, "sun"), uniform(mesh_prog, "eye"),
+              uniform(mesh_prog, "fog_colour"), uniform(mesh_prog, "fog_per_m")};
+    ground_u = {uniform(ground_prog, "vp"),          uniform(ground_prog, "eye"),
+                uniform(ground_prog, "half_side_m"), uniform(ground_prog, "grid_m"),
+                uniform(ground_prog, "fog_colour"),  uniform(ground_prog, "fog_per_m")};
+    line_u = {uniform(line_prog, "vp"), uniform(line_prog, "viewport_px"),
+              uniform(line_prog, "width_px"), uniform(line_prog, "dash_m"),
+              uniform(line_prog, "dash_offset_m")};
+    sky_u = {uniform(sky_prog, "top_colour"), uniform(sky_prog, "horizon_colour"),
+             uniform(sky_prog, "horizon_v")};
+    resolve_u = {uniform(resolve_prog, "tex")};
+    overlay_u = {uniform(overlay_prog, "viewport_px"), uniform(overlay_prog, "atlas")};
+    // Uniforms that never change for this renderer are set here, once.
+    glUseProgram(mesh_prog.get());
+    glUniform3f(mesh_u.sun, float(kSun.x()), float(kSun.y()), float(kSun.z()));
+    glUniform3f(mesh_u.fog_colour, float(kFog.x()), float(kFog.y()), float(kFog.z()));
+    glUseProgram(ground_prog.get());
+    glUniform3f(ground_u.fog_colour, float(kFog.x()), float(kFog.y()), float(kFog.z()));
+    glUseProgram(line_prog.get());
+    glUniform2f(line_u.viewport_px, float(o.width_px), float(o.height_px));
+    glUseProgram(sky_prog.get());
+    glUniform3f(sky_u.top_colour, 0.33f, 0.53f, 0.80f);
+    glUniform3f(sky_u.horizon_colour, float(kFog.x()), float(kFog.y()), float(kFog.z()));
+    glUseProgram(resolve_prog.get());
+    glUniform1i(resolve_u.tex, 0);
+    glUseProgram(overlay_prog.get());
+    glUniform2f(overlay_u.viewport_px, float(o.width_px), float(o.height_px));
+    glUniform1i(overlay_u.atlas, 0);
+    glUseProgram(0);
+
+    auto mesh_layout = [](gl::VertexArray& vao, gl::Buffer& vbo) {
+      vao = gl::make_vertex_array();
+      vbo = gl::make_buffer();
+      glBindVertexArray(vao.get());
+      glBindBuffer(GL_ARRAY_BUFFER, vbo.get());
+      attrib(0, 3, sizeof(MeshVertex), offsetof(MeshVertex, p));
+      attrib(1, 3, sizeof(MeshVertex), offsetof(MeshVertex, n));
+      attrib(2, 4, sizeof(MeshVertex), offsetof(MeshVertex, c));
+    };
+    auto line_layout = [](gl::VertexArray& vao, gl::Buffer& vbo) {
+      vao = gl::make_vertex_array();
+      vbo = gl::make_buffer();
+      glBindVertexArray(vao.get());
+      glBindBuffer(GL_ARRAY_BUFFER, vbo.get());
+      attrib(0, 3, sizeof(LineVertex), offsetof(LineVertex, p));
+      attrib(1, 4, sizeof(LineVertex), offsetof(LineVertex, c));
+      attrib(2, 1, sizeof(LineVertex), offsetof(LineVertex, along));
+    };
+    mesh_layout(static_mesh_vao, static_mesh_vbo);
+    mesh_layout(mesh_vao, mesh_vbo);
+    line_layout(static_line_vao, static_line_vbo);
+    line_layout(line_vao, line_vbo);
     ground_vao = gl::make_vertex_array();
     ground_vbo = gl::make_buffer();
     glBindVertexArray(ground_vao.get());
     glBindBuffer(GL_ARRAY_BUFFER, ground_vbo.get());
     attrib(0, 3, sizeof(MeshVertex), offsetof(MeshVertex, p));
-    line_vao = gl::make_vertex_array();
-    line_vbo = gl::make_buffer();
-    glBindVertexArray(line_vao.get());
-    glBindBuffer(GL_ARRAY_BUFFER, line_vbo.get());
-    attrib(0, 3, sizeof(LineVertex), offsetof(LineVertex, p));
-    attrib(1, 4, sizeof(LineVertex), offsetof(LineVertex, c));
-    attrib(2, 1, sizeof(LineVertex), offsetof(LineVertex, along));
     overlay_vao = gl::make_vertex_array();
     overlay_vbo = gl::make_buffer();
     glBindVertexArray(overlay_vao.get());
@@ -687,6 +691,12 @@ struct Renderer::Impl {
     }
   }
 
+  static GLint uniform(const gl::Program& p, const char* name) {
+    const GLint loc = glGetUniformLocation(p.get(), name);
+    if (loc < 0) throw RenderError(std::string("OpenGL: no uniform ") + name);
+    return loc;
+  }
+
   static void attrib(GLuint index, GLint n, std::size_t stride, std::size_t offset) {
     glEnableVertexAttribArray(index);
     glVertexAttribPointer(index, n, GL_FLOAT, GL_FALSE, static_cast<GLsizei>(stride),
@@ -699,136 +709,6 @@ struct Renderer::Impl {
                            image.height)) {
       throw RenderError("OSMesa: cannot make the context current");
     }
-  }
-
-  // ------------------------------------------------------------ scene geometry
-
-  void build_uav(Mesh& m, const Uav& u, double scale) {
-    const Eigen::Quaterniond q(u.attitude_wxyz[0], u.attitude_wxyz[1], u.attitude_wxyz[2],
-                               u.attitude_wxyz[3]);
-    const Eigen::Quaterniond qn = q.norm() > 1e-9 ? q.normalized() : Eigen::Quaterniond::Identity();
-    // Body frame: x forward. Kinematic logs have no attitude; yaw the level body to the heading.
-    const bool level = std::abs(qn.w()) > 1.0 - 1e-12;
-    const Eigen::Quaterniond body =
-        level ? Eigen::Quaterniond(Eigen::AngleAxisd(u.heading_rad, Vector3d::UnitZ())) : qn;
-    m.xf = Eigen::Translation3d(v3(u.position_m)) * body * Eigen::Scaling(scale);
-    const double d = std::max(u.frame_diagonal_m, 0.1);
-    const double arm = d / 2, rotor_r = 0.24 * d;
-    const Rgba dark{0.16f, 0.17f, 0.20f, 1}, carbon{0.24f, 0.25f, 0.28f, 1};
-    const Rgba shell{0.90f, 0.91f, 0.93f, 1}, nose{0.95f, 0.35f, 0.10f, 1};
-    // Hull, canopy and a bright nose so the heading reads at a glance.
-    m.box({0, 0, 0}, {0.16 * d, 0.12 * d, 0.045 * d}, dark);
-    m.box({0.01 * d, 0, 0.06 * d}, {0.12 * d, 0.09 * d, 0.02 * d}, shell);
-    m.box({0.17 * d, 0, 0.0}, {0.025 * d, 0.07 * d, 0.03 * d}, nose);
-    m.sphere({-0.10 * d, 0, 0.09 * d}, 0.025 * d, {0.2f, 0.9f, 0.3f, 1}, 4, 8);  // GPS puck
-    for (int i = 0; i < 4; ++i) {
-      // X configuration: motor i at 45 deg + 90 deg i from the nose.
-      const double a = kPi / 4 + kPi / 2 * i;
-      const Vector3d dir(std::cos(a), std::sin(a), 0);
-      const Matrix3d r = Eigen::AngleAxisd(a, Vector3d::UnitZ()).toRotationMatrix();
-      m.box(dir * arm * 0.5, {arm * 0.5, 0.018 * d, 0.014 * d}, carbon, r);
-      const Vector3d motor = dir * arm;
-      m.cylinder(motor - Vector3d(0, 0, 0.02 * d), {0, 0, 0.07 * d}, 0.045 * d, 0.04 * d, 12,
-                 i < 2 ? Rgba{0.85f, 0.20f, 0.15f, 1} : dark);  // front motors red
-      // Two blades at the drawn angle (alternating spin direction is in the angle).
-      const Vector3d hub = motor + Vector3d(0, 0, 0.06 * d);
-      const Matrix3d br =
-          Eigen::AngleAxisd(u.rotor_angle_rad[static_cast<std::size_t>(i)], Vector3d::UnitZ())
-              .toRotationMatrix();
-      m.box(hub, {rotor_r, 0.022 * d, 0.004 * d}, {0.10f, 0.10f, 0.12f, 1}, br);
-      m.cylinder(hub - Vector3d(0, 0, 0.005 * d), {0, 0, 0.02 * d}, 0.02 * d, 0.012 * d, 8, shell);
-    }
-    // Landing skids.
-    for (double side : {-1.0, 1.0}) {
-      m.box({0, side * 0.10 * d, -0.10 * d}, {0.008 * d, 0.008 * d, 0.06 * d}, carbon);
-      m.box({0, side * 0.10 * d, -0.16 * d}, {0.17 * d, 0.012 * d, 0.008 * d}, carbon);
-    }
-    // The payload, drawn as what it is, at its real size relative to the frame.
-    if (u.payload == PayloadKind::ris && u.ris_elements > 0) {
-      const int n = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(u.ris_elements))));
-      const double panel = n * std::max(u.ris_element_side_m, 1e-4);
-      const int tiles = std::min(n, 12);  // element tiles beyond ~12 per side are sub-pixel
-      const double t = panel / tiles, z = -0.12 * d;
-      m.box({0, 0, z + 0.03 * d}, {0.03 * d, 0.03 * d, 0.03 * d}, carbon);
-      m.box({0, 0, z}, {panel / 2 + 0.01 * d, panel / 2 + 0.01 * d, 0.006 * d},
-            {0.25f, 0.25f, 0.30f, 1});
-      for (int i = 0; i < tiles; ++i) {
-        for (int j = 0; j < tiles; ++j) {
-          const bool odd = (i + j) % 2 != 0;
-          const Rgba c = odd ? Rgba{0.20f, 0.70f, 0.75f, 1} : Rgba{0.75f, 0.80f, 0.85f, 1};
-          const Vector3d cc(-panel / 2 + (i + 0.5) * t, -panel / 2 + (j + 0.5) * t, z - 0.0065 * d);
-          // The face looks down at the ground, so it carries the colour.
-          m.quad(cc + Vector3d(-0.45 * t, -0.45 * t, 0), cc + Vector3d(-0.45 * t, 0.45 * t, 0),
-                 cc + Vector3d(0.45 * t, 0.45 * t, 0), cc + Vector3d(0.45 * t, -0.45 * t, 0), c);
-          m.quad(cc + Vector3d(-0.45 * t, -0.45 * t, 0.013 * d),
-                 cc + Vector3d(0.45 * t, -0.45 * t, 0.013 * d),
-                 cc + Vector3d(0.45 * t, 0.45 * t, 0.013 * d),
-                 cc + Vector3d(-0.45 * t, 0.45 * t, 0.013 * d), c);
-        }
-      }
-    } else if (u.payload == PayloadKind::fdr && u.fdr_antennas > 0) {
-      // Antennas at lambda/2 along the body diagonal: transmit half orange, receive half blue.
-      const int n = u.fdr_antennas;
-      const double spacing = std::max(u.fdr_antenna_spacing_m, 1e-3);
-      const double len = spacing * (n - 1);
-      const Vector3d axis = Vector3d(1, 1, 0).normalized();
-      const Matrix3d r = Eigen::AngleAxisd(kPi / 4, Vector3d::UnitZ()).toRotationMatrix();
-      const double z = -0.09 * d;
-      m.box({0, 0, z}, {len / 2 + 0.02 * d, 0.015 * d, 0.01 * d}, carbon, r);
-      for (int i = 0; i < n; ++i) {
-        const Vector3d base = axis * (-len / 2 + spacing * i) + Vector3d(0, 0, z);
-        const bool tx = i < n / 2;
-        const Rgba c = tx ? Rgba{1.0f, 0.55f, 0.10f, 1} : Rgba{0.20f, 0.45f, 0.95f, 1};
-        m.cylinder(base, {0, 0, -0.14 * d}, 0.010 * d, 0.010 * d, 6, {0.8f, 0.8f, 0.8f, 1});
-        m.sphere(base + Vector3d(0, 0, -0.14 * d), 0.018 * d, c, 4, 8);
-      }
-    }
-    m.xf = Eigen::Affine3d::Identity();
-  }
-
-  void build_rotor_discs(Mesh& m, const Uav& u, double scale) {
-    const Eigen::Quaterniond q(u.attitude_wxyz[0], u.attitude_wxyz[1], u.attitude_wxyz[2],
-                               u.attitude_wxyz[3]);
-    const Eigen::Quaterniond qn = q.norm() > 1e-9 ? q.normalized() : Eigen::Quaterniond::Identity();
-    const bool level = std::abs(qn.w()) > 1.0 - 1e-12;
-    const Eigen::Quaterniond body =
-        level ? Eigen::Quaterniond(Eigen::AngleAxisd(u.heading_rad, Vector3d::UnitZ())) : qn;
-    m.xf = Eigen::Translation3d(v3(u.position_m)) * body * Eigen::Scaling(scale);
-    const double d = std::max(u.frame_diagonal_m, 0.1);
-    for (int i = 0; i < 4; ++i) {
-      const double a = kPi / 4 + kPi / 2 * i;
-      const Vector3d hub = Vector3d(std::cos(a), std::sin(a), 0) * d / 2 + Vector3d(0, 0, 0.06 * d);
-      // Thrust colours the blur disc: pale at idle, saturated orange above hover thrust.
-      const double ratio =
-          u.hover_thrust_n > 0 ? u.thrust_n[static_cast<std::size_t>(i)] / u.hover_thrust_n : 1.0;
-      const float k = static_cast<float>(std::clamp(ratio / 2.0, 0.0, 1.0));
-      const Rgba c{0.55f + 0.45f * k, 0.75f - 0.3f * k, 0.95f - 0.8f * k, 0.18f + 0.22f * k};
-      m.ring(hub, 0.0, 0.24 * d, 0, 2 * kPi, c, false);
-    }
-    m.xf = Eigen::Affine3d::Identity();
-  }
-
-  void build_tower(Mesh& m, const Vector3d& bs, double side) {
-    const double hgt = std::max(bs.z(), 1.0);
-    const double w0 = std::max(0.10 * hgt, side * 0.004), w1 = w0 * 0.35;
-    const Vector3d base(bs.x(), bs.y(), 0.0);
-    // Red/white banded mast, square taper: the classic radio tower silhouette.
-    const int bands = 5;
-    for (int i = 0; i < bands; ++i) {
-      const double z0 = hgt * i / bands, z1 = hgt * (i + 1) / bands;
-      const double r0 = w0 + (w1 - w0) * z0 / hgt, r1 = w0 + (w1 - w0) * z1 / hgt;
-      const Rgba c = i % 2 == 0 ? Rgba{0.85f, 0.18f, 0.15f, 1} : Rgba{0.95f, 0.95f, 0.95f, 1};
-      m.cylinder(base + Vector3d(0, 0, z0), {0, 0, z1 - z0}, r0, r1, 4, c, false);
-    }
-    // Antenna sectors around the top.
-    for (int k = 0; k < 3; ++k) {
-      const double a = 2 * kPi * k / 3;
-      const Vector3d dir(std::cos(a), std::sin(a), 0);
-      const Matrix3d r = Eigen::AngleAxisd(a, Vector3d::UnitZ()).toRotationMatrix();
-      m.box(base + dir * (w1 * 1.6) + Vector3d(0, 0, hgt * 0.9), {w1 * 0.3, w1 * 0.9, hgt * 0.09},
-            {0.92f, 0.92f, 0.90f, 1}, r);
-    }
-    m.sphere(base + Vector3d(0, 0, hgt + w1 * 0.6), w1 * 0.6, {1.0f, 0.25f, 0.2f, 1}, 4, 8);
   }
 
   // ------------------------------------------------------------ overlay helpers
@@ -904,89 +784,62 @@ struct Renderer::Impl {
 
   // ------------------------------------------------------------ frame
 
+  /// Uploads the static world's geometry if it differs from what the buffers hold.
+  void update_static(const Scene& sc) {
+    StaticWorld world = static_world(sc);
+    if (static_world_drawn && *static_world_drawn == world) return;
+    const StaticGeometry g = build_static_geometry(world, geometry_view(sc, opt.camera));
+    auto upload = [](const gl::Buffer& vbo, const auto& v) {
+      glBindBuffer(GL_ARRAY_BUFFER, vbo.get());
+      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(v[0])), v.data(),
+                   GL_STATIC_DRAW);
+    };
+    upload(ground_vbo, g.ground);
+    upload(static_mesh_vbo, g.opaque);
+    upload(static_line_vbo, g.planned);
+    ground_half_m = g.ground_half_m;
+    static_opaque_n = static_cast<GLsizei>(g.opaque.size());
+    static_planned_n = static_cast<GLsizei>(g.planned.size());
+    const double side = std::max(world.area_side_m, 1.0);
+    const bool ortho = opt.camera == CameraKind::top;
+    glUseProgram(ground_prog.get());
+    glUniform1f(ground_u.half_side_m, float(side / 2));
+    glUniform1f(ground_u.grid_m, float(grid_step_m(side)));
+    glUniform1f(ground_u.fog_per_m, float(ortho ? 0.0 : 0.35 / side));
+    glUseProgram(mesh_prog.get());
+    glUniform1f(mesh_u.fog_per_m, float(ortho ? 0.0 : 0.35 / side));
+    static_world_drawn = std::move(world);
+  }
+
+  /// Re-specifies `vbo` with the concatenation of `parts` (orphaning last frame's storage).
+  template <class V>
+  static void upload_parts(const gl::Buffer& vbo,
+                           std::initializer_list<const std::vector<V>*> parts) {
+    std::size_t n = 0;
+    for (const auto* p : parts) n += p->size();
+    glBindBuffer(GL_ARRAY_BUFFER, vbo.get());
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(n * sizeof(V)), nullptr, GL_STREAM_DRAW);
+    std::size_t at = 0;
+    for (const auto* p : parts) {
+      if (!p->empty()) {
+        glBufferSubData(GL_ARRAY_BUFFER, static_cast<GLintptr>(at * sizeof(V)),
+                        static_cast<GLsizeiptr>(p->size() * sizeof(V)), p->data());
+      }
+      at += p->size();
+    }
+  }
+
   const Image& render(const Scene& sc) {
     make_current();
     const int w = opt.width_px, h = opt.height_px;
     const Camera cam = make_camera(sc, opt);
     const Layout lay(w, h);
     const double side = std::max(sc.area_side_m, 1.0);
-    const Vector3d sun = Vector3d(0.35, -0.55, 0.76).normalized();
-    const Vector3d fog_col(0.80, 0.86, 0.92);
-    const double fog_per_m = cam.ortho ? 0.0 : 0.35 / side;
     const Eigen::Matrix4f vpf = cam.vp().cast<float>();
-
-    // ---- geometry
-    Mesh opaque, translucent;
-    Lines planned, flown, link, drop;
     const Vector3d uav = v3(sc.uav.position_m);
-    const double gn_r = side * 0.011;
-    const double pole_h = side * 0.022;
-    for (std::size_t k = 0; k < sc.gns.size(); ++k) {
-      const GroundNode& g = sc.gns[k];
-      const Vector3d p(g.position_m.x, g.position_m.y, 0.0);
-      const Rgba c = rgba(gn_state_colour(g.state));
-      opaque.ring(p + Vector3d(0, 0, side * 7e-4), 0.0, gn_r, 0, 2 * kPi, c);  // above any ring
-      // Share of its bits delivered: a gold arc clockwise from north, on a dark track.
-      const double share =
-          g.target_bits > 0 ? std::clamp(g.delivered_bits / g.target_bits, 0.0, 1.0) : 0.0;
-      const Vector3d rc = p + Vector3d(0, 0, side * 4e-4);
-      opaque.ring(rc, gn_r * 1.25, gn_r * 1.75, 0, 2 * kPi, {0.18f, 0.20f, 0.24f, 1});
-      if (share > 0) {
-        opaque.ring(rc + Vector3d(0, 0, side * 1e-4), gn_r * 1.25, gn_r * 1.75,
-                    kPi / 2 - 2 * kPi * share, kPi / 2, {1.0f, 0.78f, 0.10f, 1});
-      }
-      if (!cam.ortho) {
-        opaque.cylinder(p, {0, 0, pole_h}, gn_r * 0.12, gn_r * 0.12, 6, {0.35f, 0.36f, 0.40f, 1});
-        opaque.sphere(p + Vector3d(0, 0, pole_h), gn_r * 0.45, c);
-      }
-      if (g.state != GnState::waiting) {
-        // Halo so the served GN pops out from the rest.
-        translucent.ring(p + Vector3d(0, 0, side * 6e-4), gn_r * 1.9, gn_r * 2.6, 0, 2 * kPi,
-                         {c.r, c.g, c.b, 0.55f}, false);
-      }
-    }
-    const Vector3d bs = v3(sc.bs_position_m);
-    opaque.ring(Vector3d(bs.x(), bs.y(), side * 3e-4), 0, side * 0.016, 0, 2 * kPi,
-                {0.45f, 0.30f, 0.70f, 1});
-    build_tower(opaque, bs, side);
-    build_uav(opaque, sc.uav, cam.uav_scale);
-    build_rotor_discs(translucent, sc.uav, cam.uav_scale);
-    // Shadow under the UAV and a dashed drop line: where it is over the ground.
-    if (cam.ortho) {
-      // Top view: a yellow halo under the (enlarged) UAV so it is found at a glance.
-      const double r = sc.uav.frame_diagonal_m * cam.uav_scale * 0.55;
-      translucent.ring(uav - Vector3d(0, 0, 0.3 * r), r * 0.82, r, 0, 2 * kPi,
-                       {1.0f, 0.85f, 0.3f, 0.9f}, false);
-      translucent.ring(uav - Vector3d(0, 0, 0.3 * r), 0, r * 0.82, 0, 2 * kPi,
-                       {1.0f, 0.95f, 0.7f, 0.35f}, false);
-    }
-    if (!cam.ortho) {
-      translucent.ring(Vector3d(uav.x(), uav.y(), side * 5e-4), 0,
-                       std::max(sc.uav.frame_diagonal_m * cam.uav_scale * 0.6, side * 0.006), 0,
-                       2 * kPi, {0.05f, 0.05f, 0.08f, 0.45f}, false);
-      drop.segment(Vector3d(uav.x(), uav.y(), 0.0), uav, {0.15f, 0.15f, 0.2f, 0.9f},
-                   {0.15f, 0.15f, 0.2f, 0.9f}, 0.0, uav.z());
-    }
 
-    std::vector<Vector3d> pts;
-    for (const Vec3& p : sc.planned_path_m) pts.push_back(v3(p));
-    if (pts.size() > 1) planned.polyline(pts, {1.0f, 1.0f, 1.0f, 0.95f});
-    pts.clear();
-    for (const Vec3& p : sc.flown_path_m) pts.push_back(v3(p));
-    if (pts.size() > 1) flown.polyline(pts, {0.30f, 0.15f, 0.85f, 1.0f});
-    if (sc.link.active && sc.link.gn >= 0 && static_cast<std::size_t>(sc.link.gn) < sc.gns.size()) {
-      const Vec3& gp = sc.gns[static_cast<std::size_t>(sc.link.gn)].position_m;
-      Vector3d g(gp.x, gp.y, cam.ortho ? side * 1e-3 : pole_h);
-      if (cam.ortho) {
-        // Start at the ring's edge so the GN's own colour stays visible.
-        const Vector3d d = Vector3d(uav.x() - gp.x, uav.y() - gp.y, 0.0);
-        if (d.norm() > gn_r * 2) g += d.normalized() * gn_r * 1.75;
-      }
-      const Rgba c = rgba(snr_colour(sc.link.snr_db, sc.snr_scale_min_db, sc.snr_scale_max_db));
-      const double l1 = (uav - g).norm();
-      link.segment(g, uav, c, c, 0.0, l1);
-      link.segment(uav, bs, c, c, l1, l1 + (bs - uav).norm());
-    }
+    // The static world's buffers, only when it changed.
+    update_static(sc);
 
     // ---- 3D pass
     if (samples > 1) {
@@ -997,88 +850,92 @@ struct Renderer::Impl {
     glViewport(0, 0, w, h);
     glDisable(GL_BLEND);
     glDisable(GL_CULL_FACE);
-    // Ground and sky cover every pixel: only depth needs clearing (bandwidth at 4x MSAA).
+    // Ground and sky cover every pixel: only depth needs clearing. (Measured on llvmpipe:
+    // the clear is cheaper than setting depth by drawing the ground with no depth test.)
     glClear(GL_DEPTH_BUFFER_BIT);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LEQUAL);
 
     // Ground: one big quad, shaded procedurally (grid lines anti-aliased in the shader).
-    {
-      const float g = float(side * 12.0);
-      const MeshVertex quad[6] = {{{-g, -g, 0}, {}, {}}, {{g, -g, 0}, {}, {}},
-                                  {{g, g, 0}, {}, {}},   {{-g, -g, 0}, {}, {}},
-                                  {{g, g, 0}, {}, {}},   {{-g, g, 0}, {}, {}}};
-      glUseProgram(ground_prog.get());
-      glUniformMatrix4fv(glGetUniformLocation(ground_prog.get(), "vp"), 1, GL_FALSE, vpf.data());
-      glUniform3f(glGetUniformLocation(ground_prog.get(), "eye"), float(cam.eye.x()),
-                  float(cam.eye.y()), float(cam.eye.z()));
-      glUniform1f(glGetUniformLocation(ground_prog.get(), "half_side_m"), float(side / 2));
-      glUniform1f(glGetUniformLocation(ground_prog.get(), "grid_m"), float(grid_step_m(side)));
-      glUniform3f(glGetUniformLocation(ground_prog.get(), "fog_colour"), float(fog_col.x()),
-                  float(fog_col.y()), float(fog_col.z()));
-      glUniform1f(glGetUniformLocation(ground_prog.get(), "fog_per_m"), float(fog_per_m));
-      glBindVertexArray(ground_vao.get());
-      glBindBuffer(GL_ARRAY_BUFFER, ground_vbo.get());
-      glBufferData(GL_ARRAY_BUFFER, sizeof quad, quad, GL_STREAM_DRAW);
-      glDrawArrays(GL_TRIANGLES, 0, 6);
-    }
+    glUseProgram(ground_prog.get());
+    glUniformMatrix4fv(ground_u.vp, 1, GL_FALSE, vpf.data());
+    glUniform3f(ground_u.eye, float(cam.eye.x()), float(cam.eye.y()), float(cam.eye.z()));
+    glBindVertexArray(ground_vao.get());
+    glDrawArrays(GL_TRIANGLES, 0, 6);
 
     if (!cam.ortho) {
-      // At the far plane after the ground: early depth rejection skips covered pixels.
+      // At the far plane after the ground: the depth test keeps the sky off the ground. The
+      // scissor spares those tests (4 per pixel at 4x MSAA) in the rows that are all ground;
+      // it cuts no sky, so the frame is the same.
+      const int rows = ground_rows(cam, h, ground_half_m);
+      glEnable(GL_SCISSOR_TEST);
+      glScissor(0, rows, w, h - rows);
       glUseProgram(sky_prog.get());
-      glUniform3f(glGetUniformLocation(sky_prog.get(), "top_colour"), 0.33f, 0.53f, 0.80f);
-      glUniform3f(glGetUniformLocation(sky_prog.get(), "horizon_colour"), float(fog_col.x()),
-                  float(fog_col.y()), float(fog_col.z()));
-      glUniform1f(glGetUniformLocation(sky_prog.get(), "horizon_v"), float(cam.horizon_v));
+      glUniform1f(sky_u.horizon_v, float(cam.horizon_v));
       glBindVertexArray(empty_vao.get());
       glDrawArrays(GL_TRIANGLES, 0, 3);
+      glDisable(GL_SCISSOR_TEST);
     }
 
-    auto draw_mesh = [&](const Mesh& m) {
-      if (m.v.empty()) return;
-      glUseProgram(mesh_prog.get());
-      glUniformMatrix4fv(glGetUniformLocation(mesh_prog.get(), "vp"), 1, GL_FALSE, vpf.data());
-      glUniform3f(glGetUniformLocation(mesh_prog.get(), "eye"), float(cam.eye.x()),
-                  float(cam.eye.y()), float(cam.eye.z()));
-      glUniform3f(glGetUniformLocation(mesh_prog.get(), "sun"), float(sun.x()), float(sun.y()),
-                  float(sun.z()));
-      glUniform3f(glGetUniformLocation(mesh_prog.get(), "fog_colour"), float(fog_col.x()),
-                  float(fog_col.y()), float(fog_col.z()));
-      glUniform1f(glGetUniformLocation(mesh_prog.get(), "fog_per_m"), float(fog_per_m));
+    // ---- the dynamic geometry, built every frame
+    const DynamicGeometry dyn = build_dynamic_geometry(sc, geometry_view(sc, opt.camera));
+    upload_parts(mesh_vbo, {&dyn.gn_discs, &dyn.opaque, &dyn.translucent});
+    upload_parts(line_vbo, {&dyn.flown, &dyn.drop, &dyn.link});
+
+    // Opaque meshes: GN discs, the static world, then the rest of the GN markers and the UAV.
+    glUseProgram(mesh_prog.get());
+    glUniformMatrix4fv(mesh_u.vp, 1, GL_FALSE, vpf.data());
+    glUniform3f(mesh_u.eye, float(cam.eye.x()), float(cam.eye.y()), float(cam.eye.z()));
+    const auto discs_n = static_cast<GLsizei>(dyn.gn_discs.size());
+    const auto opaque_n = static_cast<GLsizei>(dyn.opaque.size());
+    const auto translucent_n = static_cast<GLsizei>(dyn.translucent.size());
+    glBindVertexArray(mesh_vao.get());
+    if (discs_n > 0) glDrawArrays(GL_TRIANGLES, 0, discs_n);
+    if (static_opaque_n > 0) {
+      glBindVertexArray(static_mesh_vao.get());
+      glDrawArrays(GL_TRIANGLES, 0, static_opaque_n);
       glBindVertexArray(mesh_vao.get());
-      glBindBuffer(GL_ARRAY_BUFFER, mesh_vbo.get());
-      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(m.v.size() * sizeof(MeshVertex)),
-                   m.v.data(), GL_STREAM_DRAW);
-      glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(m.v.size()));
+    }
+    if (opaque_n > 0) glDrawArrays(GL_TRIANGLES, discs_n, opaque_n);
+
+    glUseProgram(line_prog.get());
+    glUniformMatrix4fv(line_u.vp, 1, GL_FALSE, vpf.data());
+    auto draw_lines = [&](const gl::VertexArray& vao, GLint first, GLsizei n, double width_px,
+                          double dash_m) {
+      if (n <= 0) return;
+      glUniform1f(line_u.width_px, float(width_px));
+      glUniform1f(line_u.dash_m, float(dash_m));
+      glUniform1f(line_u.dash_offset_m, 0.0f);
+      glBindVertexArray(vao.get());
+      glDrawArrays(GL_LINES, first, n);
     };
-    auto draw_lines = [&](const Lines& l, double width_px, double dash_m, double dash_offset_m) {
-      if (l.v.empty()) return;
-      glUseProgram(line_prog.get());
-      glUniformMatrix4fv(glGetUniformLocation(line_prog.get(), "vp"), 1, GL_FALSE, vpf.data());
-      glUniform2f(glGetUniformLocation(line_prog.get(), "viewport_px"), float(w), float(h));
-      glUniform1f(glGetUniformLocation(line_prog.get(), "width_px"), float(width_px));
-      glUniform1f(glGetUniformLocation(line_prog.get(), "dash_m"), float(dash_m));
-      glUniform1f(glGetUniformLocation(line_prog.get(), "dash_offset_m"), float(dash_offset_m));
-      glBindVertexArray(line_vao.get());
-      glBindBuffer(GL_ARRAY_BUFFER, line_vbo.get());
-      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(l.v.size() * sizeof(LineVertex)),
-                   l.v.data(), GL_STREAM_DRAW);
-      glDrawArrays(GL_LINES, 0, static_cast<GLsizei>(l.v.size()));
-    };
-    draw_mesh(opaque);
     const double lw = std::max(0.3, lay.s);
     const bool outage = sc.link.active && sc.link.snr_db < sc.snr_threshold_db;
-    draw_lines(flown, std::max(1.5, 3.0 * lw), 0.0, 0.0);
-    draw_lines(planned, std::max(1.2, 2.0 * lw), side / 60.0, 0.0);
-    draw_lines(drop, std::max(1.0, 1.5 * lw), std::max(uav.z(), 1.0) / 25.0, 0.0);
-    // The link flows GN -> UAV -> BS: dashes march along with time; dashed thin in outage.
-    draw_lines(link, std::max(1.5, (outage ? 3.0 : 5.0) * lw), outage ? side / 80.0 : 0.0, 0.0);
-    glEnable(GL_BLEND);
-    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-    glDepthMask(GL_FALSE);
-    draw_mesh(translucent);
-    glDepthMask(GL_TRUE);
-    glDisable(GL_BLEND);
+    const auto flown_n = static_cast<GLsizei>(dyn.flown.size());
+    const auto drop_n = static_cast<GLsizei>(dyn.drop.size());
+    const auto link_n = static_cast<GLsizei>(dyn.link.size());
+    draw_lines(line_vao, 0, flown_n, std::max(1.5, 3.0 * lw), 0.0);
+    draw_lines(static_line_vao, 0, static_planned_n, std::max(1.2, 2.0 * lw), side / 60.0);
+    draw_lines(line_vao, flown_n, drop_n, std::max(1.0, 1.5 * lw), std::max(uav.z(), 1.0) / 25.0);
+    // The link GN -> UAV -> BS: solid, or dashed and thinner in outage.
+    draw_lines(line_vao, flown_n + drop_n, link_n, std::max(1.5, (outage ? 3.0 : 5.0) * lw),
+               outage ? side / 80.0 : 0.0);
+    if (translucent_n > 0) {
+      glEnable(GL_BLEND);
+      glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+      glDepthMask(GL_FALSE);
+      glUseProgram(mesh_prog.get());
+      glBindVertexArray(mesh_vao.get());
+      glDrawArrays(GL_TRIANGLES, discs_n + opaque_n, translucent_n);
+      glDepthMask(GL_TRUE);
+      glDisable(GL_BLEND);
+    }
+
+    // The overlay's vertices.
+    ov.clear();
+    build_labels(sc, cam, lay);
+    build_panel(sc, lay);
+    build_legend(sc, lay);
 
     // ---- resolve into the OSMesa buffer
     if (samples > 1) {
@@ -1087,25 +944,17 @@ struct Renderer::Impl {
       glUseProgram(resolve_prog.get());
       glActiveTexture(GL_TEXTURE0);
       glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, msaa_colour.get());
-      glUniform1i(glGetUniformLocation(resolve_prog.get(), "tex"), 0);
-      glUniform1i(glGetUniformLocation(resolve_prog.get(), "samples"), samples);
       glBindVertexArray(empty_vao.get());
       glDrawArrays(GL_TRIANGLES, 0, 3);
     }
 
     // ---- overlay
-    ov.clear();
-    build_labels(sc, cam, lay);
-    build_panel(sc, lay);
-    build_legend(sc, lay);
     glDisable(GL_DEPTH_TEST);
     glEnable(GL_BLEND);
     glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     glUseProgram(overlay_prog.get());
-    glUniform2f(glGetUniformLocation(overlay_prog.get(), "viewport_px"), float(w), float(h));
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, atlas_tex.get());
-    glUniform1i(glGetUniformLocation(overlay_prog.get(), "atlas"), 0);
     glBindVertexArray(overlay_vao.get());
     glBindBuffer(GL_ARRAY_BUFFER, overlay_vbo.get());
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(ov.size() * sizeof(OverlayVertex)),
@@ -1116,15 +965,9 @@ struct Renderer::Impl {
     if (const GLenum e = glGetError(); e != GL_NO_ERROR) {
       throw RenderError("OpenGL error " + std::to_string(e) + " while drawing a frame");
     }
-    // OSMesa's RGB format is not reliable on gallium; RGBA and a strip here is ~1 ms.
-    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-    const std::uint8_t* src = osmesa_rgba.data();
-    std::uint8_t* dst = image.rgb.data();
-    for (std::size_t i = 0; i < n; ++i, src += 4, dst += 3) {
-      dst[0] = src[0];
-      dst[1] = src[1];
-      dst[2] = src[2];
-    }
+    // OSMesa's RGB format is not reliable on gallium: render RGBA and strip the alpha here.
+    strip_alpha(osmesa_rgba.data(), image.rgb.data(),
+                static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
     return image;
   }
 

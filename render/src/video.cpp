@@ -2,6 +2,7 @@
 // so output paths need no quoting.
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/stat.h>
@@ -9,8 +10,10 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <sstream>
 #include <vector>
 
@@ -19,6 +22,44 @@
 extern char** environ;
 
 namespace skyrelay::render {
+
+namespace {
+
+/// A write to a pipe whose reader died raises SIGPIPE, which kills a process that does not
+/// ignore it. A library must not change process-wide signal dispositions, so SIGPIPE is
+/// blocked in the calling thread around the write, and the one the write raised is consumed:
+/// the caller sees EPIPE and a RenderError, whatever the process does with SIGPIPE.
+class SigpipeBlock {
+ public:
+  SigpipeBlock() {
+    sigemptyset(&pipe_);
+    sigaddset(&pipe_, SIGPIPE);
+    sigset_t pending;
+    sigemptyset(&pending);
+    // One already pending (not ours) is left for the process to handle.
+    was_pending_ = sigpending(&pending) == 0 && sigismember(&pending, SIGPIPE) == 1;
+    pthread_sigmask(SIG_BLOCK, &pipe_, &old_);
+  }
+  ~SigpipeBlock() { pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
+  SigpipeBlock(const SigpipeBlock&) = delete;
+  SigpipeBlock& operator=(const SigpipeBlock&) = delete;
+
+  /// After a write failed with EPIPE: takes back the SIGPIPE it raised, if one is pending.
+  void consume() {
+    if (was_pending_) return;
+    const int saved = errno;
+    const timespec zero{};
+    while (sigtimedwait(&pipe_, nullptr, &zero) < 0 && errno == EINTR) {
+    }
+    errno = saved;
+  }
+
+ private:
+  sigset_t pipe_{}, old_{};
+  bool was_pending_ = false;
+};
+
+}  // namespace
 
 std::string VideoEncoder::find_ffmpeg() {
   const char* path = std::getenv("PATH");
@@ -40,8 +81,6 @@ std::string VideoEncoder::find_ffmpeg() {
 VideoEncoder::VideoEncoder(const std::string& ffmpeg, const std::string& path, int width_px,
                            int height_px, double fps)
     : width_px_(width_px), height_px_(height_px), path_(path) {
-  // A dead ffmpeg must surface as EPIPE from write(), not kill us with SIGPIPE.
-  ::signal(SIGPIPE, SIG_IGN);
   int fds[2];
   if (::pipe(fds) != 0)
     throw RenderError("cannot create a pipe to ffmpeg: " + std::string(std::strerror(errno)));
@@ -101,16 +140,25 @@ void VideoEncoder::add(const Image& frame) {
   }
   const auto* p = frame.rgb.data();
   std::size_t left = frame.rgb.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd_, p, left);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const std::string why = std::strerror(errno);
-      finish();  // reports ffmpeg's exit status if that is why
-      throw RenderError("ffmpeg stopped reading frames (" + why + ") writing " + path_);
+  int error = 0;
+  {
+    SigpipeBlock block;
+    while (left > 0) {
+      const ssize_t n = ::write(fd_, p, left);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        error = errno;
+        if (error == EPIPE) block.consume();
+        break;
+      }
+      p += n;
+      left -= static_cast<std::size_t>(n);
     }
-    p += n;
-    left -= static_cast<std::size_t>(n);
+  }
+  if (error != 0) {
+    const std::string why = std::strerror(error);
+    finish();  // reports ffmpeg's exit status if that is why
+    throw RenderError("ffmpeg stopped reading frames (" + why + ") writing " + path_);
   }
   ++frames_;
 }

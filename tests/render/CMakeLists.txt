@@ -1,3 +1,8 @@
+# Frame geometry on the CPU: no GL needed, always built.
+skyrelay_add_test(test_render_geometry
+  SOURCES geometry_test.cpp
+  LIBS skyrelay::render_scene)
+
 # Renderer tests: only with the OSMesa renderer. Frames are small (320x180) so the suite is
 # fast and also runs under the asan preset.
 if(TARGET skyrelay::render_gl)

@@ -3,9 +3,11 @@
 // line writes a video whose frame count and size ffprobe confirms.
 
 #include <gtest/gtest.h>
+#include <pthread.h>
 
 #include <array>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -176,6 +178,85 @@ TEST(Renderer, DeterministicFramesAndPngs) {
   EXPECT_EQ(read_all(dir / "a.png"), read_all(dir / "b.png"));
   const Image back = read_png((dir / "a.png").string());
   EXPECT_EQ(back.rgb, ia.rgb);
+  fs::remove_all(dir);
+}
+
+TEST(Renderer, ChangedStaticWorldIsRedrawn) {
+  // One renderer keeps the static world in GPU buffers; after a scene with other GNs, area
+  // and plan, its frames must be those of a fresh renderer.
+  const Scene a = testing::synthetic_scene();
+  Scene b = a;
+  b.area_side_m = 500.0;
+  b.gns[0].position_m = {-40.0, 160.0, 0.0};
+  b.gns.pop_back();
+  b.planned_path_m.resize(3);
+  b.bs_position_m = {30.0, -20.0, 25.0};
+  for (CameraKind cam : {CameraKind::chase, CameraKind::top}) {
+    Renderer reused(small(cam));
+    const Image first_a = reused.render(a);
+    const Image then_b = reused.render(b);
+    const Image back_to_a = reused.render(a);
+    Renderer fresh(small(cam));
+    EXPECT_EQ(then_b.rgb, fresh.render(b).rgb) << camera_name(cam);
+    EXPECT_EQ(back_to_a.rgb, first_a.rgb) << camera_name(cam);
+    EXPECT_NE(then_b.rgb, first_a.rgb) << camera_name(cam);
+  }
+}
+
+TEST(Png, FailuresAreRenderErrors) {
+  const fs::path dir = temp_dir("png");
+  Image img;
+  img.width = 4;
+  img.height = 2;
+  img.rgb.assign(3 * 4 * 2, 200);
+  EXPECT_THROW(write_png((dir / "missing" / "a.png").string(), img), RenderError);
+  Image wrong = img;
+  wrong.rgb.pop_back();
+  EXPECT_THROW(write_png((dir / "b.png").string(), wrong), RenderError);
+  { std::ofstream((dir / "not.png").string()) << "not a png"; }
+  try {
+    read_png((dir / "not.png").string());
+    FAIL() << "no RenderError";
+  } catch (const RenderError& e) {
+    EXPECT_NE(std::string(e.what()).find("not.png"), std::string::npos);
+  }
+  EXPECT_THROW(read_png((dir / "none.png").string()), RenderError);
+  write_png((dir / "c.png").string(), img);
+  EXPECT_EQ(read_png((dir / "c.png").string()).rgb, img.rgb);
+  fs::remove_all(dir);
+}
+
+TEST(VideoEncoder, EncoderThatExitsEarlyIsAnErrorNotASignal) {
+  // A "ffmpeg" that exits at once: writing frames to it fails with EPIPE. With SIGPIPE at its
+  // default action (as in any program that did not change it) the process must survive and
+  // get a RenderError; the thread's signal mask must be as before.
+  struct Restore {
+    void (*old)(int) = std::signal(SIGPIPE, SIG_DFL);
+    ~Restore() { std::signal(SIGPIPE, old); }
+  } restore;
+  sigset_t before, after;
+  pthread_sigmask(SIG_SETMASK, nullptr, &before);
+  const fs::path dir = temp_dir("epipe");
+  VideoEncoder video("/bin/true", (dir / "x.mp4").string(), 320, 180, 30.0);
+  Image frame;
+  frame.width = 320;
+  frame.height = 180;
+  frame.rgb.assign(3 * 320 * 180, 0);  // more than a pipe holds: the write waits for a reader
+  bool failed = false;
+  for (int i = 0; i < 200 && !failed; ++i) {
+    try {
+      video.add(frame);
+    } catch (const RenderError& e) {
+      failed = true;
+      EXPECT_NE(std::string(e.what()).find("stopped reading"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_TRUE(failed);
+  pthread_sigmask(SIG_SETMASK, nullptr, &after);
+  EXPECT_EQ(sigismember(&before, SIGPIPE), sigismember(&after, SIGPIPE));
+  sigset_t pending;
+  sigpending(&pending);
+  EXPECT_EQ(sigismember(&pending, SIGPIPE), 0);
   fs::remove_all(dir);
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "skyrelay/render/geometry.hpp"
 #include "skyrelay/render/scene.hpp"
 
 namespace skyrelay::render {
@@ -18,12 +19,6 @@ namespace skyrelay::render {
 class RenderError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
-};
-
-enum class CameraKind {
-  chase,  ///< perspective, behind and above the UAV along its heading
-  top,    ///< orthographic map of the whole area, north (+y) up
-  orbit,  ///< perspective, circling the area centre
 };
 
 /// "chase" | "top" | "orbit"; nullopt for anything else.
@@ -73,11 +68,11 @@ class Renderer {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Writes an 8-bit RGB PNG (fast zlib level; no timestamps, so equal images give equal
+/// Writes an 8-bit RGB PNG (libpng's fast settings; no timestamps, so equal images give equal
 /// files). Throws RenderError.
 void write_png(const std::string& path, const Image& image);
 
-/// Reads an 8-bit RGB or RGBA PNG (tests, tools). Throws RenderError.
+/// Reads a PNG as 8-bit RGB (tests, tools); an alpha channel is dropped. Throws RenderError.
 Image read_png(const std::string& path);
 
 /// Encodes frames to H.264 MP4 with the `ffmpeg` program: raw RGB frames are piped to its
@@ -95,7 +90,9 @@ class VideoEncoder {
   VideoEncoder(const VideoEncoder&) = delete;
   VideoEncoder& operator=(const VideoEncoder&) = delete;
 
-  /// Sends one frame (same size as constructed). Throws RenderError if ffmpeg died.
+  /// Sends one frame (same size as constructed). Throws RenderError if ffmpeg died: the write
+  /// fails with EPIPE (SIGPIPE is blocked in the calling thread meanwhile, so this needs no
+  /// process-wide signal setting and changes none).
   void add(const Image& frame);
   /// Closes the pipe and waits; throws RenderError if ffmpeg failed.
   void finish();

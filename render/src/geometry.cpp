@@ -1,0 +1,434 @@
+// The frame's 3D geometry on the CPU: meshes in world coordinates, ready to upload. No GL
+// here (see geometry.hpp); renderer.cpp draws what this builds. The order of triangles is the
+// drawing order, which decides ties of the depth test, so it is kept stable.
+
+#include "skyrelay/render/geometry.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace skyrelay::render {
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+constexpr double kPi = std::numbers::pi;
+
+Vector3d v3(const Vec3& v) {
+  return {v.x, v.y, v.z};
+}
+
+struct Rgba {
+  float r, g, b, a;
+};
+Rgba rgba(const std::array<float, 3>& c, float a = 1.0f) {
+  return {c[0], c[1], c[2], a};
+}
+Rgba shade(Rgba c, float k) {
+  return {c.r * k, c.g * k, c.b * k, c.a};
+}
+
+/// Triangles with normals; everything built in world coordinates through `xf`.
+struct Mesh {
+  std::vector<MeshVertex>& v;
+  Eigen::Affine3d xf = Eigen::Affine3d::Identity();
+
+  void vert(const Vector3d& p, const Vector3d& n, Rgba c) {
+    const Vector3d wp = xf * p;
+    Vector3d wn = xf.linear() * n;
+    if (wn.squaredNorm() > 0) wn.normalize();
+    v.push_back({{float(wp.x()), float(wp.y()), float(wp.z())},
+                 {float(wn.x()), float(wn.y()), float(wn.z())},
+                 {c.r, c.g, c.b, c.a}});
+  }
+  void tri(const Vector3d& a, const Vector3d& b, const Vector3d& c, Rgba col) {
+    const Vector3d n = (b - a).cross(c - a);
+    vert(a, n, col);
+    vert(b, n, col);
+    vert(c, n, col);
+  }
+  void quad(const Vector3d& a, const Vector3d& b, const Vector3d& c, const Vector3d& d, Rgba col) {
+    tri(a, b, c, col);
+    tri(a, c, d, col);
+  }
+  /// Box centred at c with half extents h, rotated by r (body axes).
+  void box(const Vector3d& c, const Vector3d& h, Rgba col,
+           const Matrix3d& r = Matrix3d::Identity()) {
+    Vector3d corner[8];
+    for (int i = 0; i < 8; ++i) {
+      corner[i] = c + r * Vector3d((i & 1 ? 1 : -1) * h.x(), (i & 2 ? 1 : -1) * h.y(),
+                                   (i & 4 ? 1 : -1) * h.z());
+    }
+    quad(corner[0], corner[2], corner[3], corner[1], shade(col, 0.9f));  // -z
+    quad(corner[4], corner[5], corner[7], corner[6], col);               // +z
+    quad(corner[0], corner[1], corner[5], corner[4], col);               // -y
+    quad(corner[2], corner[6], corner[7], corner[3], col);               // +y
+    quad(corner[0], corner[4], corner[6], corner[2], col);               // -x
+    quad(corner[1], corner[3], corner[7], corner[5], col);               // +x
+  }
+  /// Frustum of a cylinder from base (radius r0) to base + axis (radius r1), with caps.
+  void cylinder(const Vector3d& base, const Vector3d& axis, double r0, double r1, int segments,
+                Rgba col, bool caps = true) {
+    const Vector3d a = axis.normalized();
+    const Vector3d u =
+        (std::abs(a.z()) < 0.9 ? a.cross(Vector3d::UnitZ()) : a.cross(Vector3d::UnitX()))
+            .normalized();
+    const Vector3d w = a.cross(u);
+    const Vector3d top = base + axis;
+    for (int i = 0; i < segments; ++i) {
+      const double t0 = 2 * kPi * i / segments, t1 = 2 * kPi * (i + 1) / segments;
+      const Vector3d d0 = std::cos(t0) * u + std::sin(t0) * w;
+      const Vector3d d1 = std::cos(t1) * u + std::sin(t1) * w;
+      const Vector3d n0 = d0 * axis.norm() + a * (r0 - r1), n1 = d1 * axis.norm() + a * (r0 - r1);
+      vert(base + r0 * d0, n0, col);
+      vert(base + r0 * d1, n1, col);
+      vert(top + r1 * d1, n1, col);
+      vert(base + r0 * d0, n0, col);
+      vert(top + r1 * d1, n1, col);
+      vert(top + r1 * d0, n0, col);
+      if (caps) {
+        if (r1 > 0) {
+          vert(top, a, col);
+          vert(top + r1 * d0, a, col);
+          vert(top + r1 * d1, a, col);
+        }
+        if (r0 > 0) {
+          vert(base, -a, col);
+          vert(base + r0 * d1, -a, col);
+          vert(base + r0 * d0, -a, col);
+        }
+      }
+    }
+  }
+  void sphere(const Vector3d& c, double r, Rgba col, int rings = 8, int segments = 14) {
+    auto at = [&](int i, int j) {
+      const double th = kPi * i / rings, ph = 2 * kPi * j / segments;
+      return Vector3d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+    };
+    for (int i = 0; i < rings; ++i) {
+      for (int j = 0; j < segments; ++j) {
+        const Vector3d a = at(i, j), b = at(i + 1, j), d = at(i, j + 1), e = at(i + 1, j + 1);
+        vert(c + r * a, a, col);
+        vert(c + r * b, b, col);
+        vert(c + r * e, e, col);
+        vert(c + r * a, a, col);
+        vert(c + r * e, e, col);
+        vert(c + r * d, d, col);
+      }
+    }
+  }
+  /// Flat annulus sector in the plane z = c.z, facing up, angles from +x counter-clockwise.
+  void ring(const Vector3d& c, double r0, double r1, double a0, double a1, Rgba col,
+            bool lit = true) {
+    const int segments = std::max(3, static_cast<int>(std::ceil(48 * (a1 - a0) / (2 * kPi))));
+    const Vector3d n = lit ? Vector3d(Vector3d::UnitZ()) : Vector3d(Vector3d::Zero());
+    for (int i = 0; i < segments; ++i) {
+      const double t0 = a0 + (a1 - a0) * i / segments, t1 = a0 + (a1 - a0) * (i + 1) / segments;
+      const Vector3d d0(std::cos(t0), std::sin(t0), 0), d1(std::cos(t1), std::sin(t1), 0);
+      vert(c + r0 * d0, n, col);
+      vert(c + r1 * d0, n, col);
+      vert(c + r1 * d1, n, col);
+      vert(c + r0 * d0, n, col);
+      vert(c + r1 * d1, n, col);
+      vert(c + r0 * d1, n, col);
+    }
+  }
+};
+
+struct Lines {
+  std::vector<LineVertex>& v;
+  void segment(const Vector3d& a, const Vector3d& b, Rgba ca, Rgba cb, double along_a,
+               double along_b) {
+    v.push_back(
+        {{float(a.x()), float(a.y()), float(a.z())}, {ca.r, ca.g, ca.b, ca.a}, float(along_a)});
+    v.push_back(
+        {{float(b.x()), float(b.y()), float(b.z())}, {cb.r, cb.g, cb.b, cb.a}, float(along_b)});
+  }
+  /// A polyline; `along` runs in metres from its start (dashes).
+  void polyline(const std::vector<Vector3d>& pts, Rgba c, double start_along = 0.0) {
+    double s = start_along;
+    for (std::size_t i = 1; i < pts.size(); ++i) {
+      const double len = (pts[i] - pts[i - 1]).norm();
+      if (len <= 0) continue;
+      segment(pts[i - 1], pts[i], c, c, s, s + len);
+      s += len;
+    }
+  }
+};
+
+/// Body (x forward) to world for the drawn UAV, enlarged by `scale`.
+Eigen::Affine3d uav_pose(const Uav& u, double scale) {
+  const Eigen::Quaterniond q(u.attitude_wxyz[0], u.attitude_wxyz[1], u.attitude_wxyz[2],
+                             u.attitude_wxyz[3]);
+  const Eigen::Quaterniond qn = q.norm() > 1e-9 ? q.normalized() : Eigen::Quaterniond::Identity();
+  // Kinematic logs have no attitude; yaw the level body to the heading.
+  const bool level = std::abs(qn.w()) > 1.0 - 1e-12;
+  const Eigen::Quaterniond body =
+      level ? Eigen::Quaterniond(Eigen::AngleAxisd(u.heading_rad, Vector3d::UnitZ())) : qn;
+  return Eigen::Translation3d(v3(u.position_m)) * body * Eigen::Scaling(scale);
+}
+
+void build_uav(Mesh& m, const Uav& u, double scale) {
+  m.xf = uav_pose(u, scale);
+  const double d = std::max(u.frame_diagonal_m, 0.1);
+  const double arm = d / 2, rotor_r = 0.24 * d;
+  const Rgba dark{0.16f, 0.17f, 0.20f, 1}, carbon{0.24f, 0.25f, 0.28f, 1};
+  const Rgba shell{0.90f, 0.91f, 0.93f, 1}, nose{0.95f, 0.35f, 0.10f, 1};
+  // Hull, canopy and a bright nose so the heading reads at a glance.
+  m.box({0, 0, 0}, {0.16 * d, 0.12 * d, 0.045 * d}, dark);
+  m.box({0.01 * d, 0, 0.06 * d}, {0.12 * d, 0.09 * d, 0.02 * d}, shell);
+  m.box({0.17 * d, 0, 0.0}, {0.025 * d, 0.07 * d, 0.03 * d}, nose);
+  m.sphere({-0.10 * d, 0, 0.09 * d}, 0.025 * d, {0.2f, 0.9f, 0.3f, 1}, 4, 8);  // GPS puck
+  for (int i = 0; i < 4; ++i) {
+    // X configuration: motor i at 45 deg + 90 deg i from the nose.
+    const double a = kPi / 4 + kPi / 2 * i;
+    const Vector3d dir(std::cos(a), std::sin(a), 0);
+    const Matrix3d r = Eigen::AngleAxisd(a, Vector3d::UnitZ()).toRotationMatrix();
+    m.box(dir * arm * 0.5, {arm * 0.5, 0.018 * d, 0.014 * d}, carbon, r);
+    const Vector3d motor = dir * arm;
+    m.cylinder(motor - Vector3d(0, 0, 0.02 * d), {0, 0, 0.07 * d}, 0.045 * d, 0.04 * d, 12,
+               i < 2 ? Rgba{0.85f, 0.20f, 0.15f, 1} : dark);  // front motors red
+    // Two blades at the drawn angle (alternating spin direction is in the angle).
+    const Vector3d hub = motor + Vector3d(0, 0, 0.06 * d);
+    const Matrix3d br =
+        Eigen::AngleAxisd(u.rotor_angle_rad[static_cast<std::size_t>(i)], Vector3d::UnitZ())
+            .toRotationMatrix();
+    m.box(hub, {rotor_r, 0.022 * d, 0.004 * d}, {0.10f, 0.10f, 0.12f, 1}, br);
+    m.cylinder(hub - Vector3d(0, 0, 0.005 * d), {0, 0, 0.02 * d}, 0.02 * d, 0.012 * d, 8, shell);
+  }
+  // Landing skids.
+  for (double side : {-1.0, 1.0}) {
+    m.box({0, side * 0.10 * d, -0.10 * d}, {0.008 * d, 0.008 * d, 0.06 * d}, carbon);
+    m.box({0, side * 0.10 * d, -0.16 * d}, {0.17 * d, 0.012 * d, 0.008 * d}, carbon);
+  }
+  // The payload, drawn as what it is, at its real size relative to the frame.
+  if (u.payload == PayloadKind::ris && u.ris_elements > 0) {
+    const int n = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(u.ris_elements))));
+    const double panel = n * std::max(u.ris_element_side_m, 1e-4);
+    const int tiles = std::min(n, 12);  // element tiles beyond ~12 per side are sub-pixel
+    const double t = panel / tiles, z = -0.12 * d;
+    m.box({0, 0, z + 0.03 * d}, {0.03 * d, 0.03 * d, 0.03 * d}, carbon);
+    m.box({0, 0, z}, {panel / 2 + 0.01 * d, panel / 2 + 0.01 * d, 0.006 * d},
+          {0.25f, 0.25f, 0.30f, 1});
+    for (int i = 0; i < tiles; ++i) {
+      for (int j = 0; j < tiles; ++j) {
+        const bool odd = (i + j) % 2 != 0;
+        const Rgba c = odd ? Rgba{0.20f, 0.70f, 0.75f, 1} : Rgba{0.75f, 0.80f, 0.85f, 1};
+        const Vector3d cc(-panel / 2 + (i + 0.5) * t, -panel / 2 + (j + 0.5) * t, z - 0.0065 * d);
+        // The face looks down at the ground, so it carries the colour.
+        m.quad(cc + Vector3d(-0.45 * t, -0.45 * t, 0), cc + Vector3d(-0.45 * t, 0.45 * t, 0),
+               cc + Vector3d(0.45 * t, 0.45 * t, 0), cc + Vector3d(0.45 * t, -0.45 * t, 0), c);
+        m.quad(cc + Vector3d(-0.45 * t, -0.45 * t, 0.013 * d),
+               cc + Vector3d(0.45 * t, -0.45 * t, 0.013 * d),
+               cc + Vector3d(0.45 * t, 0.45 * t, 0.013 * d),
+               cc + Vector3d(-0.45 * t, 0.45 * t, 0.013 * d), c);
+      }
+    }
+  } else if (u.payload == PayloadKind::fdr && u.fdr_antennas > 0) {
+    // Antennas at lambda/2 along the body diagonal: transmit half orange, receive half blue.
+    const int n = u.fdr_antennas;
+    const double spacing = std::max(u.fdr_antenna_spacing_m, 1e-3);
+    const double len = spacing * (n - 1);
+    const Vector3d axis = Vector3d(1, 1, 0).normalized();
+    const Matrix3d r = Eigen::AngleAxisd(kPi / 4, Vector3d::UnitZ()).toRotationMatrix();
+    const double z = -0.09 * d;
+    m.box({0, 0, z}, {len / 2 + 0.02 * d, 0.015 * d, 0.01 * d}, carbon, r);
+    for (int i = 0; i < n; ++i) {
+      const Vector3d base = axis * (-len / 2 + spacing * i) + Vector3d(0, 0, z);
+      const bool tx = i < n / 2;
+      const Rgba c = tx ? Rgba{1.0f, 0.55f, 0.10f, 1} : Rgba{0.20f, 0.45f, 0.95f, 1};
+      m.cylinder(base, {0, 0, -0.14 * d}, 0.010 * d, 0.010 * d, 6, {0.8f, 0.8f, 0.8f, 1});
+      m.sphere(base + Vector3d(0, 0, -0.14 * d), 0.018 * d, c, 4, 8);
+    }
+  }
+  m.xf = Eigen::Affine3d::Identity();
+}
+
+void build_rotor_discs(Mesh& m, const Uav& u, double scale) {
+  m.xf = uav_pose(u, scale);
+  const double d = std::max(u.frame_diagonal_m, 0.1);
+  for (int i = 0; i < 4; ++i) {
+    const double a = kPi / 4 + kPi / 2 * i;
+    const Vector3d hub = Vector3d(std::cos(a), std::sin(a), 0) * d / 2 + Vector3d(0, 0, 0.06 * d);
+    // Thrust colours the blur disc: pale at idle, saturated orange above hover thrust.
+    const double ratio =
+        u.hover_thrust_n > 0 ? u.thrust_n[static_cast<std::size_t>(i)] / u.hover_thrust_n : 1.0;
+    const float k = static_cast<float>(std::clamp(ratio / 2.0, 0.0, 1.0));
+    const Rgba c{0.55f + 0.45f * k, 0.75f - 0.3f * k, 0.95f - 0.8f * k, 0.18f + 0.22f * k};
+    m.ring(hub, 0.0, 0.24 * d, 0, 2 * kPi, c, false);
+  }
+  m.xf = Eigen::Affine3d::Identity();
+}
+
+void build_tower(Mesh& m, const Vector3d& bs, double side) {
+  const double hgt = std::max(bs.z(), 1.0);
+  const double w0 = std::max(0.10 * hgt, side * 0.004), w1 = w0 * 0.35;
+  const Vector3d base(bs.x(), bs.y(), 0.0);
+  // Red/white banded mast, square taper: the classic radio tower silhouette.
+  const int bands = 5;
+  for (int i = 0; i < bands; ++i) {
+    const double z0 = hgt * i / bands, z1 = hgt * (i + 1) / bands;
+    const double r0 = w0 + (w1 - w0) * z0 / hgt, r1 = w0 + (w1 - w0) * z1 / hgt;
+    const Rgba c = i % 2 == 0 ? Rgba{0.85f, 0.18f, 0.15f, 1} : Rgba{0.95f, 0.95f, 0.95f, 1};
+    m.cylinder(base + Vector3d(0, 0, z0), {0, 0, z1 - z0}, r0, r1, 4, c, false);
+  }
+  // Antenna sectors around the top.
+  for (int k = 0; k < 3; ++k) {
+    const double a = 2 * kPi * k / 3;
+    const Vector3d dir(std::cos(a), std::sin(a), 0);
+    const Matrix3d r = Eigen::AngleAxisd(a, Vector3d::UnitZ()).toRotationMatrix();
+    m.box(base + dir * (w1 * 1.6) + Vector3d(0, 0, hgt * 0.9), {w1 * 0.3, w1 * 0.9, hgt * 0.09},
+          {0.92f, 0.92f, 0.90f, 1}, r);
+  }
+  m.sphere(base + Vector3d(0, 0, hgt + w1 * 0.6), w1 * 0.6, {1.0f, 0.25f, 0.2f, 1}, 4, 8);
+}
+
+double side_of(double area_side_m) {
+  return std::max(area_side_m, 1.0);
+}
+
+}  // namespace
+
+GeometryView geometry_view(const Scene& sc, CameraKind camera) {
+  const double side = side_of(sc.area_side_m);
+  const double d = std::max(sc.uav.frame_diagonal_m, 0.1);
+  GeometryView v;
+  switch (camera) {
+    case CameraKind::chase:
+      break;
+    case CameraKind::orbit:
+      v.uav_scale = std::max(1.0, side / 28.0 / d);
+      break;
+    case CameraKind::top:
+      v.perspective = false;
+      v.uav_scale = std::max(1.0, side / 13.0 / d);
+      break;
+  }
+  return v;
+}
+
+StaticWorld static_world(const Scene& sc) {
+  StaticWorld w;
+  w.area_side_m = sc.area_side_m;
+  w.bs_position_m = sc.bs_position_m;
+  w.gn_positions_m.reserve(sc.gns.size());
+  for (const GroundNode& g : sc.gns) w.gn_positions_m.push_back(g.position_m);
+  w.planned_path_m = sc.planned_path_m;
+  return w;
+}
+
+namespace {
+bool same(const Vec3& a, const Vec3& b) {
+  return a.x == b.x && a.y == b.y && a.z == b.z;
+}
+bool same(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  return std::equal(a.begin(), a.end(), b.begin(), b.end(),
+                    [](const Vec3& x, const Vec3& y) { return same(x, y); });
+}
+}  // namespace
+
+bool operator==(const StaticWorld& a, const StaticWorld& b) {
+  return a.area_side_m == b.area_side_m && same(a.bs_position_m, b.bs_position_m) &&
+         same(a.gn_positions_m, b.gn_positions_m) && same(a.planned_path_m, b.planned_path_m);
+}
+
+StaticGeometry build_static_geometry(const StaticWorld& world, const GeometryView& view) {
+  StaticGeometry out;
+  const double side = side_of(world.area_side_m);
+  {
+    // One big quad, shaded procedurally by the ground shader (grid, boundary, fog).
+    const float g = float(side * 12.0);
+    out.ground_half_m = g;
+    out.ground = {{{-g, -g, 0}, {}, {}}, {{g, -g, 0}, {}, {}}, {{g, g, 0}, {}, {}},
+                  {{-g, -g, 0}, {}, {}}, {{g, g, 0}, {}, {}},  {{-g, g, 0}, {}, {}}};
+  }
+  Mesh opaque{out.opaque};
+  const double gn_r = side * 0.011;
+  const double pole_h = side * 0.022;
+  for (const Vec3& gp : world.gn_positions_m) {
+    const Vector3d p(gp.x, gp.y, 0.0);
+    // The dark track under each GN's share-of-bits arc.
+    opaque.ring(p + Vector3d(0, 0, side * 4e-4), gn_r * 1.25, gn_r * 1.75, 0, 2 * kPi,
+                {0.18f, 0.20f, 0.24f, 1});
+    if (view.perspective) {
+      opaque.cylinder(p, {0, 0, pole_h}, gn_r * 0.12, gn_r * 0.12, 6, {0.35f, 0.36f, 0.40f, 1});
+    }
+  }
+  const Vector3d bs = v3(world.bs_position_m);
+  opaque.ring(Vector3d(bs.x(), bs.y(), side * 3e-4), 0, side * 0.016, 0, 2 * kPi,
+              {0.45f, 0.30f, 0.70f, 1});
+  build_tower(opaque, bs, side);
+  std::vector<Vector3d> pts;
+  for (const Vec3& p : world.planned_path_m) pts.push_back(v3(p));
+  Lines planned{out.planned};
+  if (pts.size() > 1) planned.polyline(pts, {1.0f, 1.0f, 1.0f, 0.95f});
+  return out;
+}
+
+DynamicGeometry build_dynamic_geometry(const Scene& sc, const GeometryView& view) {
+  DynamicGeometry out;
+  Mesh discs{out.gn_discs}, opaque{out.opaque}, translucent{out.translucent};
+  Lines flown{out.flown}, link{out.link}, drop{out.drop};
+  const double side = side_of(sc.area_side_m);
+  const Vector3d uav = v3(sc.uav.position_m);
+  const double gn_r = side * 0.011;
+  const double pole_h = side * 0.022;
+  for (const GroundNode& g : sc.gns) {
+    const Vector3d p(g.position_m.x, g.position_m.y, 0.0);
+    const Rgba c = rgba(gn_state_colour(g.state));
+    discs.ring(p + Vector3d(0, 0, side * 7e-4), 0.0, gn_r, 0, 2 * kPi, c);  // above any ring
+    // Share of its bits delivered: a gold arc clockwise from north, over the static track.
+    const double share =
+        g.target_bits > 0 ? std::clamp(g.delivered_bits / g.target_bits, 0.0, 1.0) : 0.0;
+    const Vector3d rc = p + Vector3d(0, 0, side * 4e-4);
+    if (share > 0) {
+      opaque.ring(rc + Vector3d(0, 0, side * 1e-4), gn_r * 1.25, gn_r * 1.75,
+                  kPi / 2 - 2 * kPi * share, kPi / 2, {1.0f, 0.78f, 0.10f, 1});
+    }
+    if (view.perspective) opaque.sphere(p + Vector3d(0, 0, pole_h), gn_r * 0.45, c);
+    if (g.state != GnState::waiting) {
+      // Halo so the served GN pops out from the rest.
+      translucent.ring(p + Vector3d(0, 0, side * 6e-4), gn_r * 1.9, gn_r * 2.6, 0, 2 * kPi,
+                       {c.r, c.g, c.b, 0.55f}, false);
+    }
+  }
+  build_uav(opaque, sc.uav, view.uav_scale);
+  build_rotor_discs(translucent, sc.uav, view.uav_scale);
+  if (!view.perspective) {
+    // Top view: a yellow halo under the (enlarged) UAV so it is found at a glance.
+    const double r = sc.uav.frame_diagonal_m * view.uav_scale * 0.55;
+    translucent.ring(uav - Vector3d(0, 0, 0.3 * r), r * 0.82, r, 0, 2 * kPi,
+                     {1.0f, 0.85f, 0.3f, 0.9f}, false);
+    translucent.ring(uav - Vector3d(0, 0, 0.3 * r), 0, r * 0.82, 0, 2 * kPi,
+                     {1.0f, 0.95f, 0.7f, 0.35f}, false);
+  } else {
+    // Shadow under the UAV and a dashed drop line: where it is over the ground.
+    translucent.ring(Vector3d(uav.x(), uav.y(), side * 5e-4), 0,
+                     std::max(sc.uav.frame_diagonal_m * view.uav_scale * 0.6, side * 0.006), 0,
+                     2 * kPi, {0.05f, 0.05f, 0.08f, 0.45f}, false);
+    drop.segment(Vector3d(uav.x(), uav.y(), 0.0), uav, {0.15f, 0.15f, 0.2f, 0.9f},
+                 {0.15f, 0.15f, 0.2f, 0.9f}, 0.0, uav.z());
+  }
+  std::vector<Vector3d> pts;
+  for (const Vec3& p : sc.flown_path_m) pts.push_back(v3(p));
+  if (pts.size() > 1) flown.polyline(pts, {0.30f, 0.15f, 0.85f, 1.0f});
+  if (sc.link.active && sc.link.gn >= 0 && static_cast<std::size_t>(sc.link.gn) < sc.gns.size()) {
+    const Vec3& gp = sc.gns[static_cast<std::size_t>(sc.link.gn)].position_m;
+    Vector3d g(gp.x, gp.y, view.perspective ? pole_h : side * 1e-3);
+    if (!view.perspective) {
+      // Start at the ring's edge so the GN's own colour stays visible.
+      const Vector3d d = Vector3d(uav.x() - gp.x, uav.y() - gp.y, 0.0);
+      if (d.norm() > gn_r * 2) g += d.normalized() * gn_r * 1.75;
+    }
+    const Vector3d bs = v3(sc.bs_position_m);
+    const Rgba c = rgba(snr_colour(sc.link.snr_db, sc.snr_scale_min_db, sc.snr_scale_max_db));
+    const double l1 = (uav - g).norm();
+    link.segment(g, uav, c, c, 0.0, l1);
+    link.segment(uav, bs, c, c, l1, l1 + (bs - uav).norm());
+  }
+  return out;
+}
+
+}  // namespace skyrelay::render
