@@ -9,6 +9,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "colour.hpp"
+
 namespace skyrelay::render {
 namespace {
 
@@ -16,16 +18,9 @@ using Eigen::Matrix3d;
 using Eigen::Vector3d;
 constexpr double kPi = std::numbers::pi;
 
-Vector3d v3(const Vec3& v) {
-  return {v.x, v.y, v.z};
-}
-
-struct Rgba {
-  float r, g, b, a;
-};
-Rgba rgba(const std::array<float, 3>& c, float a = 1.0f) {
-  return {c[0], c[1], c[2], a};
-}
+using detail::Rgba;
+using detail::rgba;
+using detail::v3;
 Rgba shade(Rgba c, float k) {
   return {c.r * k, c.g * k, c.b * k, c.a};
 }

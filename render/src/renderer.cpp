@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "colour.hpp"
 #include "gl.hpp"
 #include "text.hpp"
 
@@ -90,16 +91,9 @@ using Eigen::Vector3d;
 using Eigen::Vector4d;
 constexpr double kPi = std::numbers::pi;
 
-Vector3d v3(const Vec3& v) {
-  return {v.x, v.y, v.z};
-}
-
-struct Rgba {
-  float r, g, b, a;
-};
-Rgba rgba(const std::array<float, 3>& c, float a = 1.0f) {
-  return {c[0], c[1], c[2], a};
-}
+using detail::Rgba;
+using detail::rgba;
+using detail::v3;
 
 // Light and fog of the 3D pass (world frame, unit vector to the sun; RGB).
 const Vector3d kSun = Vector3d(0.35, -0.55, 0.76).normalized();
