@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "render_job.hpp"
+#include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/log.hpp"
 #include "skyrelay/cosim/run.hpp"
 #include "skyrelay/scenarios/scenario.hpp"
@@ -27,6 +28,16 @@ void add_set_option(CLI::App* sub, std::vector<std::string>& sets) {
       ->type_name("KEY=VALUE");
 }
 
+const CLI::Validator& non_empty_folder() {
+  static const CLI::Validator v(
+      [](std::string& s) {
+        return s.empty() ? std::string("expected an output folder, got an empty path")
+                         : std::string();
+      },
+      "DIR");
+  return v;
+}
+
 Command add_run_command(CLI::App& app) {
   struct Opts {
     std::string file, out_dir = "out";
@@ -39,7 +50,9 @@ Command add_run_command(CLI::App& app) {
   sub->add_option("FILE", o->file, "Scenario YAML file (keys absent from it keep their defaults)")
       ->check(CLI::ExistingFile);
   add_set_option(sub, o->sets);
-  sub->add_option("--out", o->out_dir, "Output folder for run.h5")->capture_default_str();
+  sub->add_option("--out", o->out_dir, "Output folder for run.h5")
+      ->capture_default_str()
+      ->check(non_empty_folder());
   sub->add_flag("--json", o->json, "Print the summary as one JSON object on stdout");
   sub->add_flag("-q,--quiet", o->quiet, "Print nothing on success");
   return {
@@ -73,9 +86,8 @@ Command add_run_command(CLI::App& app) {
         // A crashed flight is a result, logged and rendered, with its own exit code (3).
         if (const int rc = cosim::exit_code(record); rc != 0) {
           if (!o->quiet) {
-            std::cerr << "skyrelay: the flight crashed ("
-                      << physics::to_string(record.crash_cause) << " at "
-                      << record.outcome_time_s << " s)\n";
+            std::cerr << "skyrelay: the flight crashed (" << physics::to_string(record.crash_cause)
+                      << " at " << record.outcome_time_s << " s)\n";
           }
           return rc;
         }
@@ -109,7 +121,11 @@ Command add_info_command(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   return {sub, [file] {
-            std::cout << cosim::describe_log(*file);
+            try {
+              std::cout << cosim::describe_log(*file);
+            } catch (const cosim::H5Error& e) {
+              throw BadInput(e.what());  // the file named is not a readable log
+            }
             return 0;
           }};
 }

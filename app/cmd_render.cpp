@@ -23,7 +23,7 @@ Command add_render_command(CLI::App& app) {
   sub->add_option("RUN_H5", o->job.log, "Run log written by skyrelay run")
       ->required()
       ->check(CLI::ExistingFile);
-  sub->add_option("--out", o->job.out_dir, "Output folder")->required();
+  sub->add_option("--out", o->job.out_dir, "Output folder")->required()->check(non_empty_folder());
   sub->add_option("--camera", o->job.camera, "chase (behind the UAV), top (map) or orbit")
       ->check(CLI::IsMember({"chase", "top", "orbit"}))
       ->capture_default_str();

@@ -215,7 +215,8 @@ Command add_sweep_command(CLI::App& app) {
       "DIR` shows progress");
   sub->add_option("SWEEP", o->file, "Sweep YAML file (see scenarios/paper/*.yaml)")
       ->check(CLI::ExistingFile);
-  sub->add_option("--out", o->out_dir, "Output folder (sweep.h5, journals)");
+  sub->add_option("--out", o->out_dir, "Output folder (sweep.h5, journals)")
+      ->check(non_empty_folder());
   sub->add_option("--jobs,-j", o->jobs, "Worker threads (default: all cores)")
       ->check(CLI::Range(0, 4096));
   sub->add_option("--mc", o->mc, "Monte Carlo count M (default: the file's monte_carlo)");

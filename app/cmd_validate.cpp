@@ -25,7 +25,9 @@ Command add_validate_command(CLI::App& app) {
       "sweep per vehicle; compare with the paper's, the kinematic and Zeng's power model; writes "
       "OUT/validation.h5. --set uav.vehicle=NAME sweeps only that vehicle (the manoeuvres always "
       "fly the paper's vehicle for their payload)");
-  sub->add_option("--out", o->out_dir, "Output folder for validation.h5")->capture_default_str();
+  sub->add_option("--out", o->out_dir, "Output folder for validation.h5")
+      ->capture_default_str()
+      ->check(non_empty_folder());
   add_set_option(sub, o->sets);
   return {sub, [o] {
             const auto t0 = std::chrono::steady_clock::now();

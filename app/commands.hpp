@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -24,5 +25,15 @@ Command add_propeller_command(CLI::App& app);
 
 /// Adds the repeatable `--set KEY=VALUE` option.
 void add_set_option(CLI::App* sub, std::vector<std::string>& sets);
+
+/// A file the user named that is not what the command reads (a log that is not a skyrelay
+/// log): bad input, exit code 2, like a bad scenario.
+class BadInput : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Refuses an empty --out: it would write into the current folder by accident.
+const CLI::Validator& non_empty_folder();
 
 }  // namespace skyrelay::app

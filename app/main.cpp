@@ -29,8 +29,9 @@ int main(int argc, char** argv) {
   cli.set_version_flag("--version", std::string("skyrelay ") + skyrelay::cosim::version());
   cli.require_subcommand(1);
   const std::vector<app::Command> commands{
-      app::add_run_command(cli),   app::add_scenario_command(cli), app::add_info_command(cli),
-      app::add_sweep_command(cli), app::add_render_command(cli),   app::add_validate_command(cli),
+      app::add_run_command(cli),       app::add_scenario_command(cli),
+      app::add_info_command(cli),      app::add_sweep_command(cli),
+      app::add_render_command(cli),    app::add_validate_command(cli),
       app::add_propeller_command(cli),
   };
 
@@ -44,6 +45,9 @@ int main(int argc, char** argv) {
       if (c.sub->parsed()) return c.run();
     }
   } catch (const skyrelay::scenarios::ScenarioError& e) {
+    std::cerr << "skyrelay: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const app::BadInput& e) {
     std::cerr << "skyrelay: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const skyrelay::planner::PlanError& e) {

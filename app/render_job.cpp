@@ -7,8 +7,12 @@
 #include <cstdio>
 #include <deque>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <utility>
+
+#include "commands.hpp"
+#include "skyrelay/cosim/h5.hpp"
 
 #ifdef SKYRELAY_HAVE_RENDER
 #include "skyrelay/cosim/replay.hpp"
@@ -133,7 +137,13 @@ int run_render_job(const RenderJob& job, std::ostream& log) {
     log << "skyrelay: error: --video: expected mp4 or none, got " << job.video << "\n";
     return 2;
   }
-  const cosim::Replay replay(job.log);
+  std::optional<cosim::Replay> loaded;
+  try {
+    loaded.emplace(job.log);
+  } catch (const cosim::H5Error& e) {
+    throw BadInput(e.what());  // the file named is not a log this skyrelay can draw
+  }
+  const cosim::Replay& replay = *loaded;
   render::RenderOptions ro;
   ro.width_px = job.width_px;
   ro.height_px = job.height_px;

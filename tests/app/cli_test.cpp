@@ -85,6 +85,37 @@ TEST(Cli, JsonSummaryIsValidJsonWhateverThePath) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, ALogThatIsNotOneIsBadInputForInfoAndRender) {
+  const fs::path dir = temp_dir("badlog");
+  const fs::path bad = dir / "not_a_log.h5";
+  std::ofstream(bad) << "garbage\n";
+  for (const std::string& cmd :
+       {"info " + bad.string(), "render " + bad.string() + " --out " + (dir / "r").string()}) {
+    const Result r = sh(cmd);
+    EXPECT_EQ(r.code, 2) << cmd << ": " << r.out;
+    EXPECT_NE(r.out.find(bad.string()), std::string::npos) << r.out;
+  }
+  EXPECT_FALSE(fs::exists(dir / "r")) << "nothing written";
+  fs::remove_all(dir);
+}
+
+TEST(Cli, AnEmptyOutputFolderIsRefused) {
+  // Run from an empty folder: an empty --out must not write into it.
+  const fs::path dir = temp_dir("emptyout");
+  std::ofstream(dir / "s.yaml") << "monte_carlo: 1\n";
+  for (const std::string& args :
+       {std::string("run --out '' ") + kFast, std::string("validate --out ''"),
+        std::string("sweep s.yaml --out ''"), std::string("render x.h5 --out ''")}) {
+    const Result r =
+        skyrelay::testing::shell("cd '" + dir.string() + "' && " + SKYRELAY_BIN + " " + args);
+    EXPECT_EQ(r.code, 2) << args << ": " << r.out;
+  }
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
+  EXPECT_EQ(entries, 1u) << "nothing written beside s.yaml";
+  fs::remove_all(dir);
+}
+
 TEST(Cli, ScenarioShowRoundTripsThroughRun) {
   const fs::path dir = temp_dir("show");
   const Result shown = sh("scenario show --set payload.type=ris --set payload.elements=1000");
