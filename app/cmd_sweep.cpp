@@ -103,7 +103,7 @@ std::filesystem::path self_exe() {
 
 int run_merge(const std::string& dir, bool json) {
   const cosim::SweepSpec spec = as_bad_input([&] { return cosim::load_sweep_dir_spec(dir); });
-  const cosim::MergeOutcome m = cosim::merge_sweep(dir);
+  const cosim::MergeOutcome m = cosim::merge_sweep(spec, dir);
   const int shards = cosim::sweep_shard_layout(dir);
   if (json) {
     nlohmann::json j{

@@ -201,6 +201,13 @@ std::vector<std::size_t> shard_instances(const SweepSpec& spec, const Shard& sha
   return out;
 }
 
+int shard_of(const SweepSpec& spec, std::size_t instance, int count) {
+  // Instance g * M + m stands at position m * G + g of the run order.
+  const auto M = static_cast<std::size_t>(spec.monte_carlo);
+  const std::size_t j = (instance % M) * spec.grid_points() + instance / M;
+  return static_cast<int>(j % static_cast<std::size_t>(count));
+}
+
 fs::path SweepDir::journal(const Shard& s) const {
   if (s.whole()) return root / "journal.txt";
   return root / "shards" /
@@ -230,7 +237,7 @@ std::string spec_text(const SweepSpec& spec) {
   e << YAML::Key << "monte_carlo" << YAML::Value << spec.monte_carlo;
   e << YAML::Key << "fly" << YAML::Value << spec.fly;
   e << YAML::Key << "sets" << YAML::Value << YAML::BeginSeq;
-  for (const auto& s : spec.sets) e << YAML::DoubleQuoted << s;
+  for (const auto& s : spec.set_overrides()) e << YAML::DoubleQuoted << s;
   e << YAML::EndSeq;
   e << YAML::Key << "text" << YAML::Value << YAML::DoubleQuoted << spec.text;
   e << YAML::Key << "base_yaml" << YAML::Value << YAML::DoubleQuoted << spec.base_yaml;
@@ -398,16 +405,18 @@ void collect_other_journals(const SweepSpec& spec, const fs::path& dir, const fs
 // Merge.
 
 MergeOutcome merge_sweep(const fs::path& dir) {
-  const SweepSpec spec = load_sweep_dir_spec(dir);
+  return merge_sweep(load_sweep_dir_spec(dir), dir);
+}
+
+MergeOutcome merge_sweep(const SweepSpec& spec, const fs::path& dir) {
   Collected c = collect_journals(spec, dir);
   MergeOutcome out;
   out.total = spec.instances();
   out.done = c.n_done;
   out.journals = c.journals;
-  for (const std::size_t i : run_order(spec)) {
+  for (std::size_t i = 0; i < c.done.size(); ++i) {
     if (!c.done[i]) out.missing.push_back(i);
   }
-  std::sort(out.missing.begin(), out.missing.end());
   out.complete = out.missing.empty();
   out.h5_path = SweepDir{dir}.h5();
   write_sweep_h5(out.h5_path, spec, c.results, c.done);
@@ -418,12 +427,11 @@ std::string describe_missing(const SweepSpec& spec, const std::vector<std::size_
                              int shard_count, std::size_t max_items) {
   std::string out = detail::ranges_text(missing, ", ", max_items);
   if (shard_count > 1) {
-    std::vector<char> is_missing(spec.instances(), 0);
-    for (const std::size_t i : missing) is_missing[i] = 1;
+    std::vector<std::size_t> per_shard(static_cast<std::size_t>(shard_count), 0);
+    for (const std::size_t i : missing) ++per_shard[shard_of(spec, i, shard_count)];
     std::string per;
     for (int s = 0; s < shard_count; ++s) {
-      std::size_t n = 0;
-      for (const std::size_t i : shard_instances(spec, {s, shard_count})) n += is_missing[i];
+      const std::size_t n = per_shard[static_cast<std::size_t>(s)];
       if (n > 0) {
         if (!per.empty()) per += ", ";
         per += "shard " + std::to_string(s) + "/" + std::to_string(shard_count) + ": " +
@@ -476,12 +484,17 @@ SweepStatus sweep_status(const fs::path& dir, int shard_count) {
   const int n = shard_count > 0 ? shard_count : sweep_shard_layout(dir);
   st.shard_count = std::max(1, n);
   const double now = detail::unix_now_s();
+  std::vector<std::size_t> totals(static_cast<std::size_t>(st.shard_count), 0), dones = totals;
+  for (std::size_t i = 0; i < c.done.size(); ++i) {
+    const auto s = static_cast<std::size_t>(shard_of(spec, i, st.shard_count));
+    ++totals[s];
+    dones[s] += c.done[i] != 0;
+  }
   for (int s = 0; s < st.shard_count; ++s) {
     ShardStatus sh;
     sh.shard = {s, st.shard_count};
-    const auto share = shard_instances(spec, sh.shard);
-    sh.total = share.size();
-    for (const std::size_t i : share) sh.done += c.done[i] != 0;
+    sh.total = totals[static_cast<std::size_t>(s)];
+    sh.done = dones[static_cast<std::size_t>(s)];
     std::error_code ec;
     sh.started = fs::exists(fs::symlink_status(d.journal(sh.shard), ec));
     std::optional<detail::ProgressRecord> p;
@@ -506,18 +519,21 @@ SweepStatus sweep_status(const fs::path& dir, int shard_count) {
       st.eta_s = std::isfinite(st.eta_s) ? std::max(st.eta_s, sh.eta_s) : sh.eta_s;
     st.shards.push_back(std::move(sh));
   }
+  st.h5_complete = sweep_h5_complete(spec, dir);
+  return st;
+}
+
+bool sweep_h5_complete(const SweepSpec& spec, const fs::path& dir) {
+  const fs::path h5 = SweepDir{dir}.h5();
   try {
     std::error_code ec;
-    if (fs::is_regular_file(fs::symlink_status(d.h5(), ec))) {
-      H5Reader r(d.h5());
-      st.h5_complete = r.attr_int("/", "complete") == 1 &&
-                       r.attr_string("/", "sweep_hash") == spec.hash() &&
-                       r.attr_int("/", "instances") == static_cast<std::int64_t>(st.total);
-    }
+    if (!fs::is_regular_file(fs::symlink_status(h5, ec))) return false;
+    H5Reader r(h5);
+    return r.attr_int("/", "complete") == 1 && r.attr_string("/", "sweep_hash") == spec.hash() &&
+           r.attr_int("/", "instances") == static_cast<std::int64_t>(spec.instances());
   } catch (const std::exception&) {
-    st.h5_complete = false;
+    return false;  // unreadable or another layout: not complete
   }
-  return st;
 }
 
 }  // namespace skyrelay::cosim

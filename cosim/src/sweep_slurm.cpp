@@ -213,7 +213,7 @@ std::string sweep_script(const SweepSpec& spec, const fs::path& dir, const Slurm
        std::to_string(tasks) + "\" --jobs \"${SLURM_CPUS_PER_TASK:-1}\" --mc " +
        std::to_string(spec.monte_carlo);
   if (spec.fly) s += " --fly";
-  for (const auto& set : spec.sets) s += " --set " + sh_quote(set);
+  for (const auto& set : spec.set_overrides()) s += " --set " + sh_quote(set);
   s += " --quiet\n";
   return s;
 }
@@ -377,14 +377,12 @@ SlurmSubmission submit_slurm(const SweepSpec& spec, const fs::path& out_dir_in,
   detail::write_text_atomic(sub.merge_script, merge_script(spec, dir, o));
 
   const Collected c = collect_journals(spec, dir);
-  for (int t = 0; t < tasks; ++t) {
-    for (const std::size_t i : shard_instances(spec, {t, tasks})) {
-      if (!c.done[i]) {
-        sub.unfinished.push_back(t);
-        break;
-      }
-    }
+  std::vector<char> unfinished(static_cast<std::size_t>(tasks), 0);
+  for (std::size_t i = 0; i < c.done.size(); ++i) {
+    if (!c.done[i]) unfinished[static_cast<std::size_t>(shard_of(spec, i, tasks))] = 1;
   }
+  for (int t = 0; t < tasks; ++t)
+    if (unfinished[static_cast<std::size_t>(t)]) sub.unfinished.push_back(t);
   if (o.dry_run) {
     sub.submitted = sub.unfinished;  // what a submission would run
     return sub;
@@ -414,12 +412,9 @@ SlurmSubmission submit_slurm(const SweepSpec& spec, const fs::path& out_dir_in,
   for (const int t : sub.unfinished)
     if (queued.count(t) == 0) sub.submitted.push_back(t);
 
-  if (sub.unfinished.empty()) {
-    std::error_code e2;
-    if (fs::exists(SweepDir{dir}.h5(), e2) && sweep_status(dir, tasks).h5_complete) {
-      sub.nothing_to_do = true;
-      return sub;
-    }
+  if (sub.unfinished.empty() && sweep_h5_complete(spec, dir)) {
+    sub.nothing_to_do = true;
+    return sub;
   }
   // A merge job still waiting depends on the old array; it is replaced by one that waits
   // for everything now queued.

@@ -299,6 +299,14 @@ std::vector<std::size_t> SweepSpec::unravel(std::size_t grid_index) const {
   return idx;
 }
 
+std::vector<std::string> SweepSpec::set_overrides() const {
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < overrides.size(); ++i) {
+    if (i >= override_lines.size() || override_lines[i] == 0) out.push_back(overrides[i]);
+  }
+  return out;
+}
+
 std::vector<std::string> SweepSpec::grid_overrides(std::size_t grid_index) const {
   std::vector<std::string> out;
   const auto idx = unravel(grid_index);
@@ -348,6 +356,14 @@ std::string relocate(const std::string& message,
     out += (out.empty() ? "" : "\n") + located;
   }
   return out;
+}
+
+/// --set overrides go after the file's `scenario:` map, without a sweep-file line.
+void append_sets(SweepSpec& s, const std::vector<std::string>& sets) {
+  for (const auto& o : sets) {
+    s.overrides.push_back(o);
+    s.override_lines.push_back(0);
+  }
 }
 
 std::string key_of(const std::string& override_text) {
@@ -612,11 +628,7 @@ SweepSpec parse_sweep_impl(const std::string& text, const std::string& file,
       }
     }
   }
-  for (const auto& o : sets) {
-    s.overrides.push_back(o);
-    s.override_lines.push_back(0);
-    s.sets.push_back(o);
-  }
+  append_sets(s, sets);
   if (const YAML::Node g = root["grid"]; g && !g.IsNull()) {
     if (!g.IsMap()) {
       problems.add(where(file, g) + ": grid: expected a map of key: values");
@@ -676,11 +688,7 @@ SweepSpec load_sweep_file(const fs::path& file, const std::vector<std::string>& 
 }
 
 void add_overrides(SweepSpec& spec, const std::vector<std::string>& sets) {
-  for (const auto& o : sets) {
-    spec.overrides.push_back(o);
-    spec.override_lines.push_back(0);
-    spec.sets.push_back(o);
-  }
+  append_sets(spec, sets);
   Problems problems;
   validate_sweep(spec, problems);
   problems.throw_if_any();

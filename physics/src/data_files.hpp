@@ -72,4 +72,26 @@ inline std::string unknown_name(const char* what, const std::string& name,
   return msg;
 }
 
+/// The compiled-in file `name`, parsed by parse(text, source, stem); unknown: an error listing
+/// the names there are.
+template <typename Parse>
+auto parse_embedded(const std::vector<EmbeddedFile>& files, const std::string& name,
+                    const char* what, Parse&& parse) {
+  const EmbeddedFile* f = find_embedded(files, name);
+  if (f == nullptr) throw std::runtime_error(unknown_name(what, name, names_of(files)));
+  return parse(std::string(f->text), std::string(f->source), std::string(f->name));
+}
+
+/// `<dir>/<name>.yaml` read by load(path) from a folder named explicitly: a missing folder or
+/// name is an error listing what the folder holds.
+template <typename Load>
+auto load_from_folder(const std::filesystem::path& dir, const std::string& name, const char* what,
+                      Load&& load) {
+  const auto names = yaml_stems(dir, what);
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    throw std::runtime_error(dir.string() + ": " + unknown_name(what, name, names));
+  }
+  return load(dir / (name + ".yaml"));
+}
+
 }  // namespace skyrelay::physics::detail

@@ -175,19 +175,12 @@ MotorCurve load_motor_curve(const std::filesystem::path& path) {
 }
 
 MotorCurve load_motor_curve_by_name(const std::string& name) {
-  const detail::EmbeddedFile* f = detail::find_embedded(detail::embedded_motors(), name);
-  if (f == nullptr) {
-    throw std::runtime_error(detail::unknown_name("motor", name, available_motor_names()));
-  }
-  return parse_motor_curve(f->text, f->source, f->name);
+  return detail::parse_embedded(detail::embedded_motors(), name, "motor", parse_motor_curve);
 }
 
 MotorCurve load_motor_curve_by_name(const std::string& name, const std::filesystem::path& dir) {
-  const auto names = available_motor_names(dir);  // throws for a missing folder
-  if (std::find(names.begin(), names.end(), name) == names.end()) {
-    throw std::runtime_error(dir.string() + ": " + detail::unknown_name("motor", name, names));
-  }
-  return load_motor_curve(dir / (name + ".yaml"));
+  return detail::load_from_folder(
+      dir, name, "motor", [](const std::filesystem::path& p) { return load_motor_curve(p); });
 }
 
 MotorLag::MotorLag(double time_constant_s, double max_thrust_n, double initial_thrust_n)

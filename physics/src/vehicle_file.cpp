@@ -174,19 +174,12 @@ VehicleFile load_vehicle_file(const std::filesystem::path& path) {
 }
 
 VehicleFile load_vehicle_by_name(const std::string& name) {
-  const detail::EmbeddedFile* f = detail::find_embedded(detail::embedded_vehicles(), name);
-  if (f == nullptr) {
-    throw std::runtime_error(detail::unknown_name("vehicle", name, available_vehicle_names()));
-  }
-  return parse_vehicle_file(f->text, f->source, f->name);
+  return detail::parse_embedded(detail::embedded_vehicles(), name, "vehicle", parse_vehicle_file);
 }
 
 VehicleFile load_vehicle_by_name(const std::string& name, const std::filesystem::path& dir) {
-  const auto names = available_vehicle_names(dir);  // throws for a missing folder
-  if (std::find(names.begin(), names.end(), name) == names.end()) {
-    throw std::runtime_error(dir.string() + ": " + detail::unknown_name("vehicle", name, names));
-  }
-  return load_vehicle_file(dir / (name + ".yaml"));
+  return detail::load_from_folder(
+      dir, name, "vehicle", [](const std::filesystem::path& p) { return load_vehicle_file(p); });
 }
 
 namespace {

@@ -396,6 +396,7 @@ TEST(SweepShard, ShardsPartitionTheInstancesInterleaved) {
     all.insert(share.begin(), share.end());
     // Interleaved: the share takes every third entry of the run order.
     for (std::size_t j = 0; j < share.size(); ++j) EXPECT_EQ(share[j], order[3 * j + k]);
+    for (const std::size_t i : share) EXPECT_EQ(shard_of(s, i, 3), k) << i;
   }
   EXPECT_EQ(all.size(), 16u);
   EXPECT_EQ(std::set<std::size_t>(all.begin(), all.end()).size(), 16u) << "disjoint";

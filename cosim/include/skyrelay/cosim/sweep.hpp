@@ -103,7 +103,6 @@ struct SweepSpec {
   std::string base_yaml;               ///< the base scenario's text
   std::vector<std::string> overrides;  ///< `scenario:` map then --set, as key=value
   std::vector<int> override_lines;     ///< sweep-file line of each override (0: --set)
-  std::vector<std::string> sets;       ///< the --set part of `overrides`
   std::vector<SweepAxis> axes;
   int monte_carlo = 1;
   std::uint64_t seed = 1;
@@ -117,6 +116,8 @@ struct SweepSpec {
   std::size_t grid_points() const;         ///< G (1 without a grid)
   std::size_t instances() const { return grid_points() * static_cast<std::size_t>(monte_carlo); }
   std::vector<std::size_t> unravel(std::size_t grid_index) const;  ///< per-axis indices
+  /// The --set part of `overrides` (those without a sweep-file line), in order.
+  std::vector<std::string> set_overrides() const;
   /// Overrides of grid point g only (the axis values), "key=value".
   std::vector<std::string> grid_overrides(std::size_t grid_index) const;
   /// Identity of the results (16 hex digits): everything but the Monte Carlo count.
@@ -223,6 +224,8 @@ std::string to_string(const Shard& s);  ///< "I/N"
 std::vector<std::size_t> run_order(const SweepSpec& spec);
 /// The instances of `shard`, in run order.
 std::vector<std::size_t> shard_instances(const SweepSpec& spec, const Shard& shard);
+/// The shard (of `count`) that instance i = g * M + m belongs to, without listing any share.
+int shard_of(const SweepSpec& spec, std::size_t instance, int count);
 
 /// The files of a sweep folder. Every writer has its own files, so shards running at
 /// once on a shared file system never write the same file.
@@ -297,6 +300,10 @@ struct MergeOutcome {
 /// Identical, but for wall times, to the sweep run on one machine. An incomplete merge
 /// still writes sweep.h5 (complete = 0) and lists what is missing.
 MergeOutcome merge_sweep(const std::filesystem::path& dir);
+/// As merge_sweep, for the sweep already loaded from DIR/sweep-spec.yaml.
+MergeOutcome merge_sweep(const SweepSpec& spec, const std::filesystem::path& dir);
+/// True if DIR/sweep.h5 exists and holds this sweep complete.
+bool sweep_h5_complete(const SweepSpec& spec, const std::filesystem::path& dir);
 /// "3, 7, 11-14 (shard 1/4: 5)" style summary of missing instances, at most `max_items`.
 std::string describe_missing(const SweepSpec& spec, const std::vector<std::size_t>& missing,
                              int shard_count, std::size_t max_items = 20);
