@@ -8,6 +8,7 @@
 #include "render_job.hpp"
 #include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/log.hpp"
+#include "skyrelay/cosim/log_layout.hpp"
 #include "skyrelay/cosim/run.hpp"
 #include "skyrelay/scenarios/scenario.hpp"
 
@@ -115,14 +116,34 @@ Command add_scenario_command(CLI::App& app) {
 }
 
 Command add_info_command(CLI::App& app) {
-  auto file = std::make_shared<std::string>();
-  CLI::App* sub = app.add_subcommand("info", "Print a human summary of a run log");
-  sub->add_option("RUN_H5", *file, "HDF5 log written by skyrelay")
-      ->required()
-      ->check(CLI::ExistingFile);
-  return {sub, [file] {
+  struct Opts {
+    std::string file;
+    bool json = false, layout = false;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand("info", "Print a summary of a run log, or the log layout");
+  CLI::Option* file =
+      sub->add_option("RUN_H5", o->file, "HDF5 log written by skyrelay")->check(CLI::ExistingFile);
+  sub->add_flag("--json", o->json,
+                "Print the summary as one JSON object: attributes by layout key, datasets with "
+                "shape, units and description");
+  sub->add_flag("--layout", o->layout,
+                "Print the run log's layout (every entry's path, type, shape, units, "
+                "description) as JSON, and no file is read")
+      ->excludes(file);
+  sub->callback([sub, o] {
+    if (!o->layout && o->file.empty()) {
+      throw CLI::RequiredError(sub->get_name() + ": RUN_H5 (or --layout)");
+    }
+  });
+  return {sub, [o] {
+            if (o->layout) {
+              std::cout << cosim::run_log::layout_json();
+              return 0;
+            }
             try {
-              std::cout << cosim::describe_log(*file);
+              std::cout << (o->json ? cosim::describe_log_json(o->file) + "\n"
+                                    : cosim::describe_log(o->file));
             } catch (const cosim::H5Error& e) {
               throw BadInput(e.what());  // the file named is not a readable log
             }

@@ -6,6 +6,7 @@ add_library(skyrelay_cosim
   src/run.cpp
   src/validation.cpp
   src/log.cpp
+  src/log_layout.cpp
   src/replay.cpp
   src/sweep.cpp
   src/sweep_spec.cpp

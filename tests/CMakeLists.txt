@@ -17,3 +17,12 @@ add_subdirectory(render)
 add_subdirectory(scenarios)
 add_subdirectory(cosim)
 add_subdirectory(app)
+
+# The Python tools (tools/): pytest against the built binary, with Debian's python3 (the one
+# install-deps gives h5py, numpy, matplotlib and pytest) ahead of any other on the PATH.
+find_program(SKYRELAY_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(SKYRELAY_SYSTEM_PYTHON3 python3)
+add_test(NAME Tools.pytest
+  COMMAND ${SKYRELAY_SYSTEM_PYTHON3} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tools)
+set_tests_properties(Tools.pytest PROPERTIES TIMEOUT 300
+  ENVIRONMENT "SKYRELAY_SOURCE_DIR=${PROJECT_SOURCE_DIR};SKYRELAY_BIN=$<TARGET_FILE:skyrelay>")

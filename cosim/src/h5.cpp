@@ -208,11 +208,11 @@ PlistHandle make_lcpl(const Where& where, const std::string& path) {
 // ---------------------------------------------------------------------------------------
 // Attributes and strings.
 
-DatatypeHandle make_string_type(const Where& where, const std::string& object, std::size_t bytes) {
+/// Variable-length UTF-8 strings: h5py returns them as str (fixed-length ones come back as
+/// bytes) and MATLAB's h5read / h5readatt as char arrays or cells.
+DatatypeHandle make_string_type(const Where& where, const std::string& object) {
   DatatypeHandle type(where.check(H5Tcopy(H5T_C_S1), object, "cannot create string type"));
-  // +1: room for the terminator, which also makes the empty string a legal (size 1) type.
-  where.check(H5Tset_size(type.get(), bytes + 1), object, "cannot size string type");
-  where.check(H5Tset_strpad(type.get(), H5T_STR_NULLTERM), object, "cannot set string padding");
+  where.check(H5Tset_size(type.get(), H5T_VARIABLE), object, "cannot size string type");
   where.check(H5Tset_cset(type.get(), H5T_CSET_UTF8), object, "cannot set UTF-8");
   return type;
 }
@@ -237,8 +237,9 @@ void write_attr(const Where& where, hid_t obj, const std::string& object, const 
 
 void write_string_attr(const Where& where, hid_t obj, const std::string& object,
                        const std::string& name, const std::string& value) {
-  const DatatypeHandle type = make_string_type(where, object, value.size());
-  write_attr(where, obj, object, name, type.get(), type.get(), value.c_str());
+  const DatatypeHandle type = make_string_type(where, object);
+  const char* raw = value.c_str();
+  write_attr(where, obj, object, name, type.get(), type.get(), &raw);
 }
 
 /// Frees what HDF5 allocated for a variable-length read (H5Treclaim only links from 1.12).
@@ -471,17 +472,12 @@ void H5Writer::write_strings(const std::string& raw_path, std::span<const std::s
   QuietErrors quiet;
   Impl& m = *impl_;
   const std::string path = normalize(raw_path);
-  std::size_t longest = 0;
-  for (const std::string& v : data) longest = std::max(longest, v.size());
-  const DatatypeHandle type = make_string_type(m.where, path, longest);
-  const std::size_t width = longest + 1;
-  const DatasetHandle dset = m.create(path, data.size(), spec, type.get(), width);
+  const DatatypeHandle type = make_string_type(m.where, path);
+  const DatasetHandle dset = m.create(path, data.size(), spec, type.get(), sizeof(char*));
   if (data.empty()) return;
-  std::vector<char> buf(data.size() * width, '\0');
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    std::memcpy(buf.data() + i * width, data[i].data(), data[i].size());
-  }
-  m.where.check(H5Dwrite(dset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), path,
+  std::vector<const char*> raw(data.size());
+  for (std::size_t i = 0; i < data.size(); ++i) raw[i] = data[i].c_str();
+  m.where.check(H5Dwrite(dset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()), path,
                 "cannot write dataset");
 }
 
@@ -797,6 +793,31 @@ std::vector<std::string> H5Reader::list(const std::string& raw_path) const {
     where.check(H5Lget_name_by_idx(group.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(),
                                    name.size(), H5P_DEFAULT),
                 path, "cannot get member name");
+    name.resize(static_cast<std::size_t>(len));
+    names.push_back(std::move(name));
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::vector<std::string> H5Reader::attr_names(const std::string& raw_path) const {
+  QuietErrors quiet;
+  const Where& where = impl_->where;
+  const std::string path = normalize(raw_path);
+  if (!object_exists(impl_->file.get(), path)) where.fail(path, "no such object");
+  const ObjectHandle obj(
+      where.check(H5Oopen(impl_->file.get(), path.c_str(), H5P_DEFAULT), path, "cannot open"));
+  const int count = where.check(H5Aget_num_attrs(obj.get()), path, "cannot count attributes");
+  std::vector<std::string> names;
+  for (int i = 0; i < count; ++i) {
+    const auto idx = static_cast<hsize_t>(i);
+    const ssize_t len = where.check(H5Aget_name_by_idx(obj.get(), ".", H5_INDEX_NAME, H5_ITER_INC,
+                                                       idx, nullptr, 0, H5P_DEFAULT),
+                                    path, "cannot get attribute name");
+    std::string name(static_cast<std::size_t>(len) + 1, '\0');
+    where.check(H5Aget_name_by_idx(obj.get(), ".", H5_INDEX_NAME, H5_ITER_INC, idx, name.data(),
+                                   name.size(), H5P_DEFAULT),
+                path, "cannot get attribute name");
     name.resize(static_cast<std::size_t>(len));
     names.push_back(std::move(name));
   }

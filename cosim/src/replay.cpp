@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "skyrelay/cosim/h5.hpp"
+#include "skyrelay/cosim/log_layout.hpp"
 #include "skyrelay/scenarios/scenario.hpp"
 
 namespace skyrelay::cosim {
@@ -15,17 +16,27 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
+namespace L = run_log;
+
+std::string path(const L::Entry& e) {
+  return std::string(e.object);
+}
+
+/// A (rows, N) dataset; empty if the entry is absent and optional (not `always`).
 template <std::size_t N>
-std::vector<std::array<double, N>> rows(const H5Reader& rd, const std::string& path,
+std::vector<std::array<double, N>> rows(const H5Reader& rd, const L::Entry& e,
                                         std::size_t expect_rows) {
   std::vector<std::array<double, N>> out;
-  if (!rd.exists(path)) return out;
-  const auto d = rd.dims(path);
+  if (!rd.exists(path(e))) {
+    if (e.presence == L::Presence::always) throw H5Error(e.where() + ": missing");
+    return out;
+  }
+  const auto d = rd.dims(path(e));
   if (d.size() != 2 || d[1] != N || d[0] != expect_rows) {
-    throw H5Error(path + ": expected shape (" + std::to_string(expect_rows) + ", " +
+    throw H5Error(e.where() + ": expected shape (" + std::to_string(expect_rows) + ", " +
                   std::to_string(N) + ")");
   }
-  const std::vector<double> flat = rd.read_double(path);
+  const std::vector<double> flat = rd.read_double(path(e));
   out.resize(expect_rows);
   for (std::size_t i = 0; i < expect_rows; ++i) {
     for (std::size_t k = 0; k < N; ++k) out[i][k] = flat[i * N + k];
@@ -33,13 +44,27 @@ std::vector<std::array<double, N>> rows(const H5Reader& rd, const std::string& p
   return out;
 }
 
-std::vector<double> column(const H5Reader& rd, const std::string& path, std::size_t n) {
-  std::vector<double> v = rd.read_double(path);
+std::vector<double> column(const H5Reader& rd, const L::Entry& e, std::size_t n) {
+  if (!rd.exists(path(e))) throw H5Error(e.where() + ": missing");
+  std::vector<double> v = rd.read_double(path(e));
   if (v.size() != n) {
-    throw H5Error(path + ": expected " + std::to_string(n) + " values, got " +
+    throw H5Error(e.where() + ": expected " + std::to_string(n) + " values, got " +
                   std::to_string(v.size()));
   }
   return v;
+}
+
+std::string attr_string(const H5Reader& rd, const L::Entry& e) {
+  if (!rd.has_attr(path(e), std::string(e.name))) throw H5Error(e.where() + ": missing");
+  return rd.attr_string(path(e), std::string(e.name));
+}
+double attr_double(const H5Reader& rd, const L::Entry& e) {
+  if (!rd.has_attr(path(e), std::string(e.name))) throw H5Error(e.where() + ": missing");
+  return rd.attr_double(path(e), std::string(e.name));
+}
+std::int64_t attr_int(const H5Reader& rd, const L::Entry& e) {
+  if (!rd.has_attr(path(e), std::string(e.name))) throw H5Error(e.where() + ": missing");
+  return rd.attr_int(path(e), std::string(e.name));
 }
 
 render::Vec3 vec(const std::array<double, 3>& a) {
@@ -49,48 +74,55 @@ render::Vec3 vec(const std::array<double, 3>& a) {
 }  // namespace
 
 Replay::Replay(const std::filesystem::path& run_h5) {
-  const H5Reader rd(run_h5);
   const std::string where = run_h5.string() + ": ";
-  for (const char* required : {"/sim/time_s", "/sim/position_m", "/scenario/gn_position_m",
-                               "/scenario/bs_position_m", "/radio/served_gn"}) {
-    if (!rd.exists(required)) {
-      throw H5Error(where + "not a skyrelay run log (no " + std::string(required) + ")");
+  try {
+    load(H5Reader(run_h5), run_h5.string());
+  } catch (const H5Error& e) {
+    // Messages from the layout lookups name the entry; say which file too.
+    const std::string what = e.what();
+    throw H5Error(what.rfind(run_h5.string(), 0) == 0 ? what : where + what);
+  }
+}
+
+void Replay::load(const H5Reader& rd, const std::string& file) {
+  for (const L::Entry* required :
+       {&L::sim::time_s, &L::sim::position_m, &L::scenario::gn_position_m,
+        &L::scenario::bs_position_m, &L::radio::served_gn}) {
+    if (!rd.exists(path(*required))) {
+      throw H5Error("not a skyrelay run log (no " + path(*required) + ")");
     }
   }
-  time_s_ = rd.read_double("/sim/time_s");
-  const std::size_t t = time_s_.size();
-  if (t == 0) throw H5Error(where + "/sim/time_s is empty");
-  position_m_ = rows<3>(rd, "/sim/position_m", t);
-  attitude_wxyz_ = rows<4>(rd, "/sim/attitude_wxyz", t);
-  thrust_n_ = rows<4>(rd, "/sim/motor_thrust_n", t);
-  energy_j_ =
-      rd.exists("/sim/energy_j") ? column(rd, "/sim/energy_j", t) : std::vector<double>(t, 0.0);
-  snr_db_ = rd.exists("/radio/snr_db") ? column(rd, "/radio/snr_db", t)
-                                       : std::vector<double>(t, std::nan(""));
-  rate_bps_ =
-      rd.exists("/radio/rate_bps") ? column(rd, "/radio/rate_bps", t) : std::vector<double>(t, 0.0);
-  const std::vector<std::int32_t> served = rd.read_int("/radio/served_gn");
-  if (served.size() != t) throw H5Error(where + "/radio/served_gn: expected one value per sample");
-  served_gn_.assign(served.begin(), served.end());
-
   // The resolved scenario gives the area, payload and vehicle. A log without one that this
   // skyrelay reads is refused: drawing it from made-up masses and sizes would mislead.
-  if (!rd.has_attr("/", "scenario")) throw H5Error(where + "attribute /scenario: missing");
   std::optional<scenarios::Scenario> sc;
+  const std::string yaml = attr_string(rd, L::root_attr::scenario);
   try {
-    sc = scenarios::load_scenario(rd.attr_string("/", "scenario"), run_h5.string());
+    sc = scenarios::load_scenario(yaml, file);
   } catch (const scenarios::ScenarioError& e) {
-    throw H5Error(where + "attribute /scenario: not a scenario this skyrelay reads (a log of " +
-                  "another version?): " + e.what());
+    throw H5Error(L::root_attr::scenario.where() +
+                  ": not a scenario this skyrelay reads (a log of another version?): " + e.what());
   }
+  time_s_ = rd.read_double(path(L::sim::time_s));
+  const std::size_t t = time_s_.size();
+  if (t == 0) throw H5Error(L::sim::time_s.where() + " is empty");
+  position_m_ = rows<3>(rd, L::sim::position_m, t);
+  attitude_wxyz_ = rows<4>(rd, L::sim::attitude_wxyz, t);
+  thrust_n_ = rows<4>(rd, L::sim::motor_thrust_n, t);
+  energy_j_ = column(rd, L::sim::energy_j, t);
+  snr_db_ = column(rd, L::radio::snr_db, t);
+  rate_bps_ = column(rd, L::radio::rate_bps, t);
+  const std::vector<std::int32_t> served = rd.read_int(path(L::radio::served_gn));
+  if (served.size() != t)
+    throw H5Error(L::radio::served_gn.where() + ": expected one value per sample");
+  served_gn_.assign(served.begin(), served.end());
+
   render::Scene& b = base_;
-  const std::vector<double> gn = rd.read_double("/scenario/gn_position_m");
-  const std::vector<double> bs = rd.read_double("/scenario/bs_position_m");
-  if (bs.size() != 3 || gn.size() % 3 != 0) throw H5Error(where + "/scenario: bad shapes");
+  const std::vector<double> gn = rd.read_double(path(L::scenario::gn_position_m));
+  const std::vector<double> bs = rd.read_double(path(L::scenario::bs_position_m));
+  if (bs.size() != 3 || gn.size() % 3 != 0) throw H5Error("/scenario: bad shapes");
   b.bs_position_m = {bs[0], bs[1], bs[2]};
   const std::size_t k = gn.size() / 3;
-  std::vector<double> gn_bits(k, 0.0);
-  if (rd.exists("/radio/gn_bits")) gn_bits = column(rd, "/radio/gn_bits", k);
+  const std::vector<double> gn_bits = column(rd, L::radio::gn_bits, k);
   for (std::size_t i = 0; i < k; ++i) {
     render::GroundNode g;
     g.position_m = {gn[3 * i], gn[3 * i + 1], gn[3 * i + 2]};
@@ -100,7 +132,7 @@ Replay::Replay(const std::filesystem::path& run_h5) {
   b.area_side_m = sc->area.side_m;
   b.snr_threshold_db = sc->radio.snr_threshold_db;
 
-  const std::string payload = rd.has_attr("/", "payload") ? rd.attr_string("/", "payload") : "";
+  const std::string payload = attr_string(rd, L::root_attr::payload);
   render::Uav& u = b.uav;
   const double wavelength_m = sc->radio.wavelength_m;
   const double frame_area_m2 = sc->uav.frame_area_m2;
@@ -121,8 +153,8 @@ Replay::Replay(const std::filesystem::path& run_h5) {
   u.hover_thrust_n = mass_kg * sc->environment.gravity_mps2 / 4.0;
 
   // Plan: waypoints and the model's energy.
-  if (rd.exists("/plan/position_m")) {
-    const std::vector<double> q = rd.read_double("/plan/position_m");
+  {
+    const std::vector<double> q = rd.read_double(path(L::plan::position_m));
     for (std::size_t i = 0; i + 2 < q.size(); i += 3) {
       const render::Vec3 p{q[i], q[i + 1], q[i + 2]};
       if (!b.planned_path_m.empty()) {
@@ -132,11 +164,10 @@ Replay::Replay(const std::filesystem::path& run_h5) {
       b.planned_path_m.push_back(p);
     }
   }
-  if (rd.exists("/plan/slot_power_w")) slot_power_w_ = rd.read_double("/plan/slot_power_w");
-  slot_s_ = rd.has_attr("/plan", "slot_s") ? rd.attr_double("/plan", "slot_s") : 1.0;
-  slots_ = rd.has_attr("/plan", "slots") ? static_cast<int>(rd.attr_int("/plan", "slots"))
-                                         : static_cast<int>(slot_power_w_.size());
-  battery_j_ = rd.has_attr("/sim", "battery_j") ? rd.attr_double("/sim", "battery_j") : 0.0;
+  slots_ = static_cast<int>(attr_int(rd, L::plan_attr::slots));
+  slot_power_w_ = column(rd, L::plan::slot_power_w, static_cast<std::size_t>(slots_));
+  slot_s_ = attr_double(rd, L::plan_attr::slot_s);
+  battery_j_ = attr_double(rd, L::sim_attr::battery_j);
 
   // SNR colour scale: the logged range in 5 dB steps, threshold included, at least 10 dB.
   double lo = b.snr_threshold_db, hi = b.snr_threshold_db;
@@ -155,7 +186,7 @@ Replay::Replay(const std::filesystem::path& run_h5) {
   std::string title = payload == "ris"   ? "RIS, " + std::to_string(u.ris_elements) + " elements"
                       : payload == "fdr" ? "FDR, " + std::to_string(u.fdr_antennas) + " antennas"
                                          : "UAV";
-  if (rd.has_attr("/plan", "algorithm")) title += " \u00b7 " + rd.attr_string("/plan", "algorithm");
+  title += " \u00b7 " + attr_string(rd, L::plan_attr::algorithm);
   title += rigid_body() ? " \u00b7 rigid body" : " \u00b7 kinematic";
   b.overlay.title = title;
   b.overlay.slots = slots_;

@@ -72,7 +72,23 @@ TEST(Cli, RunWritesLogAndJsonSummary) {
   const Result info = sh("info " + (dir / "run.h5").string());
   EXPECT_EQ(info.code, 0);
   EXPECT_NE(info.out.find("r_min"), std::string::npos) << info.out;
+  // The same summary as JSON: the headline numbers by layout key, agreeing with the run's.
+  const Result info_json = sh("info --json " + (dir / "run.h5").string());
+  ASSERT_EQ(info_json.code, 0) << info_json.out;
+  const nlohmann::json ij = nlohmann::json::parse(info_json.out);
+  EXPECT_EQ(ij["attributes"]["plan_attr.slots"], 223);
+  EXPECT_EQ(ij["attributes"]["radio_attr.r_min_bits"], j["flown_r_min_bits"]) << info_json.out;
   fs::remove_all(dir);
+}
+
+TEST(Cli, InfoPrintsTheLayoutOrNeedsALog) {
+  const Result layout = sh("info --layout");
+  ASSERT_EQ(layout.code, 0) << layout.out;
+  const nlohmann::json j = nlohmann::json::parse(layout.out);
+  EXPECT_GT(j["entries"].size(), 80u);
+  const Result none = sh("info");
+  EXPECT_EQ(none.code, 2) << none.out;
+  EXPECT_NE(none.out.find("--layout"), std::string::npos) << none.out;
 }
 
 TEST(Cli, JsonSummaryIsValidJsonWhateverThePath) {

@@ -92,7 +92,7 @@ TEST(Replay, ALogWhoseScenarioCannotBeReadIsRefusedNotGuessed) {
       const Replay r(p);
       FAIL() << "expected H5Error";
     } catch (const H5Error& e) {
-      EXPECT_NE(std::string(e.what()).find("attribute /scenario"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("/@scenario"), std::string::npos) << e.what();
       if (with_attr) {
         EXPECT_NE(std::string(e.what()).find("uav.mass_kg"), std::string::npos) << e.what();
       }

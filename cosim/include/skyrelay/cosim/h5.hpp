@@ -43,7 +43,7 @@ class H5Writer {
   void write(const std::string& path, std::span<const double> data, const DatasetSpec& spec);
   void write(const std::string& path, std::span<const std::int32_t> data, const DatasetSpec& spec);
   void write(const std::string& path, std::span<const std::uint64_t> data, const DatasetSpec& spec);
-  /// Fixed-length UTF-8 strings, padded to the longest (h5py reads bytes; MATLAB char).
+  /// Variable-length UTF-8 strings (h5py: bytes, or str through .asstr(); MATLAB: cell).
   void write_strings(const std::string& path, std::span<const std::string> data,
                      const DatasetSpec& spec);
   /// Makes the rank-1 dataset `scale_path` a dimension scale (named by its last path
@@ -87,6 +87,8 @@ class H5Reader {
   std::string attr_string(const std::string& object_path, const std::string& name) const;
   /// Names of the members of a group, sorted.
   std::vector<std::string> list(const std::string& group_path) const;
+  /// Names of the attributes of a group or dataset, sorted.
+  std::vector<std::string> attr_names(const std::string& object_path) const;
 
  private:
   struct Impl;

@@ -12,6 +12,8 @@
 
 namespace skyrelay::cosim {
 
+class H5Reader;
+
 /// How scene_at animates what the log does not hold.
 struct SceneOptions {
   /// Rotor spin drawn, in revolutions per second of flight time at hover thrust (rotors
@@ -25,7 +27,8 @@ class Replay {
   /// Reads a run log written by write_run_log. Works for kinematic and rigid-body logs
   /// (attitude and motor thrust are used when /sim/attitude_wxyz, /sim/motor_thrust_n exist;
   /// else level attitude, yawed along the direction of travel, and hover thrust).
-  /// Throws H5Error if the file is unreadable or not a skyrelay run log.
+  /// Throws H5Error if the file is unreadable, not a skyrelay run log, or lacks an entry
+  /// that every run log has (log_layout.hpp): nothing is made up.
   explicit Replay(const std::filesystem::path& run_h5);
 
   double start_s() const { return time_s_.front(); }
@@ -36,6 +39,7 @@ class Replay {
   render::Scene scene_at(double t_s, const SceneOptions& options = {}) const;
 
  private:
+  void load(const H5Reader& rd, const std::string& file);
   std::size_t sample_before(double t_s) const;
   double heading_at(double t_s) const;
 
