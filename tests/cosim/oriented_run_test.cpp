@@ -10,6 +10,7 @@
 #include "skyrelay/common/rng.hpp"
 #include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/log.hpp"
+#include "skyrelay/cosim/log_layout.hpp"
 #include "skyrelay/cosim/run.hpp"
 #include "skyrelay/cosim/sweep.hpp"
 #include "skyrelay/scenarios/scenario.hpp"
@@ -18,6 +19,7 @@ namespace skyrelay::cosim {
 namespace {
 
 namespace fs = std::filesystem;
+namespace L = run_log;
 
 std::vector<std::string> with(std::vector<std::string> base, const std::vector<std::string>& more) {
   base.insert(base.end(), more.begin(), more.end());
@@ -25,15 +27,15 @@ std::vector<std::string> with(std::vector<std::string> base, const std::vector<s
 }
 
 // A short kinematic FDR flight (about 20 slots) on the default layout.
-const std::vector<std::string> kShortKinematic = {
-    "physics.engine=kinematic", "physics.step_s=0.01", "physics.log_rate_hz=10",
-    "uav.battery_wh=4", "render.enabled=false"};
+const std::vector<std::string> kShortKinematic = {"physics.engine=kinematic", "physics.step_s=0.01",
+                                                  "physics.log_rate_hz=10", "uav.battery_wh=4",
+                                                  "render.enabled=false"};
 
 // A short Bullet hover of a 1000-element RIS on a small area, drag of the vehicle frame.
 const std::vector<std::string> kShortRisHover = {
-    "payload.type=ris",        "payload.elements=1000",   "area.side_m=250",
+    "payload.type=ris",           "payload.elements=1000",   "area.side_m=250",
     "radio.noise_power_dbm=-114", "physics.power=table_fit", "uav.drag_coefficient=0.24",
-    "uav.battery_wh=3",        "render.enabled=false",    "physics.log_rate_hz=50",
+    "uav.battery_wh=3",           "render.enabled=false",    "physics.log_rate_hz=50",
     "radio.attitude_aware=true"};
 
 TEST(OrientedRun, FlownPosePathWithIdealAntennasReproducesTheIdealLinkBitForBit) {
@@ -145,8 +147,8 @@ TEST(OrientedRun, LogHoldsPerStepAnglesAndPerSlotPlannedAgainstFlown) {
   const H5Reader rd(dir / "aware.h5");
   const auto t = static_cast<std::uint64_t>(r.trace.time_s.size());
   const auto n = static_cast<std::uint64_t>(r.plan.position_m.size());
-  for (const char* name : {"theta_in_rad", "theta_out_rad", "gain_in", "gain_out",
-                           "array_factor", "hop1_gain", "hop2_gain"}) {
+  for (const char* name : {"theta_in_rad", "theta_out_rad", "gain_in", "gain_out", "array_factor",
+                           "hop1_gain", "hop2_gain"}) {
     EXPECT_EQ(rd.dims(std::string("/radio/") + name), (std::vector<std::uint64_t>{t})) << name;
   }
   for (const char* name :
@@ -156,8 +158,8 @@ TEST(OrientedRun, LogHoldsPerStepAnglesAndPerSlotPlannedAgainstFlown) {
   EXPECT_EQ(rd.attr_string("/radio", "phase_tracking"), "slot");
   EXPECT_EQ(rd.attr_int("/radio", "attitude_aware"), 1);
   // Kinematic hover, isotropic FDR: flown equals planned slot by slot.
-  const auto planned = rd.read_double("/radio/slot_snr_planned_db");
-  const auto flown = rd.read_double("/radio/slot_snr_flown_db");
+  const auto planned = rd.read_double(L::radio::slot_snr_planned_db.path());
+  const auto flown = rd.read_double(L::radio::slot_snr_flown_db.path());
   for (std::size_t i = 0; i < planned.size(); ++i) {
     if (!std::isnan(planned[i])) {
       EXPECT_NEAR(flown[i], planned[i], 1e-9) << i;
@@ -165,7 +167,7 @@ TEST(OrientedRun, LogHoldsPerStepAnglesAndPerSlotPlannedAgainstFlown) {
   }
   // Off: the log has no radio v2 datasets.
   const H5Reader plain(dir / "off.h5");
-  EXPECT_FALSE(plain.exists("/radio/theta_in_rad"));
+  EXPECT_FALSE(plain.exists(L::radio::theta_in_rad.path()));
   fs::remove_all(dir);
 }
 

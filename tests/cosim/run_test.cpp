@@ -8,6 +8,7 @@
 #include "skyrelay/cosim/flight.hpp"
 #include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/log.hpp"
+#include "skyrelay/cosim/log_layout.hpp"
 #include "skyrelay/planner/sca.hpp"
 #include "skyrelay/radio/link.hpp"
 #include "skyrelay/scenarios/model.hpp"
@@ -17,6 +18,7 @@ namespace skyrelay::cosim {
 namespace {
 
 namespace fs = std::filesystem;
+namespace L = run_log;
 
 scenarios::Scenario small_scenario() {
   // Coarse steps keep the test fast; they divide the slot as the loop requires.
@@ -78,16 +80,18 @@ TEST(Run, LogHoldsTheRequiredDatasetsWithUnits) {
   const RunRecord r = run(small_scenario());
   write_run_log(dir / "run.h5", r);
   const H5Reader rd(dir / "run.h5");
-  for (const char* path :
-       {"/scenario/gn_position_m", "/scenario/bs_position_m", "/plan/position_m", "/plan/served_gn",
-        "/plan/slot_power_w", "/plan/slot_rate_bps", "/plan/gn_bits", "/sim/time_s",
-        "/sim/position_m", "/sim/velocity_mps", "/sim/power_w", "/sim/energy_j", "/radio/served_gn",
-        "/radio/snr_db", "/radio/rate_bps", "/radio/gn_bits"}) {
+  for (const std::string& path : std::vector<std::string>{
+           L::scenario::gn_position_m.path(), L::scenario::bs_position_m.path(),
+           L::plan::position_m.path(), L::plan::served_gn.path(), L::plan::slot_power_w.path(),
+           L::plan::slot_rate_bps.path(), L::plan::gn_bits.path(), L::sim::time_s.path(),
+           L::sim::position_m.path(), L::sim::velocity_mps.path(), L::sim::power_w.path(),
+           L::sim::energy_j.path(), L::radio::served_gn.path(), L::radio::snr_db.path(),
+           L::radio::rate_bps.path(), L::radio::gn_bits.path()}) {
     ASSERT_TRUE(rd.exists(path)) << path;
     EXPECT_TRUE(rd.has_attr(path, "units")) << path;
   }
-  EXPECT_EQ(rd.dims("/scenario/gn_position_m"), (std::vector<std::uint64_t>{10, 3}));
-  EXPECT_EQ(rd.dims("/plan/position_m"), (std::vector<std::uint64_t>{223, 3}));
+  EXPECT_EQ(rd.dims(L::scenario::gn_position_m.path()), (std::vector<std::uint64_t>{10, 3}));
+  EXPECT_EQ(rd.dims(L::plan::position_m.path()), (std::vector<std::uint64_t>{223, 3}));
   EXPECT_EQ(rd.attr_int("/plan", "slots"), 223);
   EXPECT_EQ(rd.attr_string("/plan", "algorithm"), "hover");
   EXPECT_DOUBLE_EQ(rd.attr_double("/plan", "r_min_bits"), r.plan.summary.r_min_bits);
@@ -95,11 +99,11 @@ TEST(Run, LogHoldsTheRequiredDatasetsWithUnits) {
   EXPECT_EQ(rd.attr_int("/", "seed"), 1);
   EXPECT_NE(rd.attr_string("/", "scenario").find("payload:"), std::string::npos);
   // 223 s at 10 Hz plus the touch-down sample.
-  EXPECT_EQ(rd.dims("/sim/time_s"), (std::vector<std::uint64_t>{2231}));
-  const std::vector<double> bits = rd.read_double("/radio/gn_bits");
+  EXPECT_EQ(rd.dims(L::sim::time_s.path()), (std::vector<std::uint64_t>{2231}));
+  const std::vector<double> bits = rd.read_double(L::radio::gn_bits.path());
   EXPECT_NEAR(*std::min_element(bits.begin(), bits.end()), r.flown_r_min_bits, 1e-6);
   const std::string text = describe_log(dir / "run.h5");
-  EXPECT_NE(text.find("/sim/position_m"), std::string::npos) << text;
+  EXPECT_NE(text.find(L::sim::position_m.path()), std::string::npos) << text;
   EXPECT_NE(text.find("Mbit"), std::string::npos) << text;
   fs::remove_all(dir);
 }
@@ -117,8 +121,8 @@ TEST(Run, Alg1PlanReadBackFromTheLogMeetsEveryConstraint) {
   const RunRecord r = run(sc);
   write_run_log(dir / "run.h5", r);
   const H5Reader rd(dir / "run.h5");
-  const std::vector<double> flat = rd.read_double("/plan/position_m");
-  const std::vector<std::int32_t> served32 = rd.read_int("/plan/served_gn");
+  const std::vector<double> flat = rd.read_double(L::plan::position_m.path());
+  const std::vector<std::int32_t> served32 = rd.read_int(L::plan::served_gn.path());
   std::vector<Eigen::Vector3d> q;
   for (std::size_t i = 0; i + 2 < flat.size(); i += 3)
     q.emplace_back(flat[i], flat[i + 1], flat[i + 2]);
@@ -140,10 +144,10 @@ TEST(Run, Alg1PlanReadBackFromTheLogMeetsEveryConstraint) {
   EXPECT_GT(r_min, 0.0);
   EXPECT_NEAR(r_min, rd.attr_double("/plan", "r_min_bits"), 1e-6 * r_min);
   EXPECT_EQ(rd.attr_string("/plan", "algorithm"), "alg1");
-  const std::vector<double> iters = rd.read_double("/plan/iterations_r_min_bits");
+  const std::vector<double> iters = rd.read_double(L::plan::iterations_r_min_bits.path());
   ASSERT_FALSE(iters.empty());
   for (std::size_t i = 1; i < iters.size(); ++i) EXPECT_GE(iters[i], iters[i - 1]);
-  EXPECT_EQ(rd.dims("/plan/n_sweep_slots"), rd.dims("/plan/n_sweep_r_min_bits"));
+  EXPECT_EQ(rd.dims(L::plan::n_sweep_slots.path()), rd.dims(L::plan::n_sweep_r_min_bits.path()));
   fs::remove_all(dir);
 }
 
@@ -163,7 +167,6 @@ TEST(Run, RisScenarioOfTheIssueRuns) {
   EXPECT_EQ(r.plan.summary.slots, 174);  // 162 kJ / 930.74 W, Table I
   EXPECT_GT(r.flown_r_min_bits, 0.0);
 }
-
 
 // The issue's heavy case: 16 kg in 15 m/s of wind with a high drag coefficient. Holding altitude
 // is possible (the AT4130 vehicle has thrust / weight 2 at cut-off), so the flight must hold it

@@ -8,6 +8,7 @@
 
 #include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/log.hpp"
+#include "skyrelay/cosim/log_layout.hpp"
 #include "skyrelay/cosim/run.hpp"
 #include "skyrelay/scenarios/scenario.hpp"
 
@@ -15,6 +16,7 @@ namespace skyrelay::cosim {
 namespace {
 
 namespace fs = std::filesystem;
+namespace L = run_log;
 
 struct Fixture {
   fs::path dir;
@@ -80,11 +82,11 @@ TEST(Replay, ALogWhoseScenarioCannotBeReadIsRefusedNotGuessed) {
     {
       H5Writer w(p);
       const std::vector<double> t{0.0, 1.0}, pos(6, 1.0), gn{10.0, 20.0, 0.0}, bs{0.0, 0.0, 0.0};
-      w.write("/sim/time_s", t, {{2}, "s", true, ""});
-      w.write("/sim/position_m", pos, {{2, 3}, "m", true, ""});
-      w.write("/scenario/gn_position_m", gn, {{1, 3}, "m", false, ""});
-      w.write("/scenario/bs_position_m", bs, {{3}, "m", false, ""});
-      w.write("/radio/served_gn", std::vector<std::int32_t>{0, 0}, {{2}, "1", true, ""});
+      w.write(L::sim::time_s.path(), t, {{2}, "s", true, ""});
+      w.write(L::sim::position_m.path(), pos, {{2, 3}, "m", true, ""});
+      w.write(L::scenario::gn_position_m.path(), gn, {{1, 3}, "m", false, ""});
+      w.write(L::scenario::bs_position_m.path(), bs, {{3}, "m", false, ""});
+      w.write(L::radio::served_gn.path(), std::vector<std::int32_t>{0, 0}, {{2}, "1", true, ""});
       if (with_attr) w.attr("/", "scenario", std::string("uav: {mass_kg: heavy}\n"));
       w.commit();
     }

@@ -50,6 +50,8 @@ struct Entry {
   Presence presence = Presence::always;
 
   bool is_attribute() const { return !name.empty(); }
+  /// The dataset's path, or the path of the object an attribute is on.
+  std::string path() const { return std::string(object); }
   /// Dataset path, or object + "@" + name for an attribute (for messages).
   std::string where() const;
 };
