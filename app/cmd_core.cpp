@@ -100,17 +100,28 @@ Command add_scenario_command(CLI::App& app) {
   struct Opts {
     std::string file;
     std::vector<std::string> sets;
+    bool diff = false;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand("scenario", "Inspect scenario files");
   sub->require_subcommand(1);
   CLI::App* show = sub->add_subcommand(
-      "show", "Print the fully resolved scenario (every key, with defaults and GN positions)");
+      "show",
+      "Print the fully resolved scenario (every key, with defaults and GN positions); keys the "
+      "file or --set gave are marked with where they came from");
   show->add_option("FILE", o->file, "Scenario YAML file (default: the embedded default scenario)")
       ->check(CLI::ExistingFile);
   add_set_option(show, o->sets);
+  show->add_flag("--diff", o->diff,
+                 "Print only the keys the file and --set gave (what differs from the defaults "
+                 "every file inherits)");
   return {sub, [o] {
-            std::cout << sc::to_yaml(load(o->file, o->sets));
+            sc::KeyOrigins origins;
+            const sc::Scenario s =
+                o->file.empty() ? sc::load_scenario(sc::default_scenario_yaml(),
+                                                    "default.yaml (embedded)", o->sets, &origins)
+                                : sc::load_scenario_file(o->file, o->sets, &origins);
+            std::cout << sc::to_yaml(s, origins, o->diff);
             return 0;
           }};
 }

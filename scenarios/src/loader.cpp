@@ -101,7 +101,8 @@ class Loader {
  public:
   explicit Loader(std::string source_name) : file_(std::move(source_name)) {}
 
-  Scenario run(const std::string& yaml_text, const std::vector<std::string>& overrides) {
+  Scenario run(const std::string& yaml_text, const std::vector<std::string>& overrides,
+               KeyOrigins* origins) {
     read_file(yaml_text);
     for (const auto& o : overrides) read_override(o);
     throw_if_errors();
@@ -119,6 +120,12 @@ class Loader {
       for (const auto& f : c.check(s_)) report_cross(f);
     }
     throw_if_errors();
+    if (origins != nullptr) {
+      origins->clear();
+      for (const auto& [key, o] : origins_) {
+        if (key.find('[') == std::string::npos) (*origins)[key] = where(o);
+      }
+    }
     return s_;
   }
 
@@ -324,11 +331,12 @@ class Loader {
 }  // namespace
 
 Scenario load_scenario(const std::string& yaml_text, const std::string& source_name,
-                       const std::vector<std::string>& overrides) {
-  return Loader(source_name).run(yaml_text, overrides);
+                       const std::vector<std::string>& overrides, KeyOrigins* origins) {
+  return Loader(source_name).run(yaml_text, overrides, origins);
 }
 
-Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {
+Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides,
+                            KeyOrigins* origins) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
     throw ScenarioError(path + ": cannot read scenario file: is a directory");
@@ -340,7 +348,7 @@ Scenario load_scenario_file(const std::string& path, const std::vector<std::stri
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw ScenarioError(path + ": cannot read scenario file: read error");
-  return load_scenario(text.str(), path, overrides);
+  return load_scenario(text.str(), path, overrides, origins);
 }
 
 Scenario load_default_scenario(const std::vector<std::string>& overrides) {

@@ -71,13 +71,33 @@ std::string comment(const std::string& indent, const std::string& text) {
   return out + line + "\n";
 }
 
+/// What to write: every key, or only those given (with where they came from).
+struct Marks {
+  const KeyOrigins* origins = nullptr;
+  bool only_given = false;
+
+  const std::string* origin(const std::string& key) const {
+    if (origins == nullptr) return nullptr;
+    const auto it = origins->find(key);
+    return it == origins->end() ? nullptr : &it->second;
+  }
+};
+
 void write_row(const detail::Row& row, const Scenario& s, const std::string& indent,
-               std::string& out) {
+               const Marks& marks, std::string& out) {
+  const std::string* origin = marks.origin(row.key);
+  if (marks.only_given && origin == nullptr) return;
   const detail::Written w = row.write(s);
   const std::string leaf = row.key.substr(row.key.rfind('.') + 1);
-  const std::string lead = indent + (w.commented ? "# " : "");
+  // A given key is written as a key even when its resolved form is a comment (positions).
+  const std::string lead = indent + (w.commented && origin == nullptr ? "# " : "");
   std::string doc = row.doc;
   if (!w.note.empty()) doc += "; " + w.note;
+  if (origin != nullptr) {
+    std::string mark = "<- ";
+    mark += *origin;
+    doc = mark + "; " + doc;
+  }
 
   if (!w.items.empty()) {
     out += comment(indent, doc);
@@ -93,36 +113,64 @@ void write_row(const detail::Row& row, const Scenario& s, const std::string& ind
   }
 }
 
+/// True if the section holds a given key, at any depth.
+bool holds_given(const Section& section, const Marks& marks) {
+  for (const detail::Row* row : section.rows) {
+    if (marks.origin(row->key) != nullptr) return true;
+  }
+  for (const Section& c : section.children) {
+    if (holds_given(c, marks)) return true;
+  }
+  return false;
+}
+
 void write_section(const Section& section, const std::string& path, const Scenario& s,
-                   const std::string& indent, std::string& out) {
+                   const std::string& indent, const Marks& marks, std::string& out) {
   std::size_t next_row = 0;
   std::size_t next_child = 0;
   for (const bool is_child : section.order) {
     if (!is_child) {
-      write_row(*section.rows[next_row++], s, indent, out);
+      write_row(*section.rows[next_row++], s, indent, marks, out);
       continue;
     }
     const Section& c = section.children[next_child++];
+    if (marks.only_given && !holds_given(c, marks)) continue;
     const std::string child_path = path.empty() ? c.name : path + "." + c.name;
     out += "\n";
     if (const std::string doc = section_doc(child_path); !doc.empty()) {
       out += comment(indent, doc);
     }
     out += indent + c.name + ":\n";
-    write_section(c, child_path, s, indent + "  ", out);
+    write_section(c, child_path, s, indent + "  ", marks, out);
   }
+}
+
+const Section& tree() {
+  static const Section t = build_tree();
+  return t;
 }
 
 }  // namespace
 
 std::string to_yaml(const Scenario& s) {
-  static const Section tree = build_tree();
   std::string out =
-      "# skyrelay scenario, fully resolved: every key, after built-in defaults (the paper's\n"
-      "# Tables I-II), the scenario file and --set overrides. Loading this file reproduces\n"
-      "# the scenario exactly; values derived on load (GN positions placed from the seed,\n"
-      "# the motor picked by `auto`) are shown in comments.\n";
-  write_section(tree, "", s, "", out);
+      "# skyrelay scenario, fully resolved: every key, after the defaults (the embedded\n"
+      "# default scenario), the scenario file and --set overrides. Loading this file\n"
+      "# reproduces the scenario exactly; values derived on load (GN positions placed from\n"
+      "# the seed, the motor picked by `auto`) are shown in comments.\n";
+  write_section(tree(), "", s, "", {}, out);
+  return out;
+}
+
+std::string to_yaml(const Scenario& s, const KeyOrigins& origins, bool only_given) {
+  std::string out =
+      only_given
+          ? "# skyrelay scenario: only the keys the scenario file and --set gave (\"<-\" says\n"
+            "# where); every other key has its default (`skyrelay scenario show`).\n"
+          : "# skyrelay scenario, fully resolved: every key, after the defaults (the embedded\n"
+            "# default scenario), the scenario file and --set overrides; \"<-\" marks the keys\n"
+            "# the file or --set gave. Loading this file reproduces the scenario exactly.\n";
+  write_section(tree(), "", s, "", {&origins, only_given}, out);
   return out;
 }
 

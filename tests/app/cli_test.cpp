@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "skyrelay/cosim/h5.hpp"
@@ -141,9 +142,26 @@ TEST(Cli, ScenarioShowRoundTripsThroughRun) {
     std::ofstream f(dir / "resolved.yaml");
     f << shown.out;
   }
-  const Result again = sh("scenario show " + (dir / "resolved.yaml").string());
+  // Loaded again, it is the same scenario: only the two keys differ from the defaults.
+  const Result again = sh("scenario show --diff " + (dir / "resolved.yaml").string());
+  const Result given =
+      sh("scenario show --diff --set payload.type=ris --set payload.elements=1000");
   ASSERT_EQ(again.code, 0) << again.out;
-  EXPECT_EQ(again.out, shown.out);
+  const auto values = [](const std::string& text) {
+    std::string kept;  // the YAML without comments: the values
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) {
+      const auto hash = line.find('#');
+      line = line.substr(0, hash);
+      line.erase(line.find_last_not_of(' ') + 1);
+      if (!line.empty()) kept += line + "\n";
+    }
+    return kept;
+  };
+  const Result full_again = sh("scenario show " + (dir / "resolved.yaml").string());
+  EXPECT_EQ(values(full_again.out), values(shown.out));
+  EXPECT_NE(given.out.find("elements: 1000"), std::string::npos) << given.out;
+  EXPECT_EQ(given.out.find("battery_wh"), std::string::npos) << given.out;
   fs::remove_all(dir);
 }
 

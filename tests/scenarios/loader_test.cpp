@@ -62,7 +62,7 @@ TEST(ScenarioLoader, DefaultsMatchPaperTables) {
   EXPECT_EQ(s.radio.reference_distance_m, 1.0);
   EXPECT_EQ(s.radio.bandwidth_hz, 1e6);
   EXPECT_EQ(s.radio.gn_tx_power_dbm, 0.0);
-  EXPECT_EQ(s.radio.noise_power_dbm, -114.0);  // "-144 dB" read as dBW (MODEL_NOTES)
+  EXPECT_EQ(s.radio.noise_power_dbm, -84.0);  // Fig. 5's "-114 dB" read as dBW (MODEL_NOTES)
   EXPECT_EQ(s.radio.gn_antenna_gain_db, 0.0);
   EXPECT_EQ(s.radio.bs_antenna_gain_db, 0.0);
   EXPECT_EQ(s.radio.wavelength_m, 0.125);

@@ -182,7 +182,7 @@ Scenario every_field_changed() {
   s.payload.pa_inverse_efficiency = 2.0;
   s.payload.relay_max_power_dbm = -3.0;
   s.payload.sic_db = -100.0;
-  s.radio.noise_power_dbm = -84.0;
+  s.radio.noise_power_dbm = -114.0;
   s.radio.bandwidth_hz = 2e6;
   s.radio.gn_tx_power_dbm = 3.0;
   s.radio.snr_threshold_db = 1.0;
@@ -246,7 +246,7 @@ Scenario every_field_changed() {
   s.physics.gain_attitude_1ps2 = 100.0;
   s.physics.gain_rate_1ps = 15.0;
   s.physics.max_tilt_deg = 45.0;
-  s.render.enabled = true;
+  s.render.enabled = false;
   s.render.camera = "top";
   s.render.width_px = 640;
   s.render.height_px = 360;

@@ -6,14 +6,14 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "skyrelay/common/thrust_power_fit.hpp"
 #include "skyrelay/physics/power_source.hpp"
 #include "skyrelay/planner/plan.hpp"
-
-#include "skyrelay/common/thrust_power_fit.hpp"
 #include "skyrelay/radio/oriented.hpp"
 
 namespace skyrelay::scenarios {
@@ -86,11 +86,12 @@ struct Scenario {
   } payload;
 
   struct Radio {
-    double noise_power_dbm = -114.0;  ///< sigma^2 (the captions' "-144 dB" read as dBW)
-    double bandwidth_hz = 1e6;        ///< B
-    double gn_tx_power_dbm = 0.0;     ///< P_t
-    double snr_threshold_db = 0.0;    ///< gamma_thr (not given in the paper)
-    double wavelength_m = 0.125;      ///< lambda
+    /// sigma^2: Fig. 5's "-114 dB" read as dBW (Figs. 3-4: "-144 dB" = -114 dBm)
+    double noise_power_dbm = -84.0;
+    double bandwidth_hz = 1e6;      ///< B
+    double gn_tx_power_dbm = 0.0;   ///< P_t
+    double snr_threshold_db = 0.0;  ///< gamma_thr (not given in the paper)
+    double wavelength_m = 0.125;    ///< lambda
     double reference_distance_m = 1.0;
     double path_loss_exponent = 2.0;  ///< n_p
     double gn_antenna_gain_db = 0.0;  ///< G_t
@@ -101,9 +102,9 @@ struct Scenario {
     radio::Channel channel = radio::Channel::free_space;  ///< free_space | air_to_ground
 
     struct Ris {
-      int rows = 0;                  ///< element rows (panel y); 0: the largest divisor of M <= sqrt(M)
-      double spacing_m = 0.0125;     ///< element pitch (lambda/10, Table I)
-      double pattern_q = 3.0;        ///< q of the element power pattern cos^q (Tang et al.)
+      int rows = 0;  ///< element rows (panel y); 0: the largest divisor of M <= sqrt(M)
+      double spacing_m = 0.0125;  ///< element pitch (lambda/10, Table I)
+      double pattern_q = 3.0;     ///< q of the element power pattern cos^q (Tang et al.)
       double element_gain_db = 9.030899869919436;  ///< G_e; lossless 2 (q + 1) = 8 for q = 3
       /// Panel frame in the body frame, roll/pitch/yaw in degrees; [180, 0, 0] faces down.
       Eigen::Vector3d mount_rpy_deg{180.0, 0.0, 0.0};
@@ -112,8 +113,8 @@ struct Scenario {
 
     struct Fdr {
       radio::AntennaPattern pattern = radio::AntennaPattern::isotropic;
-      double pattern_q = 1.0;                               ///< q of cos^q
-      Eigen::Vector3d boresight_body{0.0, 0.0, -1.0};       ///< antenna boresight, body frame
+      double pattern_q = 1.0;                          ///< q of cos^q
+      Eigen::Vector3d boresight_body{0.0, 0.0, -1.0};  ///< antenna boresight, body frame
     } fdr;
 
     struct AirToGround {
@@ -176,10 +177,10 @@ struct Scenario {
   } mission;
 
   struct Render {
-    bool enabled = false;          ///< `skyrelay run` renders the flight into --out when true
+    bool enabled = true;           ///< `skyrelay run` renders the flight into --out when true
     std::string camera = "chase";  ///< chase | top | orbit
-    int width_px = 1280;
-    int height_px = 720;
+    int width_px = 960;
+    int height_px = 540;
     double fps = 30.0;          ///< video frames per second
     double speed = 10.0;        ///< flight seconds per video second
     std::string video = "mp4";  ///< mp4 (H.264 via ffmpeg) | none (frames only)
@@ -193,15 +194,22 @@ class ScenarioError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Resolves a scenario from YAML text over the built-in defaults (paper Tables I-II),
-/// then applies `overrides` ("dotted.key=value", value parsed as YAML) and validates.
-/// `source_name` is used in error messages. Throws ScenarioError.
+/// Where each key that a scenario file or --set gave got its value: key -> "file:line" or
+/// "--set" (a later --set of a key wins over the file).
+using KeyOrigins = std::map<std::string, std::string>;
+
+/// Resolves a scenario from YAML text over the built-in defaults, then applies `overrides`
+/// ("dotted.key=value", value parsed as YAML) and validates. The built-in defaults are the
+/// embedded default scenario (the paper's Tables I-II in the Fig. 5 setting): one set of
+/// defaults, which every file inherits. `source_name` is used in error messages; `origins`,
+/// if given, receives where each given key came from. Throws ScenarioError.
 Scenario load_scenario(const std::string& yaml_text, const std::string& source_name,
-                       const std::vector<std::string>& overrides = {});
+                       const std::vector<std::string>& overrides = {},
+                       KeyOrigins* origins = nullptr);
 
 /// As load_scenario, reading the file at `path`. Throws ScenarioError (also if unreadable).
-Scenario load_scenario_file(const std::string& path,
-                            const std::vector<std::string>& overrides = {});
+Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides = {},
+                            KeyOrigins* origins = nullptr);
 
 /// The scenario embedded in the binary (the paper's Fig. 5 setting), with overrides.
 Scenario load_default_scenario(const std::vector<std::string>& overrides = {});
@@ -212,5 +220,9 @@ const std::string& default_scenario_yaml();
 /// Fully resolved YAML of a scenario: every key, with GN positions written out.
 /// load_scenario(to_yaml(s)) reproduces s.
 std::string to_yaml(const Scenario& s);
+
+/// As to_yaml, with each key in `origins` marked by where it came from ("# <- file:line");
+/// with `only_given`, only those keys (and their sections): what a file changes.
+std::string to_yaml(const Scenario& s, const KeyOrigins& origins, bool only_given);
 
 }  // namespace skyrelay::scenarios
