@@ -218,7 +218,7 @@ Command add_sweep_command(CLI::App& app) {
   sub->add_option("--out", o->out_dir, "Output folder (sweep.h5, journals)")
       ->check(non_empty_folder());
   sub->add_option("--jobs,-j", o->jobs, "Worker threads (default: all cores)")
-      ->check(CLI::Range(0, 4096));
+      ->check(CLI::Range(1, 4096));
   sub->add_option("--mc", o->mc, "Monte Carlo count M (default: the file's monte_carlo)");
   sub->add_flag("--fly", o->fly,
                 "Fly every instance (cosim::run) and record flown r_min and energy error");

@@ -35,6 +35,21 @@ int main(int argc, char** argv) {
       app::add_propeller_command(cli),
   };
 
+  // CLI11 reports a mistyped command only as "A subcommand is required": name it.
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string word = argv[1];
+    std::string names;
+    bool known = false;
+    for (const app::Command& c : commands) {
+      known = known || c.sub->get_name() == word;
+      names += (names.empty() ? "" : ", ") + c.sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "skyrelay: error: unknown command '" << word << "'; expected one of " << names
+                << "\n";
+      return kExitBadInput;
+    }
+  }
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

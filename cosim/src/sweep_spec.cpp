@@ -236,11 +236,11 @@ void parse_axis(const std::string& file, const std::string& name, const YAML::No
 }
 
 std::string read_text(const fs::path& p, const std::string& what) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw SweepError(p.string() + ": cannot read " + what);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  try {
+    return scenarios::read_input_file(p.string());
+  } catch (const scenarios::ScenarioError& e) {
+    throw SweepError(std::string(e.what()) + " (" + what + ")");
+  }
 }
 
 std::string resolved(const SweepSpec& s, bool with_mc) {

@@ -335,20 +335,35 @@ Scenario load_scenario(const std::string& yaml_text, const std::string& source_n
   return Loader(source_name).run(yaml_text, overrides, origins);
 }
 
-Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides,
-                            KeyOrigins* origins) {
+std::string read_input_file(const std::string& path) {
+  namespace fs = std::filesystem;
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw ScenarioError(path + ": cannot read scenario file: is a directory");
+  const fs::file_status st = fs::status(path, ec);
+  if (ec) throw ScenarioError(path + ": cannot read: " + ec.message());
+  if (fs::is_directory(st)) throw ScenarioError(path + ": cannot read: is a directory");
+  if (!fs::is_regular_file(st)) {
+    throw ScenarioError(path + ": cannot read: not a regular file (a device or pipe?)");
+  }
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) throw ScenarioError(path + ": cannot read: " + ec.message());
+  if (size > kMaxInputFileBytes) {
+    throw ScenarioError(path + ": expected a file of at most " +
+                        std::to_string(kMaxInputFileBytes >> 20) + " MiB, got " +
+                        std::to_string(size) + " bytes");
   }
   std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw ScenarioError(path + ": cannot read scenario file: " + std::strerror(errno));
+  if (!in) throw ScenarioError(path + ": cannot read: " + std::strerror(errno));
+  std::string text(static_cast<std::size_t>(size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  if (in.bad() || static_cast<std::uintmax_t>(in.gcount()) != size) {
+    throw ScenarioError(path + ": cannot read: read error");
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw ScenarioError(path + ": cannot read scenario file: read error");
-  return load_scenario(text.str(), path, overrides, origins);
+  return text;
+}
+
+Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides,
+                            KeyOrigins* origins) {
+  return load_scenario(read_input_file(path), path, overrides, origins);
 }
 
 Scenario load_default_scenario(const std::vector<std::string>& overrides) {

@@ -193,7 +193,9 @@ inline const std::vector<Row>& schema() {
                      "B_w: battery, kg; informational, already part of mass_kg"));
     t.push_back(real(SKYRELAY_FIELD(uav.max_speed_kmh), positive(), "v_max, km/h"));
     t.push_back(real(SKYRELAY_FIELD(uav.max_thrust_kg), positive(), "T_max, kg"));
-    t.push_back(real(SKYRELAY_FIELD(uav.battery_wh), positive(), "B_c: battery capacity, Wh"));
+    // Up to 10 kWh: far beyond any multirotor's pack, small enough that no energy overflows.
+    t.push_back(real(SKYRELAY_FIELD(uav.battery_wh), above_up_to(0.0, 1e4),
+                     "B_c: battery capacity, Wh"));
     t.push_back(motor_row());
     t.push_back(
         real(SKYRELAY_FIELD(uav.drag_coefficient), non_negative(), "C_d: drag shape coefficient"));

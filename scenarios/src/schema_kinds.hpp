@@ -86,6 +86,11 @@ inline Bound<double> at_least(double lo) {
 inline Bound<double> at_most(double hi) {
   return {"a number <= " + format_double(hi), [hi](double v) { return v <= hi; }};
 }
+/// (lo, hi]: a physically meaningful range open at zero, e.g. a battery.
+inline Bound<double> above_up_to(double lo, double hi) {
+  return {"a number in (" + format_double(lo) + ", " + format_double(hi) + "]",
+          [lo, hi](double v) { return v > lo && v <= hi; }};
+}
 inline Bound<std::int64_t> integer_at_least(std::int64_t lo) {
   return {"an integer >= " + std::to_string(lo), [lo](std::int64_t v) { return v >= lo; }};
 }

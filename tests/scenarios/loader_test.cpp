@@ -285,15 +285,34 @@ TEST(ScenarioLoader, UnreadableFileNamesPath) {
     FAIL() << "no ScenarioError";
   } catch (const ScenarioError& e) {
     const std::string what = e.what();
-    EXPECT_EQ(what.rfind(path + ": cannot read scenario file", 0), 0u) << what;
+    EXPECT_EQ(what.rfind(path + ": cannot read", 0), 0u) << what;
   }
   const std::string dir = std::filesystem::temp_directory_path().string();
   try {
     load_scenario_file(dir);
     FAIL() << "no ScenarioError";
   } catch (const ScenarioError& e) {
-    EXPECT_EQ(std::string(e.what()), dir + ": cannot read scenario file: is a directory");
+    EXPECT_EQ(std::string(e.what()), dir + ": cannot read: is a directory");
   }
+  // A device would be read for ever, a huge file into memory: both refused before reading.
+  try {
+    load_scenario_file("/dev/zero");
+    FAIL() << "no ScenarioError";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+  }
+  const std::string big = dir + "/skyrelay_big_scenario.yaml";
+  {
+    std::ofstream f(big);
+    f << "seed: 1\n" << std::string(kMaxInputFileBytes, '#') << "\n";
+  }
+  try {
+    load_scenario_file(big);
+    FAIL() << "no ScenarioError";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("at most 4 MiB"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(big);
 }
 
 TEST(ScenarioLoader, LoadScenarioFileNamesTheFileInErrors) {

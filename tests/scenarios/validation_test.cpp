@@ -63,7 +63,7 @@ INSTANTIATE_TEST_SUITE_P(
                     BadValue{"physics.log_rate_hz", "0", "a number > 0"},
                     BadValue{"environment.wind_speed_mps", "-1", "a number >= 0"},
                     BadValue{"environment.air_density_kgpm3", "0", "a number > 0"},
-                    BadValue{"uav.battery_wh", "0", "a number > 0"},
+                    BadValue{"uav.battery_wh", "0", "a number in (0, 10000]"},
                     BadValue{"uav.max_thrust_kg", "-17", "a number > 0"},
                     BadValue{"uav.max_speed_kmh", "0", "a number > 0"},
                     BadValue{"radio.wavelength_m", "0", "a number > 0"},

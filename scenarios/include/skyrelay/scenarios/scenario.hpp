@@ -211,6 +211,13 @@ Scenario load_scenario(const std::string& yaml_text, const std::string& source_n
 Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides = {},
                             KeyOrigins* origins = nullptr);
 
+/// Largest scenario or sweep file read (10^4 pinned GNs take about 0.5 MiB).
+inline constexpr std::uintmax_t kMaxInputFileBytes = std::uintmax_t{4} << 20;
+
+/// The text of a scenario or sweep file: a regular file (not a directory, device or pipe)
+/// of at most kMaxInputFileBytes, checked before reading. Throws ScenarioError naming it.
+std::string read_input_file(const std::string& path);
+
 /// The scenario embedded in the binary (the paper's Fig. 5 setting), with overrides.
 Scenario load_default_scenario(const std::vector<std::string>& overrides = {});
 
