@@ -580,6 +580,14 @@ struct H5Reader::Impl {
     const DataspaceHandle space(where.check(H5Dget_space(dset.get()), path, "cannot get space"));
     const hssize_t n =
         where.check(H5Sget_simple_extent_npoints(space.get()), path, "cannot get size");
+    // A crafted file can claim far more data than it holds (unwritten chunks read as fill
+    // values): refuse before allocating. Deflate expands at most about 1032:1.
+    const double claimed_bytes = static_cast<double>(n) * sizeof(T);
+    const auto stored_bytes = static_cast<double>(H5Dget_storage_size(dset.get()));
+    if (claimed_bytes > 64.0 * (1 << 20) && claimed_bytes > 1100.0 * stored_bytes) {
+      where.fail(path, "claims " + std::to_string(n) + " values but stores only " +
+                           std::to_string(static_cast<long long>(stored_bytes)) + " bytes");
+    }
     std::vector<T> out(static_cast<std::size_t>(n));
     if (!out.empty()) {
       where.check(H5Dread(dset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), path,

@@ -113,10 +113,13 @@ TEST_P(Malformed, ExitsTwoNamingFileAndKeyAndWritesNothing) {
                             "f['/radio/snr_db'] = d"));
     }
     if (name == "log_huge_claim") {
-      // A file of a few kB that claims 24 GB of positions: refused before allocating.
+      // A file of a few MB whose series claim 10^9 samples (32 GB): refused before allocating.
       ASSERT_TRUE(h5py_edit(log,
-                            "del f['/sim/position_m']\n"
-                            "f.create_dataset('/sim/position_m', (10**9, 3), chunks=(4096, 3))"));
+                            "for g in ('sim', 'radio'):\n"
+                            "    for k in list(f[g].keys()):\n"
+                            "        shape = (10**9,) + f[g][k].shape[1:]\n"
+                            "        del f[g][k]\n"
+                            "        f.create_dataset(g + '/' + k, shape, chunks=True)"));
     }
     if (name == "log_sweep_file") {
       ASSERT_TRUE(h5py_edit(log, "for k in list(f.keys()): del f[k]\nf.attrs['sweep_name'] = 'x'"));
@@ -436,7 +439,7 @@ const Case kLog[] = {
     {"log_bad_scenario", nullptr, "render {log} --out {out}", {"{log}", "uav.mass_kg"}},
     {"log_empty_time", nullptr, "render {log} --out {out}", {"{log}", "/sim/time_s"}},
     {"log_short_series", nullptr, "render {log} --out {out}", {"{log}", "/radio/snr_db"}},
-    {"log_huge_claim", nullptr, "render {log} --out {out}", {"{log}", "/sim/position_m"}},
+    {"log_huge_claim", nullptr, "render {log} --out {out}", {"{log}", "claims"}},
     {"log_sweep_file", nullptr, "render {log} --out {out}", {"{log}"}},
     {"log_wrong_shape", nullptr, "render {log} --out {out}", {"{log}", "/sim/position_m"}},
     {"log_missing", nullptr, "info {dir}/missing.h5", {"missing.h5"}},
