@@ -21,6 +21,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
+#include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <string_view>
 #include <system_error>
@@ -319,6 +322,36 @@ PlistHandle make_dcpl(const Where& where, const std::string& path, const std::ve
 // =======================================================================================
 // H5Writer
 
+namespace {
+
+/// Removes the temporary files a killed writer of `final_path` left behind: regular files
+/// named .NAME.tmp.PID.N whose process no longer exists. Links and live writers' files are
+/// left alone; best effort, since a folder we cannot list will fail the write anyway.
+void remove_stale_temps(const fs::path& final_path) {
+  const std::string prefix = "." + final_path.filename().string() + ".tmp.";
+  const fs::path parent =
+      final_path.parent_path().empty() ? fs::path(".") : final_path.parent_path();
+  std::error_code ec;
+  for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string rest = name.substr(prefix.size());
+    const auto dot = rest.find('.');
+    if (dot == 0 || dot == std::string::npos ||
+        rest.find_first_not_of("0123456789.") != std::string::npos) {
+      continue;
+    }
+    const long pid = std::strtol(rest.substr(0, dot).c_str(), nullptr, 10);
+    if (pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive or unknown
+    std::error_code type_ec;
+    if (!fs::is_regular_file(fs::symlink_status(it->path(), type_ec))) continue;
+    fs::remove(it->path(), type_ec);
+  }
+}
+
+}  // namespace
+
 struct H5Writer::Impl {
   Where where;
   fs::path final_path;
@@ -380,6 +413,7 @@ H5Writer::H5Writer(const fs::path& final_path) : impl_(std::make_unique<Impl>())
     fs::create_directories(parent, ec);
     if (ec) m.where.fail("", "cannot create folder " + parent.string() + ": " + ec.message());
   }
+  remove_stale_temps(final_path);
   // Same folder as the target, so the final rename() never crosses file systems; pid and
   // counter keep concurrent writers (processes or threads) from colliding.
   static std::atomic<unsigned> counter{0};

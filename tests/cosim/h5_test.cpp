@@ -1,6 +1,7 @@
 #include "skyrelay/cosim/h5.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -225,6 +226,31 @@ TEST_F(H5Layer, UncommittedWriterLeavesNoFile) {
   } catch (const H5Error&) {
   }
   EXPECT_TRUE(entries(folder).empty());
+}
+
+TEST_F(H5Layer, TempFilesOfAKilledWriterAreRemovedByTheNext) {
+  // A writer killed before commit leaves .run.h5.tmp.PID.N behind; the next writer of that
+  // file removes it when its process is gone, and leaves live writers' files and links alone.
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_GT(child, 0);
+  ::waitpid(child, nullptr, 0);  // now certainly not running
+  const fs::path stale = dir_ / (".run.h5.tmp." + std::to_string(child) + ".0");
+  const fs::path live = dir_ / (".run.h5.tmp." + std::to_string(::getppid()) + ".0");
+  const fs::path other = dir_ / (".other.h5.tmp." + std::to_string(child) + ".0");
+  const fs::path link = dir_ / (".run.h5.tmp." + std::to_string(child) + ".1");
+  for (const fs::path& p : {stale, live, other}) std::ofstream(p) << "partial";
+  fs::create_symlink(other, link);
+  {
+    H5Writer w(dir_ / "run.h5");
+    w.write("/x", std::vector<double>{1.0}, spec({1}, "m"));
+    w.commit();
+  }
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(live)) << "a running writer's file";
+  EXPECT_TRUE(fs::exists(other)) << "another target's file";
+  EXPECT_TRUE(fs::is_symlink(link)) << "a link is never followed or removed";
+  EXPECT_TRUE(fs::exists(dir_ / "run.h5"));
 }
 
 TEST_F(H5Layer, CommitReplacesExistingFileAtomically) {
