@@ -11,6 +11,10 @@ endif()
 
 option(SKYRELAY_BUILD_TESTS "Build the unit tests" ON)
 option(SKYRELAY_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(SKYRELAY_BUILD_PYTHON "Build the Python module (skyrelay._core, pybind11)" ON)
+# The Python extension links the static libraries into a shared object, so they are built as
+# position-independent code.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 include(cmake/Warnings.cmake)
 include(cmake/Dependencies.cmake)
@@ -27,6 +31,7 @@ add_subdirectory(render)
 add_subdirectory(scenarios)
 add_subdirectory(cosim)
 add_subdirectory(app)
+add_subdirectory(python)
 
 if(SKYRELAY_BUILD_TESTS AND BUILD_TESTING)
   add_subdirectory(tests)

@@ -4,6 +4,7 @@ add_library(skyrelay_cosim
   src/flight.cpp
   src/bullet_flight.cpp
   src/run.cpp
+  src/session.cpp
   src/validation.cpp
   src/log.cpp
   src/replay.cpp

@@ -17,3 +17,8 @@ add_subdirectory(render)
 add_subdirectory(scenarios)
 add_subdirectory(cosim)
 add_subdirectory(app)
+# The Python module's tests and the example notebooks (when the module is built).
+if(TARGET skyrelay_python)
+  add_subdirectory(python)
+  add_subdirectory(examples)
+endif()

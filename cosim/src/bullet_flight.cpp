@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "session_engine.hpp"
 #include "skyrelay/common/rng.hpp"
 #include "skyrelay/cosim/flight.hpp"
 #include "skyrelay/scenarios/physics_model.hpp"
@@ -48,6 +49,30 @@ Waypoints physics_waypoints(const scenarios::Scenario& s, const planner::Plan& p
   return w;
 }
 
+// The vehicle state of a simulator, as a FlightSample.
+void sample_from(const physics::VehicleState& v, FlightSample& out) {
+  out.t_s = v.t_s;
+  out.p_world_m = v.p_world_m;
+  out.v_world_mps = v.v_world_mps;
+  out.reference_p_world_m = v.p_ref_world_m;
+  out.power_w = v.power_w;
+  out.energy_j = v.energy_j;
+  out.q_world_body = v.q_world_body;
+  out.omega_body_radps = v.omega_body_radps;
+  out.motor_thrust_n = v.motor_thrust_n;
+  out.motor_power_w = v.motor_power_w;
+  out.battery_depleted = v.battery_depleted;
+  out.depleted_at_s = v.depletion_time_s;
+  out.rotor_speed_radps = v.rotor_speed_radps;
+  out.shaft_power_w = v.shaft_power_w;
+  out.battery_voltage_v = v.battery_voltage_v;
+  out.battery_current_a = v.battery_current_a;
+  out.state_of_charge = v.state_of_charge;
+  out.outcome = v.outcome;
+  out.crash_cause = v.crash_cause;
+  out.outcome_time_s = v.outcome_time_s;
+}
+
 class BulletFlight final : public FlightEngine {
  public:
   BulletFlight(const scenarios::Scenario& s, const planner::Plan& plan)
@@ -88,29 +113,7 @@ class BulletFlight final : public FlightEngine {
     update();
   }
 
-  void update() {
-    const physics::VehicleState& v = sim_.state();
-    state_.t_s = v.t_s;
-    state_.p_world_m = v.p_world_m;
-    state_.v_world_mps = v.v_world_mps;
-    state_.reference_p_world_m = v.p_ref_world_m;
-    state_.power_w = v.power_w;
-    state_.energy_j = v.energy_j;
-    state_.q_world_body = v.q_world_body;
-    state_.omega_body_radps = v.omega_body_radps;
-    state_.motor_thrust_n = v.motor_thrust_n;
-    state_.motor_power_w = v.motor_power_w;
-    state_.battery_depleted = v.battery_depleted;
-    state_.depleted_at_s = v.depletion_time_s;
-    state_.rotor_speed_radps = v.rotor_speed_radps;
-    state_.shaft_power_w = v.shaft_power_w;
-    state_.battery_voltage_v = v.battery_voltage_v;
-    state_.battery_current_a = v.battery_current_a;
-    state_.state_of_charge = v.state_of_charge;
-    state_.outcome = v.outcome;
-    state_.crash_cause = v.crash_cause;
-    state_.outcome_time_s = v.outcome_time_s;
-  }
+  void update() { sample_from(sim_.state(), state_); }
 
   int n_slots_;
   int first_slot_waypoint_;
@@ -119,7 +122,100 @@ class BulletFlight final : public FlightEngine {
   FlightSample state_;
 };
 
+// The rigid body flown one slot at a time: slot n is a rest-to-rest reference from the
+// previous waypoint to q[n] (the next waypoint is not known yet), started when slot n - 1
+// ended. A hover slot is exactly the hover of a whole plan.
+class BulletSessionFlight final : public detail::SessionEngine {
+ public:
+  BulletSessionFlight(const scenarios::Scenario& s, const planner::Plan& plan,
+                      const Eigen::Vector3d& start)
+      : BulletSessionFlight(s, plan, start, scenarios::vehicle_model(s)) {}
+  const char* name() const override { return "bullet"; }
+  bool rigid_body() const override { return true; }
+  const FlightSample& state() const override { return state_; }
+  void step() override {
+    sim_.step();
+    sample_from(sim_.state(), state_);
+  }
+  double duration_s() const override { return end_s_; }
+  int slot_at(double t_s) const override {
+    const auto it = std::upper_bound(slot_start_s_.begin(), slot_start_s_.end(), t_s);
+    const int n = static_cast<int>(it - slot_start_s_.begin()) - 1;
+    return std::clamp(n, 0, std::max(0, static_cast<int>(slot_start_s_.size()) - 1));
+  }
+  void set_external_power_w(double p_w) override { sim_.set_external_power_w(p_w); }
+  void finish() override {
+    sim_.complete();
+    sample_from(sim_.state(), state_);
+  }
+  void begin_slot() override {
+    const std::size_t n = plan_.position_m.size() - 1;
+    const Eigen::Vector3d& from = n == 0 ? start_ : plan_.position_m[n - 1];
+    physics::Reference ref =
+        physics::Reference::open({from, plan_.position_m[n]}, plan_.slot_s, max_accel_mps2_);
+    const double t0 = sim_.state().t_s;
+    end_s_ = t0 + ref.duration_s();
+    sim_.set_reference(std::move(ref), t0);
+    slot_start_s_.push_back(t0);
+    sample_from(sim_.state(), state_);
+  }
+
+ private:
+  BulletSessionFlight(const scenarios::Scenario& s, const planner::Plan& plan,
+                      const Eigen::Vector3d& start, const physics::VehicleModel& vehicle)
+      : plan_(plan),
+        start_(start),
+        max_accel_mps2_(s.physics.max_reference_accel_mps2),
+        sim_(vehicle, scenarios::controller_gains(s, vehicle), scenarios::wind_model(s),
+             physics::Reference::open({start}, plan.slot_s, s.physics.max_reference_accel_mps2),
+             derive_seed(s.seed, 1)) {
+    sample_from(sim_.state(), state_);
+  }
+
+  const planner::Plan& plan_;
+  Eigen::Vector3d start_;
+  double max_accel_mps2_;
+  physics::Simulator sim_;
+  std::vector<double> slot_start_s_;
+  double end_s_ = 0.0;
+  FlightSample state_;
+};
+
+// Kinematic playback of a growing plan: KinematicFlight from the start point, read again when
+// a slot is appended.
+class KinematicSessionFlight final : public detail::SessionEngine {
+ public:
+  KinematicSessionFlight(const planner::Plan& plan, double step_s, const Eigen::Vector3d& start)
+      : flight_(plan, step_s, start) {}
+  const char* name() const override { return flight_.name(); }
+  bool rigid_body() const override { return false; }
+  const FlightSample& state() const override { return flight_.state(); }
+  void step() override { flight_.step(); }
+  double duration_s() const override { return flight_.duration_s(); }
+  int slot_at(double t_s) const override { return flight_.slot_at(t_s); }
+  void finish() override { flight_.finish(); }
+  void begin_slot() override { flight_.resample(); }
+
+ private:
+  KinematicFlight flight_;
+};
+
 }  // namespace
+
+namespace detail {
+
+std::unique_ptr<SessionEngine> make_session_engine(const scenarios::Scenario& s,
+                                                   const planner::Plan& plan,
+                                                   const Eigen::Vector3d& start_world_m) {
+  if (s.physics.engine == "kinematic")
+    return std::make_unique<KinematicSessionFlight>(plan, s.physics.step_s, start_world_m);
+  if (s.physics.engine == "bullet")
+    return std::make_unique<BulletSessionFlight>(s, plan, start_world_m);
+  throw scenarios::ScenarioError("physics.engine: expected kinematic|bullet, got '" +
+                                 s.physics.engine + "'");
+}
+
+}  // namespace detail
 
 std::unique_ptr<FlightEngine> make_flight_engine(const scenarios::Scenario& s,
                                                  const planner::Plan& plan) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "run_loop.hpp"
 #include "skyrelay/common/rng.hpp"
 #include "skyrelay/common/units.hpp"
 #include "skyrelay/cosim/flight.hpp"
@@ -23,29 +24,6 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-// Steps per slot must be whole: the radio and the schedule switch at slot boundaries.
-void check_steps_divide_slot(const scenarios::Scenario& s) {
-  const double ratio = s.planner.slot_s / s.physics.step_s;
-  const double whole = std::round(ratio);
-  if (whole < 1.0 || std::abs(ratio - whole) > 1e-9 * ratio) {
-    std::ostringstream msg;
-    msg << "physics.step_s: expected a divisor of planner.slot_s = " << s.planner.slot_s
-        << " s, got " << s.physics.step_s << " s";
-    throw scenarios::ScenarioError(msg.str());
-  }
-  if (s.physics.engine == "bullet") {
-    const double per_update = 1.0 / (s.physics.controller_rate_hz * s.physics.step_s);
-    if (per_update < 1.0 - 1e-9 ||
-        std::abs(per_update - std::round(per_update)) > 1e-9 * per_update) {
-      std::ostringstream msg;
-      msg << "physics.controller_rate_hz: expected a rate whose period is a whole number of "
-             "physics.step_s = "
-          << s.physics.step_s << " s, got " << s.physics.controller_rate_hz << " Hz";
-      throw scenarios::ScenarioError(msg.str());
-    }
-  }
 }
 
 void record(Trace& tr, const FlightSample& f, int served, const radio::LinkSample* link) {
@@ -84,27 +62,36 @@ void record_v2(Trace& tr, const radio::OrientedDetail* d) {
 
 }  // namespace
 
-RunRecord run(const scenarios::Scenario& s) {
-  check_steps_divide_slot(s);  // before planning: validate inputs before any work
-  const planner::Problem problem = scenarios::planner_problem(s);
-  const auto t_plan = Clock::now();
-  planner::Plan plan = planner::make_plan(problem, scenarios::planner_options(s));
-  const double wall_plan_s = seconds_since(t_plan);
-  RunRecord r = fly_plan(s, std::move(plan));
-  r.wall_time_plan_s = wall_plan_s;
-  return r;
+namespace detail {
+
+void check_steps_divide_slot(const scenarios::Scenario& s) {
+  const double ratio = s.planner.slot_s / s.physics.step_s;
+  const double whole = std::round(ratio);
+  if (whole < 1.0 || std::abs(ratio - whole) > 1e-9 * ratio) {
+    std::ostringstream msg;
+    msg << "physics.step_s: expected a divisor of planner.slot_s = " << s.planner.slot_s
+        << " s, got " << s.physics.step_s << " s";
+    throw scenarios::ScenarioError(msg.str());
+  }
+  if (s.physics.engine == "bullet") {
+    const double per_update = 1.0 / (s.physics.controller_rate_hz * s.physics.step_s);
+    if (per_update < 1.0 - 1e-9 ||
+        std::abs(per_update - std::round(per_update)) > 1e-9 * per_update) {
+      std::ostringstream msg;
+      msg << "physics.controller_rate_hz: expected a rate whose period is a whole number of "
+             "physics.step_s = "
+          << s.physics.step_s << " s, got " << s.physics.controller_rate_hz << " Hz";
+      throw scenarios::ScenarioError(msg.str());
+    }
+  }
 }
 
-RunRecord fly_plan(const scenarios::Scenario& s, planner::Plan plan) {
-  check_steps_divide_slot(s);
-  const long decimation =
-      std::max(1L, std::lround(1.0 / (s.physics.log_rate_hz * s.physics.step_s)));
-
+RunRecord begin_record(const scenarios::Scenario& s, const planner::Problem& problem,
+                       planner::Plan plan) {
   RunRecord r;
   r.scenario_yaml = scenarios::to_yaml(s);
   r.seed = s.seed;
   r.payload = s.payload.type == scenarios::PayloadType::ris ? "ris" : "fdr";
-  const planner::Problem problem = scenarios::planner_problem(s);
   r.gn_world_m = problem.gn_world_m;
   r.bs_world_m = problem.bs_world_m;
   r.area_side_m = s.area.side_m;
@@ -114,106 +101,152 @@ RunRecord fly_plan(const scenarios::Scenario& s, planner::Plan plan) {
       s.payload.type == scenarios::PayloadType::ris ? s.payload.elements : s.payload.antennas;
   r.battery_j = problem.power.battery_j;
   r.plan = std::move(plan);
+  return r;
+}
 
-  // Fly: the radio is evaluated at every step for the GN of the slot being flown, from the
-  // flown position; delivered bits are integrated with the rectangle rule.
-  const auto t_fly = Clock::now();
-  std::unique_ptr<FlightEngine> engine = make_flight_engine(s, r.plan);
-  r.engine = engine->name();
-  r.rigid_body = engine->rigid_body();
-  const double dt = s.physics.step_s;
-  // The rigid body owns all the power: the FDR's transmit power at the true distances is
-  // passed to it step by step ((1 + alpha) P_u of eq. (16)); the kinematic playback draws the
-  // plan's slot power, which includes it.
-  const double relay_factor = r.rigid_body ? problem.power.relay_power_factor : 0.0;
-  const auto total_steps = static_cast<long>(std::llround(engine->duration_s() / dt));
-  const auto n_slots = r.plan.position_m.size();
-  r.slot_energy_flown_j.assign(n_slots, 0.0);
+RunLoop::RunLoop(const scenarios::Scenario& s, const planner::Problem& problem, RunRecord& r,
+                 FlightEngine& engine)
+    : problem_(problem),
+      r_(r),
+      engine_(engine),
+      oriented_(scenarios::oriented_model(s)),
+      dt_(s.physics.step_s),
+      decimation_(std::max(1L, std::lround(1.0 / (s.physics.log_rate_hz * s.physics.step_s)))),
+      // The rigid body owns all the power: the FDR's transmit power at the true distances is
+      // passed to it step by step ((1 + alpha) P_u of eq. (16)); the kinematic playback draws
+      // the plan's slot power, which includes it.
+      relay_factor_(engine.rigid_body() ? problem.power.relay_power_factor : 0.0),
+      channel_rng_(derive_seed(s.seed, 2)) {
+  r.engine = engine.name();
+  r.rigid_body = engine.rigid_body();
   r.flown_gn_bits = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(problem.gn_world_m.size()));
   r.power_source = physics::to_string(s.physics.power);
   if (r.rigid_body && s.physics.power == scenarios::PowerSource::bemt) {
     r.vehicle = scenarios::vehicle_name(s);
   }
   // Radio v2: links from the flown pose (radio/oriented.hpp); off, the paper's link as before.
-  const radio::OrientedModel oriented = scenarios::oriented_model(s);
-  r.radio_v2 = oriented.attitude_aware || oriented.channel != radio::Channel::free_space;
-  r.attitude_aware = oriented.attitude_aware;
-  r.channel = std::string(radio::name_of(radio::kChannelNames, oriented.channel));
+  r.radio_v2 = oriented_.attitude_aware || oriented_.channel != radio::Channel::free_space;
+  r.attitude_aware = oriented_.attitude_aware;
+  r.channel = std::string(radio::name_of(radio::kChannelNames, oriented_.channel));
   r.phase_tracking =
-      std::string(radio::name_of(radio::kPhaseTrackingNames, oriented.ris.phase_tracking));
+      std::string(radio::name_of(radio::kPhaseTrackingNames, oriented_.ris.phase_tracking));
   r.channel_seed = derive_seed(s.seed, 2);
-  Rng channel_rng(r.channel_seed);
-  radio::HopGains hops;
-  int hops_slot = -1;
-  std::vector<long> slot_steps;
-  if (r.radio_v2) {
-    r.slot_snr_flown.assign(n_slots, 0.0);
-    r.slot_bits_flown.assign(n_slots, 0.0);
-    slot_steps.assign(n_slots, 0);
+  slots_changed();
+}
+
+void RunLoop::slots_changed() {
+  const std::size_t n_slots = r_.plan.position_m.size();
+  r_.slot_energy_flown_j.resize(n_slots, 0.0);
+  if (r_.radio_v2) {
+    r_.slot_snr_flown.resize(n_slots, 0.0);
+    r_.slot_bits_flown.resize(n_slots, 0.0);
+    slot_steps_.resize(n_slots, 0);
   }
+}
+
+bool RunLoop::step() {
+  const FlightSample& f = engine_.state();
+  if (f.outcome != physics::FlightOutcome::flying) return false;
+  const int slot = engine_.slot_at(f.t_s + 0.5 * dt_);
+  const int served = slot >= 0 ? r_.plan.served_gn[static_cast<std::size_t>(slot)] : -1;
+  radio::LinkSample link;
+  radio::OrientedDetail detail;
+  if (served >= 0 && !r_.radio_v2) {
+    link = radio::evaluate(problem_.link, problem_.gn_world_m[static_cast<std::size_t>(served)],
+                           f.p_world_m, problem_.bs_world_m);
+    r_.flown_gn_bits[served] += link.rate_bps * dt_;
+  } else if (served >= 0) {
+    const auto n = static_cast<std::size_t>(slot);
+    const Eigen::Vector3d& p_gn = problem_.gn_world_m[static_cast<std::size_t>(served)];
+    if (slot != hops_slot_) {  // block fading: one draw per slot, at its first step
+      hops_ =
+          radio::draw_hop_gains(oriented_, p_gn, f.p_world_m, problem_.bs_world_m, channel_rng_);
+      hops_slot_ = slot;
+    }
+    const radio::Pose flown{f.p_world_m, f.q_world_body.toRotationMatrix()};
+    // The phases of slot n were set for its GN and the BS at the plan's pose: q[n], level
+    // (or at the steady tilt, planner.attitude_aware).
+    const radio::Pose nominal = planner::nominal_pose(problem_, r_.plan.position_m, n);
+    link = radio::evaluate_oriented(problem_.link, oriented_, p_gn, flown, problem_.bs_world_m,
+                                    nominal, hops_, &detail);
+    r_.flown_gn_bits[served] += link.rate_bps * dt_;
+    r_.slot_snr_flown[n] += link.snr;
+    r_.slot_bits_flown[n] += link.rate_bps * dt_;
+    ++slot_steps_[n];
+  }
+  if (steps_ % decimation_ == 0) {
+    record(r_.trace, f, served, served >= 0 ? &link : nullptr);
+    if (r_.radio_v2) record_v2(r_.trace, served >= 0 ? &detail : nullptr);
+  }
+  const double energy_before_j = f.energy_j;
+  engine_.set_external_power_w(relay_factor_ * link.relay_power_w);
+  engine_.step();
+  const double drawn_j = engine_.state().energy_j - energy_before_j;
+  if (slot >= 0) {
+    r_.slot_energy_flown_j[static_cast<std::size_t>(slot)] += drawn_j;
+  } else {
+    r_.takeoff_landing_energy_j += drawn_j;
+  }
+  ++steps_;
+  return true;
+}
+
+void RunLoop::end(bool reached_end) {
+  if (reached_end) engine_.finish();
+  const FlightSample& end = engine_.state();
+  if (end.battery_depleted)
+    r_.battery_depleted_at_s = end.depleted_at_s >= 0 ? end.depleted_at_s : end.t_s;
+  r_.outcome = end.outcome;
+  r_.crash_cause = end.crash_cause;
+  r_.outcome_time_s = end.outcome_time_s;
+  // Final state at touch-down (or where the flight ended), so the log ends there.
+  record(r_.trace, end, -1, nullptr);
+  if (r_.radio_v2) {
+    record_v2(r_.trace, nullptr);
+    for (std::size_t n = 0; n < slot_steps_.size(); ++n) {
+      r_.slot_snr_flown[n] = slot_steps_[n] > 0 ? r_.slot_snr_flown[n] / slot_steps_[n] : 0.0;
+    }
+  }
+  r_.steps = steps_;
+  r_.flight_time_s = end.t_s;
+  r_.flown_energy_j = end.energy_j;
+  r_.flown_r_min_bits = r_.flown_gn_bits.size() > 0 ? r_.flown_gn_bits.minCoeff() : 0.0;
+}
+
+}  // namespace detail
+
+RunRecord run(const scenarios::Scenario& s, const CancelCheck& cancel) {
+  detail::check_steps_divide_slot(s);  // before planning: validate inputs before any work
+  const planner::Problem problem = scenarios::planner_problem(s);
+  const auto t_plan = Clock::now();
+  planner::PlannerOptions options = scenarios::planner_options(s);
+  options.cancel = cancel;
+  planner::Plan plan = planner::make_plan(problem, options);
+  const double wall_plan_s = seconds_since(t_plan);
+  RunRecord r = fly_plan(s, std::move(plan), cancel);
+  r.wall_time_plan_s = wall_plan_s;
+  return r;
+}
+
+RunRecord fly_plan(const scenarios::Scenario& s, planner::Plan plan, const CancelCheck& cancel) {
+  detail::check_steps_divide_slot(s);
+  const planner::Problem problem = scenarios::planner_problem(s);
+  RunRecord r = detail::begin_record(s, problem, std::move(plan));
+
+  // Fly: the radio is evaluated at every step for the GN of the slot being flown, from the
+  // flown position; delivered bits are integrated with the rectangle rule.
+  const auto t_fly = Clock::now();
+  std::unique_ptr<FlightEngine> engine = make_flight_engine(s, r.plan);
+  const auto total_steps = static_cast<long>(std::llround(engine->duration_s() / s.physics.step_s));
+  // A second of simulated flight between polls: milliseconds of wall time.
+  const long cancel_every = std::max(1L, std::lround(1.0 / s.physics.step_s));
+  detail::RunLoop loop(s, problem, r, *engine);
   long i = 0;
   for (; i < total_steps; ++i) {
-    const FlightSample& f = engine->state();
-    if (f.outcome != physics::FlightOutcome::flying) break;
-    const int slot = engine->slot_at(f.t_s + 0.5 * dt);
-    const int served = slot >= 0 ? r.plan.served_gn[static_cast<std::size_t>(slot)] : -1;
-    radio::LinkSample link;
-    radio::OrientedDetail detail;
-    if (served >= 0 && !r.radio_v2) {
-      link = radio::evaluate(problem.link, problem.gn_world_m[static_cast<std::size_t>(served)],
-                             f.p_world_m, problem.bs_world_m);
-      r.flown_gn_bits[served] += link.rate_bps * dt;
-    } else if (served >= 0) {
-      const auto n = static_cast<std::size_t>(slot);
-      const Eigen::Vector3d& p_gn = problem.gn_world_m[static_cast<std::size_t>(served)];
-      if (slot != hops_slot) {  // block fading: one draw per slot, at its first step
-        hops = radio::draw_hop_gains(oriented, p_gn, f.p_world_m, problem.bs_world_m, channel_rng);
-        hops_slot = slot;
-      }
-      const radio::Pose flown{f.p_world_m, f.q_world_body.toRotationMatrix()};
-      // The phases of slot n were set for its GN and the BS at the plan's pose: q[n], level
-      // (or at the steady tilt, planner.attitude_aware).
-      const radio::Pose nominal = planner::nominal_pose(problem, r.plan.position_m, n);
-      link = radio::evaluate_oriented(problem.link, oriented, p_gn, flown, problem.bs_world_m,
-                                      nominal, hops, &detail);
-      r.flown_gn_bits[served] += link.rate_bps * dt;
-      r.slot_snr_flown[n] += link.snr;
-      r.slot_bits_flown[n] += link.rate_bps * dt;
-      ++slot_steps[n];
-    }
-    if (i % decimation == 0) {
-      record(r.trace, f, served, served >= 0 ? &link : nullptr);
-      if (r.radio_v2) record_v2(r.trace, served >= 0 ? &detail : nullptr);
-    }
-    const double energy_before_j = f.energy_j;
-    engine->set_external_power_w(relay_factor * link.relay_power_w);
-    engine->step();
-    const double drawn_j = engine->state().energy_j - energy_before_j;
-    if (slot >= 0) {
-      r.slot_energy_flown_j[static_cast<std::size_t>(slot)] += drawn_j;
-    } else {
-      r.takeoff_landing_energy_j += drawn_j;
-    }
+    if (i % cancel_every == 0) throw_if_cancelled(cancel);
+    if (!loop.step()) break;
   }
-  if (i == total_steps) engine->finish();
-  const FlightSample& end = engine->state();
-  if (end.battery_depleted)
-    r.battery_depleted_at_s = end.depleted_at_s >= 0 ? end.depleted_at_s : end.t_s;
-  r.outcome = end.outcome;
-  r.crash_cause = end.crash_cause;
-  r.outcome_time_s = end.outcome_time_s;
-  // Final state at touch-down (or where the flight ended), so the log ends there.
-  record(r.trace, end, -1, nullptr);
-  if (r.radio_v2) {
-    record_v2(r.trace, nullptr);
-    for (std::size_t n = 0; n < n_slots; ++n) {
-      r.slot_snr_flown[n] = slot_steps[n] > 0 ? r.slot_snr_flown[n] / slot_steps[n] : 0.0;
-    }
-  }
-  r.steps = i;
-  r.flight_time_s = end.t_s;
-  r.flown_energy_j = end.energy_j;
-  r.flown_r_min_bits = r.flown_gn_bits.size() > 0 ? r.flown_gn_bits.minCoeff() : 0.0;
+  loop.end(i == total_steps);
   r.wall_time_fly_s = seconds_since(t_fly);
   return r;
 }

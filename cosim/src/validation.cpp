@@ -644,4 +644,45 @@ void write_validation_log(const std::filesystem::path& file,
   w.commit();
 }
 
+ValidationReport run_validation(const std::vector<std::string>& overrides) {
+  std::vector<std::string> sets;
+  std::string vehicle;
+  const std::string key = "uav.vehicle=";
+  for (const std::string& s : overrides) {
+    if (s.rfind(key, 0) == 0) {
+      vehicle = s.substr(key.size());
+    } else {
+      sets.push_back(s);
+    }
+  }
+  const scenarios::Scenario base = scenarios::load_default_scenario(sets);
+  ValidationReport report;
+  report.manoeuvres = validate(canonical_manoeuvres(base));
+  const std::vector<std::string> vehicles = vehicle.empty() || vehicle == "auto"
+                                                ? sweep_vehicles(base)
+                                                : std::vector<std::string>{vehicle};
+  for (const std::string& v : vehicles) {
+    const scenarios::Scenario s = sweep_scenario(base, v);
+    report.sweeps.push_back(speed_sweep(s));
+    if (v == "mn505s" || v == "at4130") {
+      report.statics.push_back(
+          static_power_comparison(s, {2.0, 3.0, 3.5, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0}));
+    }
+  }
+  return report;
+}
+
+std::string validation_report_text(const ValidationReport& report) {
+  std::string text = validation_table(report.manoeuvres);
+  for (const auto& s : report.sweeps) {
+    text += "\n";
+    text += speed_sweep_table(s);
+  }
+  for (const auto& c : report.statics) {
+    text += "\n";
+    text += static_power_table(c);
+  }
+  return text;
+}
+
 }  // namespace skyrelay::cosim

@@ -97,11 +97,20 @@ std::vector<double> initial_durations(const std::vector<Eigen::Vector3d>& q, dou
 
 Reference::Reference(std::vector<Eigen::Vector3d> waypoints_world_m, double slot_s,
                      double max_accel_mps2)
+    : Reference(std::move(waypoints_world_m), slot_s, max_accel_mps2, true) {}
+
+Reference Reference::open(std::vector<Eigen::Vector3d> waypoints_world_m, double slot_s,
+                          double max_accel_mps2) {
+  return Reference(std::move(waypoints_world_m), slot_s, max_accel_mps2, false);
+}
+
+Reference::Reference(std::vector<Eigen::Vector3d> waypoints_world_m, double slot_s,
+                     double max_accel_mps2, bool closed)
     : slot_s_(slot_s), waypoint_p_(std::move(waypoints_world_m)) {
   if (waypoint_p_.empty()) throw std::invalid_argument("Reference: no waypoints");
   if (!(slot_s > 0.0)) throw std::invalid_argument("Reference: slot_s must be > 0");
   if (!(max_accel_mps2 > 0.0)) throw std::invalid_argument("Reference: max_accel_mps2 must be > 0");
-  if (waypoint_p_.size() > 1 && waypoint_p_.back() != waypoint_p_.front()) {
+  if (closed && waypoint_p_.size() > 1 && waypoint_p_.back() != waypoint_p_.front()) {
     waypoint_p_.push_back(waypoint_p_.front());
   }
   if (waypoint_p_.size() == 1) waypoint_p_.push_back(waypoint_p_.front());  // one slot of hover
@@ -213,7 +222,9 @@ double Reference::peak_knot_accel(std::vector<double>& per_knot) const {
 ReferenceSample Reference::sample(double t_s) const {
   ReferenceSample out;
   if (!(t_s > 0.0) || t_s >= knot_t_.back()) {
-    out.p_world_m = waypoint_p_.front();  // at rest at q[0] before and after the loop
+    // At rest at q[0] before the start, at the last waypoint after the end (q[0] again for
+    // a loop).
+    out.p_world_m = t_s > 0.0 ? waypoint_p_.back() : waypoint_p_.front();
     return out;
   }
   const auto it = std::upper_bound(knot_t_.begin(), knot_t_.end(), t_s);

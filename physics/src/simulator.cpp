@@ -146,6 +146,7 @@ struct Simulator::Impl {
   VehicleModel model;
   bool bemt;
   Reference reference;
+  double reference_start_s = 0.0;  // simulator time of the reference's t = 0
   Eigen::Vector3d mean_wind_world_mps;
   bool turbulence_on;
   int control_every;
@@ -324,8 +325,9 @@ struct Simulator::Impl {
     const Eigen::Vector3d v = state.v_world_mps;
 
     if (steps % static_cast<std::uint64_t>(control_every) == 0) {
-      const ControlCommand cmd = controller.update(reference.sample(t0), state.p_world_m, v, R,
-                                                   state.omega_body_radps, control_every * dt);
+      const ControlCommand cmd =
+          controller.update(reference.sample(t0 - reference_start_s), state.p_world_m, v, R,
+                            state.omega_body_radps, control_every * dt);
       command_n = mixer.mix(cmd.collective_n, cmd.torque_body_nm);
     }
 
@@ -362,7 +364,7 @@ struct Simulator::Impl {
     state.q_world_body = body.q_world_body();
     state.omega_body_radps = body.omega_body_radps();
     state.wind_world_mps = wind;
-    state.p_ref_world_m = reference.sample(state.t_s).p_world_m;
+    state.p_ref_world_m = reference.sample(state.t_s - reference_start_s).p_world_m;
 
     if (bemt) {
       // The load of this step was set before it (power held over the step): rectangle rule.
@@ -494,6 +496,15 @@ void Simulator::complete() {
 const VehicleState& Simulator::state() const {
   return impl_->state;
 }
+void Simulator::set_reference(Reference reference, double start_s) {
+  impl_->reference = std::move(reference);
+  impl_->reference_start_s = start_s;
+}
+
+double Simulator::reference_start_s() const {
+  return impl_->reference_start_s;
+}
+
 const Reference& Simulator::reference() const {
   return impl_->reference;
 }

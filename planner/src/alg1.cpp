@@ -133,6 +133,7 @@ Alg1Outcome alg1_for_slots(const Problem& problem, const PlannerOptions& options
   out.termination = "iteration limit";
   int sca_steps = 0;
   for (int i = 0; i < options.outer_iterations; ++i) {
+    throw_if_cancelled(options.cancel);
     const double before = plan.summary.r_min_bits;
     // Steps 6-9: SCA on Q for the schedule A^i.
     const ScaResult sca = sca_trajectory(problem, plan.position_m, plan.served_gn,
@@ -266,6 +267,7 @@ Plan plan_benchmark(const Problem& problem, const PlannerOptions& options, int s
   const int best = search_slots(
       n_lo, n_hi, options.n_search,
       [&](int n) {
+        throw_if_cancelled(options.cancel);
         Plan p = benchmark_plan(problem, shape, n, options.schedule, options.milp);
         const double r = p.summary.r_min_bits;
         plans.emplace(n, std::move(p));
@@ -293,6 +295,7 @@ Plan plan_alg1(const Problem& problem, const PlannerOptions& options) {
   const int best = search_slots(
       n_lo, n_hi, options.n_search,
       [&](int n) {
+        throw_if_cancelled(options.cancel);
         Alg1Outcome o = alg1_for_slots(problem, options, n, with_tour ? &tour : nullptr);
         const double r = o.plan.summary.r_min_bits;
         // Keep only what can still win: plans are large.

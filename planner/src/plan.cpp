@@ -205,6 +205,7 @@ Plan plan_hover(const Problem& problem, const PlannerOptions& options) {
   Plan plan;
   plan.slot_s = pw.slot_s;
   for (; slots >= 1; --slots) {
+    throw_if_cancelled(options.cancel);
     plan.position_m.assign(static_cast<std::size_t>(slots), q_hover);
     detail::schedule_plan(problem, plan, options.schedule, options.milp);
     if (plan.summary.energy_j <= pw.battery_j) break;

@@ -128,12 +128,13 @@ class Loader {
     try {
       docs = YAML::LoadAll(yaml_text);
     } catch (const YAML::ParserException& e) {
-      throw ScenarioError(file_ + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " +
-                          e.msg + " (column " + std::to_string(e.mark.column + 1) + ")");
+      throw ScenarioError({{file_, e.mark.line + 1, false, "",
+                            "YAML syntax error: " + e.msg + " (column " +
+                                std::to_string(e.mark.column + 1) + ")"}});
     }
     if (docs.size() > 1) {
-      throw ScenarioError(file_ + ":" + std::to_string(detail::line_of(docs[1])) +
-                          ": expected one YAML document, got " + std::to_string(docs.size()));
+      throw ScenarioError({{file_, detail::line_of(docs[1]), false, "",
+                            "expected one YAML document, got " + std::to_string(docs.size())}});
     }
     if (docs.empty() || docs[0].IsNull()) return;  // an empty file is all defaults
     std::map<std::string, int> seen;
@@ -146,8 +147,8 @@ class Loader {
     key.erase(0, key.find_first_not_of(" \t"));
     key.erase(key.find_last_not_of(" \t") + 1);
     if (key.empty()) {
-      errors_.push_back(std::string(kSetSource) + ": expected dotted.key=value, got '" + text +
-                        "'");
+      errors_.push_back(
+          {kSetSource, 0, false, "", "expected dotted.key=value, got '" + text + "'"});
       return;
     }
     const std::string value_text = text.substr(eq + 1);
@@ -155,8 +156,8 @@ class Loader {
     try {
       value = YAML::Load(value_text);
     } catch (const YAML::ParserException& e) {
-      errors_.push_back(std::string(kSetSource) + ": " + key + ": cannot parse '" + value_text +
-                        "' as YAML: " + e.msg);
+      errors_.push_back(
+          {kSetSource, 0, false, key, "cannot parse '" + value_text + "' as YAML: " + e.msg});
       return;
     }
     std::map<std::string, int> seen;  // a later --set of the same key simply wins
@@ -269,17 +270,14 @@ class Loader {
   void report_at(const std::string& source, int line, const std::string& key,
                  const std::string& message) {
     // An override has no lines: its YAML value is parsed on its own.
-    errors_.push_back(where({source, source == kSetSource ? 0 : line, 0}) + ": " + key + ": " +
-                      message);
+    errors_.push_back({source, source == kSetSource ? 0 : line, false, key, message});
   }
 
   /// A key's own check failed: point at where it was set ("[3]" items at their line).
   void report(const std::string& key, const std::string& message) {
     auto it = origins_.find(key);
     if (it == origins_.end()) it = origins_.find(key.substr(0, key.find('[')));
-    const std::string place =
-        it != origins_.end() ? where(it->second) : file_ + " (built-in default)";
-    errors_.push_back(place + ": " + key + ": " + message);
+    errors_.push_back(issue_at(it != origins_.end() ? &it->second : nullptr, key, message));
   }
 
   /// A relation failed: name its first key, at the line that set it, or else at the
@@ -302,26 +300,66 @@ class Loader {
         }
       }
     }
-    const std::string place =
-        chosen != origins_.end() ? where(chosen->second) : file_ + " (built-in default)";
-    errors_.push_back(place + ": " + key + ": " + f.message);
+    errors_.push_back(
+        issue_at(chosen != origins_.end() ? &chosen->second : nullptr, key, f.message));
+  }
+
+  /// Where a key was set, or its built-in default when `origin` is null.
+  ScenarioIssue issue_at(const Origin* origin, const std::string& key,
+                         const std::string& message) const {
+    if (origin == nullptr) return {file_, 0, true, key, message};
+    return {origin->source, origin->line, false, key, message};
   }
 
   void throw_if_errors() const {
-    if (errors_.empty()) return;
-    std::string message;
-    for (const auto& e : errors_) message += (message.empty() ? "" : "\n") + e;
-    throw ScenarioError(message);
+    if (!errors_.empty()) throw ScenarioError(errors_);
   }
 
   std::string file_;
   Scenario s_;
   std::map<std::string, Origin> origins_;
-  std::vector<std::string> errors_;
+  std::vector<ScenarioIssue> errors_;
   int assignments_ = 0;
 };
 
 }  // namespace
+
+std::string format_issue(const ScenarioIssue& issue) {
+  std::string out = issue.source;
+  if (issue.builtin_default) {
+    out += " (built-in default)";
+  } else if (issue.line > 0) {
+    out += ":";
+    out += std::to_string(issue.line);
+  }
+  if (!issue.key.empty()) {
+    out += ": ";
+    out += issue.key;
+  }
+  out += ": ";
+  out += issue.message;
+  return out;
+}
+
+namespace {
+std::string join_issues(const std::vector<ScenarioIssue>& issues) {
+  std::string text;
+  for (const auto& i : issues) {
+    if (!text.empty()) text += "\n";
+    text += format_issue(i);
+  }
+  return text;
+}
+}  // namespace
+
+ScenarioError::ScenarioError(std::vector<ScenarioIssue> issues)
+    : std::runtime_error(join_issues(issues)),
+      issues_(std::make_shared<const std::vector<ScenarioIssue>>(std::move(issues))) {}
+
+const std::vector<ScenarioIssue>& ScenarioError::issues() const {
+  static const std::vector<ScenarioIssue> none;
+  return issues_ ? *issues_ : none;
+}
 
 Scenario load_scenario(const std::string& yaml_text, const std::string& source_name,
                        const std::vector<std::string>& overrides) {
@@ -330,16 +368,15 @@ Scenario load_scenario(const std::string& yaml_text, const std::string& source_n
 
 Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw ScenarioError(path + ": cannot read scenario file: is a directory");
-  }
+  const auto unreadable = [&path](const std::string& why) {
+    return ScenarioError({{path, 0, false, "", "cannot read scenario file: " + why}});
+  };
+  if (std::filesystem::is_directory(path, ec)) throw unreadable("is a directory");
   std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw ScenarioError(path + ": cannot read scenario file: " + std::strerror(errno));
-  }
+  if (!in) throw unreadable(std::strerror(errno));
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) throw ScenarioError(path + ": cannot read scenario file: read error");
+  if (in.bad()) throw unreadable("read error");
   return load_scenario(text.str(), path, overrides);
 }
 

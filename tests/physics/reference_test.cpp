@@ -90,3 +90,23 @@ TEST(Reference, GentlePlanKeepsItsSlotTimingBetweenTakeOffAndLanding) {
   }
   EXPECT_LT(v_max, 2.0 * 1.01);
 }
+
+TEST(Reference, OpenReferenceEndsAtRestAtItsLastWaypointAndHoldsIt) {
+  const Vector3d a(0.0, 0.0, 100.0), b(3.0, -4.0, 100.0);
+  const sp::Reference ref = sp::Reference::open({a, b}, 1.0, 4.0);
+  ASSERT_EQ(ref.waypoints_world_m().size(), 2u);  // no closing waypoint
+  EXPECT_GT(ref.duration_s(), 1.0);               // 5 m rest to rest is not flyable in 1 s
+  EXPECT_LE(ref.peak_accel_mps2(), 4.0 * (1.0 + 1e-9));
+  EXPECT_EQ(ref.sample(0.0).p_world_m, a);
+  const auto end = ref.sample(ref.duration_s() * (1.0 - 1e-9));
+  EXPECT_NEAR((end.p_world_m - b).norm(), 0.0, 1e-6);
+  EXPECT_NEAR(end.v_world_mps.norm(), 0.0, 1e-6);
+  for (double t : {ref.duration_s(), ref.duration_s() + 10.0}) {
+    const auto s = ref.sample(t);
+    EXPECT_EQ(s.p_world_m, b);
+    EXPECT_EQ(s.v_world_mps, Vector3d::Zero());
+  }
+  // The loop of the same waypoints returns to a.
+  const sp::Reference loop({a, b}, 1.0, 4.0);
+  EXPECT_EQ(loop.sample(loop.duration_s() + 1.0).p_world_m, a);
+}

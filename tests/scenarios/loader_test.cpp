@@ -278,6 +278,35 @@ TEST(ScenarioLoader, ExplicitPositionsReplacePlacementAndSetCount) {
             "test.yaml:2: ground_nodes.positions_m: expected at least 1 [x, y] position, got []");
 }
 
+TEST(ScenarioLoader, ErrorsCarrySourceLineAndKeyOfEveryIssue) {
+  try {
+    load_scenario("uav:\n  mass_kg: -1\n  battery_wh: -2\n", "f.yaml", {"uav.max_speed_kmh=-5"});
+    FAIL() << "no ScenarioError";
+  } catch (const ScenarioError& e) {
+    const auto& issues = e.issues();
+    ASSERT_EQ(issues.size(), 3u) << e.what();
+    std::string joined;
+    for (const auto& i : issues) joined += (joined.empty() ? "" : "\n") + format_issue(i);
+    EXPECT_EQ(joined, e.what());
+    bool file_issue = false, set_issue = false;
+    for (const auto& i : issues) {
+      if (i.key == "uav.mass_kg") {
+        file_issue = true;
+        EXPECT_EQ(i.source, "f.yaml");
+        EXPECT_EQ(i.line, 2);
+      }
+      if (i.key == "uav.max_speed_kmh") {
+        set_issue = true;
+        EXPECT_EQ(i.source, "--set");
+        EXPECT_EQ(i.line, 0);
+      }
+    }
+    EXPECT_TRUE(file_issue && set_issue) << e.what();
+  }
+  // Text-only errors (raised outside the loader) have no issues.
+  EXPECT_TRUE(ScenarioError("physics.step_s: expected ...").issues().empty());
+}
+
 TEST(ScenarioLoader, UnreadableFileNamesPath) {
   const std::string path = "/nonexistent-dir/skyrelay/no-such-scenario.yaml";
   try {

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <memory>
+#include <optional>
 
 #include "skyrelay/physics/simulator.hpp"
 #include "skyrelay/planner/plan.hpp"
@@ -72,10 +73,12 @@ std::unique_ptr<FlightEngine> make_flight_engine(const scenarios::Scenario& scen
 
 /// Plays the plan back exactly: during slot n (t in [n dt, (n+1) dt)) the UAV moves
 /// in a straight line at constant speed from q[n-1] to q[n] (q[-1] := q[N-1], closed
-/// loop), and draws the analytic slot power P_d[n] of eq. (14).
+/// loop, or the start point if one is given), and draws the analytic slot power P_d[n] of
+/// eq. (14).
 class KinematicFlight final : public FlightEngine {
  public:
-  KinematicFlight(const planner::Plan& plan, double step_s);
+  KinematicFlight(const planner::Plan& plan, double step_s,
+                  std::optional<Eigen::Vector3d> start_world_m = std::nullopt);
   const char* name() const override { return "kinematic"; }
   bool rigid_body() const override { return false; }
   const FlightSample& state() const override { return state_; }
@@ -83,13 +86,19 @@ class KinematicFlight final : public FlightEngine {
   double duration_s() const override;
   int slot_at(double t_s) const override;
   void finish() override;
+  /// Reads the plan again at the current time, keeping the energy drawn and the outcome: for
+  /// a plan that grows while it is flown (FlightSession appends a slot, then flies it).
+  void resample();
 
-  /// Position, velocity and power of the playback at time t (stateless).
-  static FlightSample sample_at(const planner::Plan& plan, double t_s);
+  /// Position, velocity and power of the playback at time t (stateless). `start_world_m`:
+  /// where slot 0 begins instead of q[N-1]; with an empty plan the UAV is there, at rest.
+  static FlightSample sample_at(const planner::Plan& plan, double t_s,
+                                const Eigen::Vector3d* start_world_m = nullptr);
 
  private:
   const planner::Plan& plan_;
   double step_s_;
+  std::optional<Eigen::Vector3d> start_world_m_;
   long step_index_ = 0;
   FlightSample state_;
 };

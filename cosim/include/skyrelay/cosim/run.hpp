@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "skyrelay/common/cancel.hpp"
 #include "skyrelay/physics/simulator.hpp"
 #include "skyrelay/planner/plan.hpp"
 #include "skyrelay/scenarios/scenario.hpp"
@@ -77,13 +78,15 @@ struct RunRecord {
   std::vector<double> slot_bits_flown;           ///< bits delivered while flying slot n (N)
 };
 
-/// Runs a scenario end to end. Throws planner::PlanError if it cannot be planned.
-RunRecord run(const scenarios::Scenario& scenario);
+/// Runs a scenario end to end. Throws planner::PlanError if it cannot be planned, Cancelled
+/// when `cancel` returns true (polled by the planner and every simulated second of flight).
+RunRecord run(const scenarios::Scenario& scenario, const CancelCheck& cancel = {});
 
 /// Flies a given plan (its positions, schedule and slot powers filled, e.g. by
 /// planner::evaluate_plan) with the scenario's engine, radio every step. run() is
 /// make_plan followed by this.
-RunRecord fly_plan(const scenarios::Scenario& scenario, planner::Plan plan);
+RunRecord fly_plan(const scenarios::Scenario& scenario, planner::Plan plan,
+                   const CancelCheck& cancel = {});
 
 /// Process exit code of a run's outcome: 0 completed or battery depleted (reported), 3 crashed.
 int exit_code(const RunRecord& r);

@@ -145,6 +145,22 @@ struct StaticPowerComparison {
 StaticPowerComparison static_power_comparison(const scenarios::Scenario& s,
                                               const std::vector<double>& weight_kg);
 
+/// Everything `skyrelay validate` computes.
+struct ValidationReport {
+  std::vector<ManoeuvreResult> manoeuvres;
+  std::vector<SpeedSweep> sweeps;
+  std::vector<StaticPowerComparison> statics;
+};
+/// `skyrelay validate [--set ...]`: the canonical manoeuvres over the embedded default scenario
+/// with `overrides`, the speed sweep of every vehicle of sweep_vehicles(), and the static power
+/// comparison of the paper's two vehicles (the only ones with a Table I fit). An override of
+/// uav.vehicle selects the swept vehicle only and is not applied to the scenario: the default
+/// payload need not be liftable by it (zeng2019 cannot carry the FDR). Throws
+/// scenarios::ScenarioError.
+ValidationReport run_validation(const std::vector<std::string>& overrides = {});
+/// The text `skyrelay validate` prints: validation_table, then every sweep and comparison.
+std::string validation_report_text(const ValidationReport& report);
+
 /// The tables `skyrelay validate` prints.
 std::string validation_table(const std::vector<ManoeuvreResult>& results);
 std::string speed_sweep_table(const SpeedSweep& sweep);

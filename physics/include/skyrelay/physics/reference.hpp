@@ -45,6 +45,11 @@ class Reference {
 
   /// Hover at p for duration_s, rounded up to whole 1 s slots (at least one).
   static Reference hover(const Eigen::Vector3d& p_world_m, double duration_s);
+  /// The same smoothing through waypoints that are not a loop: no closing waypoint is
+  /// appended, and after duration_s() the reference holds the last waypoint at rest. Flights
+  /// built one slot at a time (cosim::FlightSession) chain these rest-to-rest.
+  static Reference open(std::vector<Eigen::Vector3d> waypoints_world_m, double slot_s,
+                        double max_accel_mps2);
 
   ReferenceSample sample(double t_s) const;
 
@@ -53,6 +58,7 @@ class Reference {
   /// Duration before time scaling, (number of waypoints incl. the closing one - 1) * slot_s.
   double planned_duration_s() const;
   /// When waypoint n (and the closing q[0], if appended, last) is reached after time scaling [s].
+  /// Times are from the reference's own start.
   const std::vector<double>& waypoint_times_s() const { return waypoint_t_; }
   /// The waypoints, plus the closing q[0] if it was appended.
   const std::vector<Eigen::Vector3d>& waypoints_world_m() const { return waypoint_p_; }
@@ -61,6 +67,8 @@ class Reference {
   double slot_s() const { return slot_s_; }
 
  private:
+  Reference(std::vector<Eigen::Vector3d> waypoints_world_m, double slot_s, double max_accel_mps2,
+            bool closed);
   void build();  // knots and second derivatives for the current segment durations
   double peak_knot_accel(std::vector<double>& per_knot) const;
 

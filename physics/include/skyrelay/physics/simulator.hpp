@@ -102,13 +102,20 @@ class Simulator {
   /// Electrical load outside the vehicle model [W] from the next step on (the FDR's transmit
   /// power (1 + alpha) P_u, which the radio sets step by step). >= 0.
   void set_external_power_w(double p_w);
+  /// Flies `reference` from now on, its time 0 at simulator time start_s (a flight planned one
+  /// slot at a time: cosim::FlightSession). The state is untouched, so a reference that starts
+  /// where and how the vehicle is (at rest at its end point, for Reference::open) continues
+  /// the flight smoothly.
+  void set_reference(Reference reference, double start_s);
   /// Marks the flight completed (at the end of its reference) unless it has ended already.
   void complete();
   /// Steps until state().t_s >= t_s (within half a step) or the flight has ended.
   void run_until(double t_s);
 
   const VehicleState& state() const;
+  /// The reference flown now; its times are from reference_start_s().
   const Reference& reference() const;
+  double reference_start_s() const;
   const VehicleModel& model() const;
   /// Electrical power of one motor [W] at thrust [N] and air-relative velocity [m/s, body], as
   /// the simulator computes it (motor curve, plus the inflow correction if enabled).

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "skyrelay/common/cancel.hpp"
 #include "skyrelay/planner/power.hpp"
 #include "skyrelay/planner/schedule.hpp"
 #include "skyrelay/radio/link.hpp"
@@ -113,6 +114,9 @@ struct PlannerOptions {
   ScaOptions sca;  ///< planner.sca.*
   /// Alternation (iter_1 loop) stops when r_min improves by less than this fraction.
   double outer_tolerance = 1e-3;
+  /// Polled before each slot count N is planned and each outer iteration of Algorithm 1;
+  /// make_plan throws skyrelay::Cancelled when it returns true.
+  CancelCheck cancel;
 };
 
 /// Numerical outcome of planning, stored in the log and printed by the CLI.
@@ -171,7 +175,8 @@ void link_tables(const Problem& problem, const std::vector<Eigen::Vector3d>& q_w
 /// r_min and energy from its positions and schedule.
 void evaluate_plan(const Problem& problem, Plan& plan);
 
-/// Plans a flight. Throws PlanError when it cannot (with a message saying why).
+/// Plans a flight. Throws PlanError when it cannot (with a message saying why), Cancelled when
+/// options.cancel asks it to stop.
 Plan make_plan(const Problem& problem, const PlannerOptions& options);
 
 std::string to_string(Algorithm a);

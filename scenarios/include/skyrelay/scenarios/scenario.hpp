@@ -6,14 +6,14 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "skyrelay/common/thrust_power_fit.hpp"
 #include "skyrelay/physics/power_source.hpp"
 #include "skyrelay/planner/plan.hpp"
-
-#include "skyrelay/common/thrust_power_fit.hpp"
 #include "skyrelay/radio/oriented.hpp"
 
 namespace skyrelay::scenarios {
@@ -101,9 +101,9 @@ struct Scenario {
     radio::Channel channel = radio::Channel::free_space;  ///< free_space | air_to_ground
 
     struct Ris {
-      int rows = 0;                  ///< element rows (panel y); 0: the largest divisor of M <= sqrt(M)
-      double spacing_m = 0.0125;     ///< element pitch (lambda/10, Table I)
-      double pattern_q = 3.0;        ///< q of the element power pattern cos^q (Tang et al.)
+      int rows = 0;  ///< element rows (panel y); 0: the largest divisor of M <= sqrt(M)
+      double spacing_m = 0.0125;  ///< element pitch (lambda/10, Table I)
+      double pattern_q = 3.0;     ///< q of the element power pattern cos^q (Tang et al.)
       double element_gain_db = 9.030899869919436;  ///< G_e; lossless 2 (q + 1) = 8 for q = 3
       /// Panel frame in the body frame, roll/pitch/yaw in degrees; [180, 0, 0] faces down.
       Eigen::Vector3d mount_rpy_deg{180.0, 0.0, 0.0};
@@ -112,8 +112,8 @@ struct Scenario {
 
     struct Fdr {
       radio::AntennaPattern pattern = radio::AntennaPattern::isotropic;
-      double pattern_q = 1.0;                               ///< q of cos^q
-      Eigen::Vector3d boresight_body{0.0, 0.0, -1.0};       ///< antenna boresight, body frame
+      double pattern_q = 1.0;                          ///< q of cos^q
+      Eigen::Vector3d boresight_body{0.0, 0.0, -1.0};  ///< antenna boresight, body frame
     } fdr;
 
     struct AirToGround {
@@ -186,11 +186,33 @@ struct Scenario {
   } render;
 };
 
+/// One problem of a scenario as the loader found it: where it is and what is wrong.
+struct ScenarioIssue {
+  std::string source;            ///< file name, "--set", or the source name given to load_scenario
+  int line = 0;                  ///< 1-based line in source; 0 when there is none (--set, defaults)
+  bool builtin_default = false;  ///< the key kept its built-in default (a relation failed)
+  std::string key;      ///< dotted key ("uav.mass_kg", "ground_nodes.positions_m[3]"); may be empty
+  std::string message;  ///< "expected a number > 0, got -1"
+};
+/// The line of what() for an issue: "source:line: key: message" ("source: ..." without a
+/// line, "source (built-in default): ..." for a default, no "key: " without a key).
+std::string format_issue(const ScenarioIssue& issue);
+
 /// Bad scenario input. what() names the source (file or --set), line, key and what
-/// was expected, e.g. "fig5.yaml:12: uav.mass_kg: expected a number > 0, got -1".
+/// was expected, e.g. "fig5.yaml:12: uav.mass_kg: expected a number > 0, got -1", one line
+/// per problem. Errors of the loader also carry those fields (issues()); errors raised outside
+/// it (a check of the run) have only the text.
 class ScenarioError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+  /// what() is format_issue of each issue, one per line.
+  explicit ScenarioError(std::vector<ScenarioIssue> issues);
+  /// Empty when the error was raised from text alone.
+  const std::vector<ScenarioIssue>& issues() const;
+
+ private:
+  // Shared so that copying the exception cannot throw.
+  std::shared_ptr<const std::vector<ScenarioIssue>> issues_;
 };
 
 /// Resolves a scenario from YAML text over the built-in defaults (paper Tables I-II),

@@ -1,0 +1,25 @@
+#pragma once
+// Cooperative cancellation of long computations. A caller that may want to stop planning or a
+// flight early (the Python module on Ctrl-C) passes a check; the loops poll it between units of
+// work (a slot count N of the planner's search, an outer iteration of Algorithm 1, a second of
+// simulated flight) and throw Cancelled when it returns true. An empty check is never called.
+
+#include <functional>
+#include <stdexcept>
+
+namespace skyrelay {
+
+/// Returns true to stop. Called from the thread doing the work.
+using CancelCheck = std::function<bool()>;
+
+/// Thrown by a loop whose CancelCheck returned true. Nothing partial is returned.
+class Cancelled : public std::runtime_error {
+ public:
+  Cancelled() : std::runtime_error("cancelled") {}
+};
+
+inline void throw_if_cancelled(const CancelCheck& cancel) {
+  if (cancel && cancel()) throw Cancelled();
+}
+
+}  // namespace skyrelay
