@@ -26,3 +26,9 @@ add_test(NAME Tools.pytest
   COMMAND ${SKYRELAY_SYSTEM_PYTHON3} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tools)
 set_tests_properties(Tools.pytest PROPERTIES TIMEOUT 300
   ENVIRONMENT "SKYRELAY_SOURCE_DIR=${PROJECT_SOURCE_DIR};SKYRELAY_BIN=$<TARGET_FILE:skyrelay>")
+
+# The Python module's tests and the example notebooks (when the module is built).
+if(TARGET skyrelay_python)
+  add_subdirectory(python)
+  add_subdirectory(examples)
+endif()

@@ -8,23 +8,15 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "flatten.hpp"
 #include "skyrelay/common/units.hpp"
 #include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/log_layout.hpp"
 
 namespace skyrelay::cosim {
-using detail::flatten;
 
 namespace L = run_log;
 
 namespace {
-
-using Dims = std::vector<std::uint64_t>;
-
-std::vector<double> to_vector(const Eigen::VectorXd& v) {
-  return {v.data(), v.data() + v.size()};
-}
 
 /// The log's sizes, by the symbols of the layout's shapes.
 struct Sizes {
@@ -38,123 +30,119 @@ struct Sizes {
     if (symbol == "I") return i;
     return std::stoull(std::string(symbol));
   }
+
+  std::vector<std::uint64_t> dims(std::string_view shape) const {
+    std::vector<std::uint64_t> out;
+    while (!shape.empty()) {
+      const std::size_t comma = shape.find(',');
+      out.push_back(of(shape.substr(0, comma)));
+      shape = comma == std::string_view::npos ? std::string_view{} : shape.substr(comma + 1);
+    }
+    return out;
+  }
 };
 
-/// Writes entries of the layout: dims, units and description come from the table, so the
-/// writer cannot disagree with it. Every series (shape "T,...") gets /sim/time_s as the
-/// dimension scale of dim 0.
-class LogWriter {
- public:
-  LogWriter(H5Writer& w, const Sizes& sizes) : w_(w), sizes_(sizes) {}
+Sizes plan_sizes(const planner::Plan& plan) {
+  Sizes s;
+  s.n = plan.position_m.size();
+  s.k = static_cast<std::uint64_t>(plan.gn_bits.size());
+  s.c = plan.n_sweep_slots.size();
+  s.i = plan.iterations_r_min_bits.size();
+  return s;
+}
 
-  void put(const L::Entry& e, std::span<const double> data) {
-    dataset(e, L::Type::f64, [&](const DatasetSpec& s) { w_.write(path(e), data, s); });
+// Vectors of fixed-size rows are contiguous doubles: viewed, not copied.
+static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double));
+static_assert(sizeof(Eigen::Vector4d) == 4 * sizeof(double));
+static_assert(sizeof(std::array<double, 4>) == 4 * sizeof(double));
+static_assert(sizeof(int) == sizeof(std::int32_t));
+
+template <class Row>
+std::span<const double> rows(const std::vector<Row>& v) {
+  constexpr std::size_t cols = sizeof(Row) / sizeof(double);
+  return {v.empty() ? nullptr : reinterpret_cast<const double*>(v.data()), cols * v.size()};
+}
+std::span<const std::int32_t> ints(const std::vector<int>& v) {
+  return {reinterpret_cast<const std::int32_t*>(v.data()), v.size()};
+}
+std::span<const double> values(const Eigen::VectorXd& v) {
+  return {v.data(), static_cast<std::size_t>(v.size())};
+}
+
+/// Hands entries to a visitor with their dims and checks each entry's type and kind, so
+/// what is emitted cannot disagree with the layout.
+class Emitter {
+ public:
+  Emitter(RunLogVisitor& v, const Sizes& sizes) : v_(v), sizes_(sizes) {}
+
+  /// Data living in the record.
+  void view(const L::Entry& e, std::span<const double> data) { numbers(e, data, true); }
+  void view(const L::Entry& e, std::span<const std::int32_t> data) {
+    check(e, L::Type::i32, false);
+    v_.dataset(e, data, sizes_.dims(e.shape), true);
   }
-  void put(const L::Entry& e, std::span<const std::int32_t> data) {
-    dataset(e, L::Type::i32, [&](const DatasetSpec& s) { w_.write(path(e), data, s); });
-  }
+  /// Data computed for the log.
+  void copy(const L::Entry& e, const std::vector<double>& data) { numbers(e, data, false); }
   void put(const L::Entry& e, double value) {
     check(e, L::Type::f64, true);
-    w_.attr(std::string(e.object), std::string(e.name), value);
+    v_.attribute(e, value);
   }
   void put(const L::Entry& e, std::int64_t value) {
     check(e, L::Type::i64, true);
-    w_.attr(std::string(e.object), std::string(e.name), value);
+    v_.attribute(e, value);
   }
   void put(const L::Entry& e, const std::string& value) {
     check(e, L::Type::str, true);
-    w_.attr(std::string(e.object), std::string(e.name), value);
+    v_.attribute(e, value);
   }
 
  private:
-  static std::string path(const L::Entry& e) { return std::string(e.object); }
-
+  void numbers(const L::Entry& e, std::span<const double> data, bool in_record) {
+    check(e, L::Type::f64, false);
+    v_.dataset(e, data, sizes_.dims(e.shape), in_record);
+  }
   static void check(const L::Entry& e, L::Type type, bool attribute) {
     if (e.type != type || e.is_attribute() != attribute) {
-      throw std::logic_error("run log: " + e.where() + " written with the wrong type or kind");
+      throw std::logic_error("run log: " + e.where() + " emitted with the wrong type or kind");
     }
   }
 
-  template <class Write>
-  void dataset(const L::Entry& e, L::Type type, Write&& write) {
-    check(e, type, false);
-    DatasetSpec spec;
-    std::string_view s = e.shape;
-    while (!s.empty()) {
-      const std::size_t comma = s.find(',');
-      spec.dims.push_back(sizes_.of(s.substr(0, comma)));
-      s = comma == std::string_view::npos ? std::string_view{} : s.substr(comma + 1);
-    }
-    spec.units = e.units;
-    spec.description = e.description;
-    spec.time_series = e.shape.front() == 'T';
-    write(spec);
-    if (spec.time_series && &e != &L::sim::time_s) {
-      w_.attach_scale(path(e), 0, std::string(L::sim::time_s.object));
-    }
-  }
-
-  H5Writer& w_;
+  RunLogVisitor& v_;
   Sizes sizes_;
 };
 
-}  // namespace
-
-const char* version() {
-  return SKYRELAY_VERSION;
+std::int64_t i64(std::int64_t v) {
+  return v;
 }
 
-void write_run_log(const std::filesystem::path& file, const RunRecord& r) {
-  H5Writer h5(file);
-  const planner::Plan& plan = r.plan;
+std::vector<double> slot_snr_db(const std::vector<double>& snr, const std::vector<int>& served) {
+  std::vector<double> out(snr.size());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out[i] = served[i] >= 0 ? linear_to_db(snr[i]) : std::nan("");
+  }
+  return out;
+}
+
+void emit_plan(const planner::Plan& plan, Emitter& w) {
   const planner::PlanSummary& ps = plan.summary;
-  Sizes sizes;
-  sizes.k = r.gn_world_m.size();
-  sizes.n = plan.position_m.size();
-  sizes.t = r.trace.time_s.size();
-  sizes.c = plan.n_sweep_slots.size();
-  sizes.i = plan.iterations_r_min_bits.size();
-  const std::size_t n = sizes.n;
-  LogWriter w(h5, sizes);
-  const auto i64 = [](auto v) { return static_cast<std::int64_t>(v); };
-
-  w.put(L::root_attr::skyrelay_version, std::string(version()));
-  w.put(L::root_attr::layout_version, i64(L::kLayoutVersion));
-  w.put(L::root_attr::conventions, std::string(L::conventions_text()));
-  w.put(L::root_attr::scenario, r.scenario_yaml);
-  w.put(L::root_attr::seed, i64(r.seed));
-  w.put(L::root_attr::payload, r.payload);
-  w.put(L::root_attr::engine, r.engine);
-
-  w.put(L::scenario::gn_position_m, flatten(r.gn_world_m));
-  w.put(L::scenario::bs_position_m,
-        std::vector<double>{r.bs_world_m.x(), r.bs_world_m.y(), r.bs_world_m.z()});
-  w.put(L::scenario_attr::area_side_m, r.area_side_m);
-  w.put(L::scenario_attr::altitude_m, r.altitude_m);
-  w.put(L::scenario_attr::payload, r.payload);
-  w.put(L::scenario_attr::payload_size, i64(r.payload_size));
-
-  w.put(L::plan::position_m, flatten(plan.position_m));
-  w.put(L::plan::served_gn, plan.served_gn);
+  w.view(L::plan::position_m, rows(plan.position_m));
+  w.view(L::plan::served_gn, ints(plan.served_gn));
   w.put(L::gn_id_attr::plan_index_base, i64(0));
   w.put(L::gn_id_attr::plan_idle, i64(-1));
-  w.put(L::plan::slot_power_w, plan.slot_power_w);
-  w.put(L::plan::slot_rate_bps, plan.slot_rate_bps);
-  w.put(L::plan::slot_speed_mps, plan.slot_speed_mps);
-  w.put(L::plan::slot_relay_power_w, plan.slot_relay_power_w);
-  std::vector<double> snr_db(plan.slot_snr.size());
-  for (std::size_t i = 0; i < snr_db.size(); ++i) {
-    snr_db[i] = plan.served_gn[i] >= 0 ? linear_to_db(plan.slot_snr[i]) : std::nan("");
+  w.view(L::plan::slot_power_w, plan.slot_power_w);
+  w.view(L::plan::slot_rate_bps, plan.slot_rate_bps);
+  w.view(L::plan::slot_speed_mps, plan.slot_speed_mps);
+  w.view(L::plan::slot_relay_power_w, plan.slot_relay_power_w);
+  w.copy(L::plan::slot_snr_db, slot_snr_db(plan.slot_snr, plan.served_gn));
+  w.view(L::plan::gn_bits, values(plan.gn_bits));
+  if (!plan.n_sweep_slots.empty()) {
+    w.view(L::plan::n_sweep_slots, ints(plan.n_sweep_slots));
+    w.view(L::plan::n_sweep_r_min_bits, plan.n_sweep_r_min_bits);
   }
-  w.put(L::plan::slot_snr_db, snr_db);
-  w.put(L::plan::gn_bits, to_vector(plan.gn_bits));
-  if (sizes.c > 0) {
-    w.put(L::plan::n_sweep_slots,
-          std::vector<std::int32_t>(plan.n_sweep_slots.begin(), plan.n_sweep_slots.end()));
-    w.put(L::plan::n_sweep_r_min_bits, plan.n_sweep_r_min_bits);
+  if (!plan.iterations_r_min_bits.empty()) {
+    w.view(L::plan::iterations_r_min_bits, plan.iterations_r_min_bits);
   }
-  if (sizes.i > 0) w.put(L::plan::iterations_r_min_bits, plan.iterations_r_min_bits);
-  w.put(L::plan_attr::slots, i64(n));
+  w.put(L::plan_attr::slots, i64(static_cast<std::int64_t>(plan.position_m.size())));
   w.put(L::plan_attr::slot_s, plan.slot_s);
   w.put(L::plan_attr::r_min_bits, ps.r_min_bits);
   w.put(L::plan_attr::energy_j, ps.energy_j);
@@ -168,25 +156,107 @@ void write_run_log(const std::filesystem::path& file, const RunRecord& r) {
   w.put(L::plan_attr::min_slots, i64(ps.min_slots));
   w.put(L::plan_attr::max_slots, i64(ps.max_slots));
   w.put(L::plan_attr::wall_time_s, ps.wall_time_s);
+}
+
+/// The HDF5 visitor: dims, units and description from the layout; every series (shape
+/// "T,...") gets /sim/time_s as the dimension scale of dim 0.
+class H5LogVisitor final : public RunLogVisitor {
+ public:
+  explicit H5LogVisitor(H5Writer& w) : w_(w) {}
+
+  void dataset(const L::Entry& e, std::span<const double> data,
+               const std::vector<std::uint64_t>& dims, bool) override {
+    w_.write(e.path(), data, spec(e, dims));
+    scale(e);
+  }
+  void dataset(const L::Entry& e, std::span<const std::int32_t> data,
+               const std::vector<std::uint64_t>& dims, bool) override {
+    w_.write(e.path(), data, spec(e, dims));
+    scale(e);
+  }
+  void attribute(const L::Entry& e, double value) override {
+    w_.attr(e.path(), std::string(e.name), value);
+  }
+  void attribute(const L::Entry& e, std::int64_t value) override {
+    w_.attr(e.path(), std::string(e.name), value);
+  }
+  void attribute(const L::Entry& e, const std::string& value) override {
+    w_.attr(e.path(), std::string(e.name), value);
+  }
+
+ private:
+  static DatasetSpec spec(const L::Entry& e, const std::vector<std::uint64_t>& dims) {
+    DatasetSpec s;
+    s.dims = dims;
+    s.units = e.units;
+    s.description = e.description;
+    s.time_series = e.shape.front() == 'T';
+    return s;
+  }
+  void scale(const L::Entry& e) {
+    if (e.shape.front() == 'T' && &e != &L::sim::time_s) {
+      w_.attach_scale(e.path(), 0, L::sim::time_s.path());
+    }
+  }
+
+  H5Writer& w_;
+};
+
+}  // namespace
+
+const char* version() {
+  return SKYRELAY_VERSION;
+}
+
+void visit_plan_log(const planner::Plan& plan, RunLogVisitor& visitor) {
+  Emitter w(visitor, plan_sizes(plan));
+  emit_plan(plan, w);
+}
+
+void visit_run_log(const RunRecord& r, RunLogVisitor& visitor) {
+  const planner::Plan& plan = r.plan;
+  const planner::PlanSummary& ps = plan.summary;
+  Sizes sizes = plan_sizes(plan);
+  sizes.k = r.gn_world_m.size();
+  sizes.t = r.trace.time_s.size();
+  const std::size_t n = sizes.n;
+  Emitter w(visitor, sizes);
+
+  w.put(L::root_attr::skyrelay_version, std::string(version()));
+  w.put(L::root_attr::layout_version, i64(L::kLayoutVersion));
+  w.put(L::root_attr::conventions, std::string(L::conventions_text()));
+  w.put(L::root_attr::scenario, r.scenario_yaml);
+  w.put(L::root_attr::seed, i64(static_cast<std::int64_t>(r.seed)));
+  w.put(L::root_attr::payload, r.payload);
+  w.put(L::root_attr::engine, r.engine);
+
+  w.view(L::scenario::gn_position_m, rows(r.gn_world_m));
+  w.copy(L::scenario::bs_position_m, {r.bs_world_m.x(), r.bs_world_m.y(), r.bs_world_m.z()});
+  w.put(L::scenario_attr::area_side_m, r.area_side_m);
+  w.put(L::scenario_attr::altitude_m, r.altitude_m);
+  w.put(L::scenario_attr::payload, r.payload);
+  w.put(L::scenario_attr::payload_size, i64(r.payload_size));
+
+  emit_plan(plan, w);
 
   const Trace& tr = r.trace;
-  w.put(L::sim::time_s, tr.time_s);
-  w.put(L::sim::position_m, flatten(tr.position_m));
-  w.put(L::sim::velocity_mps, flatten(tr.velocity_mps));
-  w.put(L::sim::reference_position_m, flatten(tr.reference_position_m));
-  w.put(L::sim::power_w, tr.power_w);
-  w.put(L::sim::energy_j, tr.energy_j);
+  w.view(L::sim::time_s, tr.time_s);
+  w.view(L::sim::position_m, rows(tr.position_m));
+  w.view(L::sim::velocity_mps, rows(tr.velocity_mps));
+  w.view(L::sim::reference_position_m, rows(tr.reference_position_m));
+  w.view(L::sim::power_w, tr.power_w);
+  w.view(L::sim::energy_j, tr.energy_j);
   if (r.rigid_body) {
-    w.put(L::sim::attitude_wxyz, flatten(tr.attitude_wxyz));
-    w.put(L::sim::body_rate_radps, flatten(tr.body_rate_radps));
-    w.put(L::sim::motor_thrust_n, flatten(tr.motor_thrust_n));
-    w.put(L::sim::motor_power_w, flatten(tr.motor_power_w));
+    w.view(L::sim::attitude_wxyz, rows(tr.attitude_wxyz));
+    w.view(L::sim::body_rate_radps, rows(tr.body_rate_radps));
+    w.view(L::sim::motor_thrust_n, rows(tr.motor_thrust_n));
+    w.view(L::sim::motor_power_w, rows(tr.motor_power_w));
     if (r.power_source == "bemt") {
-      w.put(L::sim::rotor_speed_radps, flatten(tr.rotor_speed_radps));
-      w.put(L::sim::shaft_power_w, tr.shaft_power_w);
-      w.put(L::sim::battery_voltage_v, tr.battery_voltage_v);
-      w.put(L::sim::battery_current_a, tr.battery_current_a);
-      w.put(L::sim::state_of_charge, tr.state_of_charge);
+      w.view(L::sim::rotor_speed_radps, rows(tr.rotor_speed_radps));
+      w.view(L::sim::shaft_power_w, tr.shaft_power_w);
+      w.view(L::sim::battery_voltage_v, tr.battery_voltage_v);
+      w.view(L::sim::battery_current_a, tr.battery_current_a);
+      w.view(L::sim::state_of_charge, tr.state_of_charge);
     }
   }
   w.put(L::sim_attr::outcome, std::string(physics::to_string(r.outcome)));
@@ -207,46 +277,47 @@ void write_run_log(const std::filesystem::path& file, const RunRecord& r) {
   // Physics-vs-model energy, slot by slot: what the flight drew against eq. (14) x delta_t.
   std::vector<double> model_j(plan.slot_power_w.size());
   for (std::size_t i = 0; i < model_j.size(); ++i) model_j[i] = plan.slot_power_w[i] * plan.slot_s;
-  w.put(L::validation::slot_energy_sim_j, r.slot_energy_flown_j);
-  w.put(L::validation::slot_energy_model_j, model_j);
+  w.view(L::validation::slot_energy_sim_j, r.slot_energy_flown_j);
+  w.copy(L::validation::slot_energy_model_j, model_j);
   w.put(L::validation_attr::energy_sim_j, r.flown_energy_j);
   w.put(L::validation_attr::energy_model_j, ps.energy_j);
   w.put(L::validation_attr::rel_error,
         ps.energy_j > 0 ? (r.flown_energy_j - ps.energy_j) / ps.energy_j : 0.0);
   w.put(L::validation_attr::power_model, r.power_model);
 
-  w.put(L::radio::served_gn, std::vector<std::int32_t>(tr.served_gn.begin(), tr.served_gn.end()));
+  w.view(L::radio::served_gn, ints(tr.served_gn));
   w.put(L::gn_id_attr::radio_index_base, i64(0));
   w.put(L::gn_id_attr::radio_idle, i64(-1));
-  w.put(L::radio::snr_db, tr.snr_db);
-  w.put(L::radio::rate_bps, tr.rate_bps);
-  w.put(L::radio::relay_power_w, tr.relay_power_w);
-  w.put(L::radio::gn_bits, to_vector(r.flown_gn_bits));
+  w.view(L::radio::snr_db, tr.snr_db);
+  w.view(L::radio::rate_bps, tr.rate_bps);
+  w.view(L::radio::relay_power_w, tr.relay_power_w);
+  w.view(L::radio::gn_bits, values(r.flown_gn_bits));
   w.put(L::radio_attr::r_min_bits, r.flown_r_min_bits);
   if (r.radio_v2) {
-    w.put(L::radio::theta_in_rad, tr.theta_in_rad);
-    w.put(L::radio::theta_out_rad, tr.theta_out_rad);
-    w.put(L::radio::gain_in, tr.gain_in);
-    w.put(L::radio::gain_out, tr.gain_out);
-    w.put(L::radio::array_factor, tr.array_factor);
-    w.put(L::radio::hop1_gain, tr.hop1_gain);
-    w.put(L::radio::hop2_gain, tr.hop2_gain);
-    std::vector<double> planned_db(n), flown_db(n), planned_bits(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const bool idle = plan.served_gn[i] < 0;
-      planned_db[i] = idle ? std::nan("") : linear_to_db(plan.slot_snr[i]);
-      flown_db[i] = idle ? std::nan("") : linear_to_db(r.slot_snr_flown[i]);
-      planned_bits[i] = plan.slot_rate_bps[i] * plan.slot_s;
-    }
-    w.put(L::radio::slot_snr_planned_db, planned_db);
-    w.put(L::radio::slot_snr_flown_db, flown_db);
-    w.put(L::radio::slot_bits_planned, planned_bits);
-    w.put(L::radio::slot_bits_flown, r.slot_bits_flown);
+    w.view(L::radio::theta_in_rad, tr.theta_in_rad);
+    w.view(L::radio::theta_out_rad, tr.theta_out_rad);
+    w.view(L::radio::gain_in, tr.gain_in);
+    w.view(L::radio::gain_out, tr.gain_out);
+    w.view(L::radio::array_factor, tr.array_factor);
+    w.view(L::radio::hop1_gain, tr.hop1_gain);
+    w.view(L::radio::hop2_gain, tr.hop2_gain);
+    std::vector<double> planned_bits(n);
+    for (std::size_t i = 0; i < n; ++i) planned_bits[i] = plan.slot_rate_bps[i] * plan.slot_s;
+    w.copy(L::radio::slot_snr_planned_db, slot_snr_db(plan.slot_snr, plan.served_gn));
+    w.copy(L::radio::slot_snr_flown_db, slot_snr_db(r.slot_snr_flown, plan.served_gn));
+    w.copy(L::radio::slot_bits_planned, planned_bits);
+    w.view(L::radio::slot_bits_flown, r.slot_bits_flown);
     w.put(L::radio_attr::attitude_aware, i64(r.attitude_aware ? 1 : 0));
     w.put(L::radio_attr::channel, r.channel);
     w.put(L::radio_attr::phase_tracking, r.phase_tracking);
-    w.put(L::radio_attr::channel_seed, i64(r.channel_seed));
+    w.put(L::radio_attr::channel_seed, i64(static_cast<std::int64_t>(r.channel_seed)));
   }
+}
+
+void write_run_log(const std::filesystem::path& file, const RunRecord& r) {
+  H5Writer h5(file);
+  H5LogVisitor v(h5);
+  visit_run_log(r, v);
   h5.commit();
 }
 

@@ -163,6 +163,7 @@ std::string to_yaml(const Scenario& s) {
 }
 
 std::string to_yaml(const Scenario& s, const KeyOrigins& origins, bool only_given) {
+  if (origins.empty() && !only_given) return to_yaml(s);  // nothing given: the plain listing
   std::string out =
       only_given
           ? "# skyrelay scenario: only the keys the scenario file and --set gave (\"<-\" says\n"

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -187,11 +188,33 @@ struct Scenario {
   } render;
 };
 
+/// One problem of a scenario as the loader found it: where it is and what is wrong.
+struct ScenarioIssue {
+  std::string source;            ///< file name, "--set", or the source name given to load_scenario
+  int line = 0;                  ///< 1-based line in source; 0 when there is none (--set, defaults)
+  bool builtin_default = false;  ///< the key kept its built-in default (a relation failed)
+  std::string key;      ///< dotted key ("uav.mass_kg", "ground_nodes.positions_m[3]"); may be empty
+  std::string message;  ///< "expected a number > 0, got -1"
+};
+/// The line of what() for an issue: "source:line: key: message" ("source: ..." without a
+/// line, "source (built-in default): ..." for a default, no "key: " without a key).
+std::string format_issue(const ScenarioIssue& issue);
+
 /// Bad scenario input. what() names the source (file or --set), line, key and what
-/// was expected, e.g. "fig5.yaml:12: uav.mass_kg: expected a number > 0, got -1".
+/// was expected, e.g. "fig5.yaml:12: uav.mass_kg: expected a number > 0, got -1", one line
+/// per problem. Errors of the loader also carry those fields (issues()); errors raised outside
+/// it (a check of the run) have only the text.
 class ScenarioError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+  /// what() is format_issue of each issue, one per line.
+  explicit ScenarioError(std::vector<ScenarioIssue> issues);
+  /// Empty when the error was raised from text alone.
+  const std::vector<ScenarioIssue>& issues() const;
+
+ private:
+  // Shared so that copying the exception cannot throw.
+  std::shared_ptr<const std::vector<ScenarioIssue>> issues_;
 };
 
 /// Where each key that a scenario file or --set gave got its value: key -> "file:line" or
