@@ -27,7 +27,27 @@ py::array rows_view(const std::vector<Row>& v, py::ssize_t cols, py::handle owne
   return make_view(data, {static_cast<py::ssize_t>(v.size()), cols}, owner);
 }
 
+template <class T>
+py::array span_array(std::span<const T> data, const std::vector<std::uint64_t>& dims,
+                     bool in_record, py::handle owner) {
+  std::vector<py::ssize_t> shape(dims.begin(), dims.end());
+  if (in_record) return make_view(data.empty() ? nullptr : data.data(), std::move(shape), owner);
+  py::array_t<T> out(std::move(shape));
+  std::copy(data.begin(), data.end(), out.mutable_data());
+  return out;
+}
+
 }  // namespace
+
+py::array log_array(std::span<const double> data, const std::vector<std::uint64_t>& dims,
+                    bool in_record, py::handle owner) {
+  return span_array(data, dims, in_record, owner);
+}
+
+py::array log_array(std::span<const std::int32_t> data, const std::vector<std::uint64_t>& dims,
+                    bool in_record, py::handle owner) {
+  return span_array(data, dims, in_record, owner);
+}
 
 py::array view(const std::vector<double>& v, py::handle owner) {
   return make_view(v.empty() ? nullptr : v.data(), {static_cast<py::ssize_t>(v.size())}, owner);

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -27,6 +28,12 @@ py::array view(const std::vector<std::array<double, 4>>& v, py::handle owner);  
 py::array view(const Eigen::VectorXd& v, py::handle owner);
 /// A new array (computed columns such as SNR in dB). Read-only like the views.
 py::array owned(std::vector<double> v);
+/// An entry's data from cosim::RunLogVisitor, shaped `dims`: a read-only view kept alive by
+/// `owner` when the data lives in the record, else a copy.
+py::array log_array(std::span<const double> data, const std::vector<std::uint64_t>& dims,
+                    bool in_record, py::handle owner);
+py::array log_array(std::span<const std::int32_t> data, const std::vector<std::uint64_t>& dims,
+                    bool in_record, py::handle owner);
 py::array owned(const std::vector<Eigen::Vector3d>& v);  // (T, 3)
 
 // ---- errors.cpp

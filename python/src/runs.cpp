@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <memory>
 #include <optional>
 
@@ -26,159 +27,82 @@ using scenarios::Scenario;
 using PlanPtr = std::shared_ptr<planner::Plan>;
 using RecordPtr = std::shared_ptr<cosim::RunRecord>;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// The log's entries as dicts, by group: every value comes from cosim::visit_run_log, the
+// one definition of what a run log holds, so these arrays and run.h5 cannot disagree.
+class DictVisitor final : public cosim::RunLogVisitor {
+ public:
+  explicit DictVisitor(py::handle owner) : owner_(owner) {}
 
-// SNR columns in dB as the log writes them: NaN where the slot is idle.
-std::vector<double> snr_db(const std::vector<double>& snr, const std::vector<int>& served) {
-  std::vector<double> out(snr.size());
-  for (std::size_t i = 0; i < out.size(); ++i)
-    out[i] = served[i] >= 0 ? linear_to_db(snr[i]) : kNaN;
-  return out;
-}
+  struct Group {
+    py::dict arrays, attrs;
+  };
+  Group& group(const std::string& name) { return groups_[name]; }
 
-// The datasets and attributes of /plan (cosim/include/skyrelay/cosim/log.hpp), plus a few
-// fields of the summary that the log does not hold.
-py::tuple plan_columns(const planner::Plan& p, py::handle owner) {
-  py::dict a;
-  a["position_m"] = view(p.position_m, owner);
-  a["served_gn"] = view(p.served_gn, owner);
-  a["slot_power_w"] = view(p.slot_power_w, owner);
-  a["slot_rate_bps"] = view(p.slot_rate_bps, owner);
-  a["slot_speed_mps"] = view(p.slot_speed_mps, owner);
-  a["slot_relay_power_w"] = view(p.slot_relay_power_w, owner);
-  a["slot_snr_db"] = owned(snr_db(p.slot_snr, p.served_gn));
-  a["gn_bits"] = view(p.gn_bits, owner);
-  if (!p.n_sweep_slots.empty()) {
-    a["n_sweep_slots"] = view(p.n_sweep_slots, owner);
-    a["n_sweep_r_min_bits"] = view(p.n_sweep_r_min_bits, owner);
+  void dataset(const cosim::run_log::Entry& e, std::span<const double> data,
+               const std::vector<std::uint64_t>& dims, bool in_record) override {
+    const auto [g, leaf] = split(e.object);
+    group(g).arrays[py::str(leaf)] = log_array(data, dims, in_record, owner_);
   }
-  if (!p.iterations_r_min_bits.empty())
-    a["iterations_r_min_bits"] = view(p.iterations_r_min_bits, owner);
+  void dataset(const cosim::run_log::Entry& e, std::span<const std::int32_t> data,
+               const std::vector<std::uint64_t>& dims, bool in_record) override {
+    const auto [g, leaf] = split(e.object);
+    group(g).arrays[py::str(leaf)] = log_array(data, dims, in_record, owner_);
+  }
+  void attribute(const cosim::run_log::Entry& e, double v) override { put(e, py::float_(v)); }
+  void attribute(const cosim::run_log::Entry& e, std::int64_t v) override { put(e, py::int_(v)); }
+  void attribute(const cosim::run_log::Entry& e, const std::string& v) override {
+    put(e, py::str(v));
+  }
+
+ private:
+  // "/sim/time_s" -> ("sim", "time_s"); "/plan" -> ("plan", ""); "/" -> ("/", "").
+  static std::pair<std::string, std::string> split(std::string_view object) {
+    if (object == "/") return {"/", ""};
+    const std::string_view rest = object.substr(1);
+    const std::size_t slash = rest.find('/');
+    if (slash == std::string_view::npos) return {std::string(rest), ""};
+    return {std::string(rest.substr(0, slash)), std::string(rest.substr(slash + 1))};
+  }
+  void put(const cosim::run_log::Entry& e, py::object value) {
+    const auto [g, leaf] = split(e.object);
+    if (!leaf.empty()) return;  // an attribute of a dataset (GN id conventions): not a column
+    group(g).attrs[py::str(std::string(e.name))] = std::move(value);
+  }
+
+  py::handle owner_;
+  std::map<std::string, Group> groups_;
+};
+
+// /plan of the log (arrays, attributes), plus a few fields of the summary the log does not
+// hold.
+py::tuple plan_columns(const planner::Plan& p, py::handle owner) {
+  DictVisitor v(owner);
+  cosim::visit_plan_log(p, v);
+  DictVisitor::Group& g = v.group("plan");
   const planner::PlanSummary& s = p.summary;
-  py::dict m;
-  m["slots"] = static_cast<std::int64_t>(p.position_m.size());
-  m["slot_s"] = p.slot_s;
-  m["r_min_bits"] = s.r_min_bits;
-  m["energy_j"] = s.energy_j;
-  m["algorithm"] = s.algorithm;
-  m["schedule"] = s.schedule;
-  m["schedule_status"] = s.schedule_status;
-  m["schedule_bound_bits"] = s.schedule_bound_bits;
-  m["schedule_gap"] = s.schedule_gap;
-  m["termination"] = s.termination;
-  m["iterations"] = s.iterations;
-  m["min_slots"] = s.min_slots;
-  m["max_slots"] = s.max_slots;
-  m["wall_time_s"] = s.wall_time_s;
-  // Not in the log:
-  m["outage_gns"] = s.outage_gns;
-  m["init"] = s.init;
-  m["size_m"] = s.size_m;
-  m["sca_steps"] = s.sca_steps;
-  m["candidates"] = s.candidates;
-  return py::make_tuple(a, m);
+  g.attrs["outage_gns"] = s.outage_gns;
+  g.attrs["init"] = s.init;
+  g.attrs["size_m"] = s.size_m;
+  g.attrs["sca_steps"] = s.sca_steps;
+  g.attrs["candidates"] = s.candidates;
+  return py::make_tuple(g.arrays, g.attrs);
 }
 
 // /sim, /radio and /validation of the log: (sim arrays, radio arrays, validation arrays,
 // sim attrs, radio attrs, validation attrs).
 py::tuple flight_columns(const cosim::RunRecord& r, py::handle owner) {
-  const cosim::Trace& tr = r.trace;
-  const planner::Plan& plan = r.plan;
-  py::dict sim;
-  sim["time_s"] = view(tr.time_s, owner);
-  sim["position_m"] = view(tr.position_m, owner);
-  sim["velocity_mps"] = view(tr.velocity_mps, owner);
-  sim["reference_position_m"] = view(tr.reference_position_m, owner);
-  sim["power_w"] = view(tr.power_w, owner);
-  sim["energy_j"] = view(tr.energy_j, owner);
-  if (r.rigid_body) {
-    sim["attitude_wxyz"] = view(tr.attitude_wxyz, owner);
-    sim["body_rate_radps"] = view(tr.body_rate_radps, owner);
-    sim["motor_thrust_n"] = view(tr.motor_thrust_n, owner);
-    sim["motor_power_w"] = view(tr.motor_power_w, owner);
-    if (r.power_source == "bemt") {
-      sim["rotor_speed_radps"] = view(tr.rotor_speed_radps, owner);
-      sim["shaft_power_w"] = view(tr.shaft_power_w, owner);
-      sim["battery_voltage_v"] = view(tr.battery_voltage_v, owner);
-      sim["battery_current_a"] = view(tr.battery_current_a, owner);
-      sim["state_of_charge"] = view(tr.state_of_charge, owner);
-    }
-  }
-  py::dict sim_attrs;
-  sim_attrs["outcome"] = physics::to_string(r.outcome);
-  sim_attrs["outcome_time_s"] = r.outcome_time_s;
-  sim_attrs["crash_cause"] = physics::to_string(r.crash_cause);
-  sim_attrs["power_source"] = r.power_source;
-  sim_attrs["vehicle"] = r.vehicle;
-  sim_attrs["takeoff_landing_energy_j"] = r.takeoff_landing_energy_j;
-  sim_attrs["engine"] = r.engine;
-  sim_attrs["steps"] = static_cast<std::int64_t>(r.steps);
-  sim_attrs["flight_time_s"] = r.flight_time_s;
-  sim_attrs["energy_j"] = r.flown_energy_j;
-  sim_attrs["battery_j"] = r.battery_j;
-  if (r.battery_depleted_at_s >= 0) sim_attrs["battery_depleted_at_s"] = r.battery_depleted_at_s;
-
-  py::dict radio;
-  radio["served_gn"] = view(tr.served_gn, owner);
-  radio["snr_db"] = view(tr.snr_db, owner);
-  radio["rate_bps"] = view(tr.rate_bps, owner);
-  radio["relay_power_w"] = view(tr.relay_power_w, owner);
-  radio["gn_bits"] = view(r.flown_gn_bits, owner);
-  py::dict radio_attrs;
-  radio_attrs["r_min_bits"] = r.flown_r_min_bits;
-  if (r.radio_v2) {
-    radio["theta_in_rad"] = view(tr.theta_in_rad, owner);
-    radio["theta_out_rad"] = view(tr.theta_out_rad, owner);
-    radio["gain_in"] = view(tr.gain_in, owner);
-    radio["gain_out"] = view(tr.gain_out, owner);
-    radio["array_factor"] = view(tr.array_factor, owner);
-    radio["hop1_gain"] = view(tr.hop1_gain, owner);
-    radio["hop2_gain"] = view(tr.hop2_gain, owner);
-    radio["slot_snr_planned_db"] = owned(snr_db(plan.slot_snr, plan.served_gn));
-    radio["slot_snr_flown_db"] = owned(snr_db(r.slot_snr_flown, plan.served_gn));
-    std::vector<double> bits(plan.slot_rate_bps.size());
-    for (std::size_t i = 0; i < bits.size(); ++i) bits[i] = plan.slot_rate_bps[i] * plan.slot_s;
-    radio["slot_bits_planned"] = owned(std::move(bits));
-    radio["slot_bits_flown"] = view(r.slot_bits_flown, owner);
-    radio_attrs["attitude_aware"] = static_cast<std::int64_t>(r.attitude_aware ? 1 : 0);
-    radio_attrs["channel"] = r.channel;
-    radio_attrs["phase_tracking"] = r.phase_tracking;
-    radio_attrs["channel_seed"] = static_cast<std::int64_t>(r.channel_seed);  // as the log
-  }
-
-  py::dict validation;
-  validation["slot_energy_sim_j"] = view(r.slot_energy_flown_j, owner);
-  std::vector<double> model_j(plan.slot_power_w.size());
-  for (std::size_t i = 0; i < model_j.size(); ++i) model_j[i] = plan.slot_power_w[i] * plan.slot_s;
-  validation["slot_energy_model_j"] = owned(std::move(model_j));
-  py::dict validation_attrs;
-  const double model_energy_j = plan.summary.energy_j;
-  validation_attrs["energy_sim_j"] = r.flown_energy_j;
-  validation_attrs["energy_model_j"] = model_energy_j;
-  validation_attrs["rel_error"] =
-      model_energy_j > 0 ? (r.flown_energy_j - model_energy_j) / model_energy_j : 0.0;
-  validation_attrs["power_model"] = r.power_model;
-  return py::make_tuple(sim, radio, validation, sim_attrs, radio_attrs, validation_attrs);
+  DictVisitor v(owner);
+  cosim::visit_run_log(r, v);
+  return py::make_tuple(v.group("sim").arrays, v.group("radio").arrays,
+                        v.group("validation").arrays, v.group("sim").attrs, v.group("radio").attrs,
+                        v.group("validation").attrs);
 }
 
 // The root attributes and /scenario of the log: (root attrs, scenario arrays, scenario attrs).
-py::tuple layout_columns(const cosim::RunRecord& r) {
-  py::dict root;
-  root["skyrelay_version"] = std::string(cosim::version());
-  root["scenario"] = r.scenario_yaml;
-  root["seed"] = static_cast<std::int64_t>(r.seed);
-  root["payload"] = r.payload;
-  root["engine"] = r.engine;
-  py::dict arrays;
-  arrays["gn_position_m"] = owned(r.gn_world_m);
-  arrays["bs_position_m"] =
-      owned(std::vector<double>{r.bs_world_m.x(), r.bs_world_m.y(), r.bs_world_m.z()});
-  py::dict attrs;
-  attrs["area_side_m"] = r.area_side_m;
-  attrs["altitude_m"] = r.altitude_m;
-  attrs["payload"] = r.payload;
-  attrs["payload_size"] = static_cast<std::int64_t>(r.payload_size);
-  return py::make_tuple(root, arrays, attrs);
+py::tuple layout_columns(py::object self) {
+  DictVisitor v(self);
+  cosim::visit_run_log(self.cast<const cosim::RunRecord&>(), v);
+  return py::make_tuple(v.group("/").attrs, v.group("scenario").arrays, v.group("scenario").attrs);
 }
 
 std::vector<std::string> override_list(const std::vector<std::string>& overrides) {
