@@ -1,11 +1,14 @@
-// skyrelay render RUN.h5 --out DIR: frames, video or a still of a logged flight.
+// skyrelay render RUN.h5 --out DIR: video, frames or a still of a logged flight.
 
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "render_job.hpp"
+#include "skyrelay/render/geometry.hpp"
 
 namespace skyrelay::app {
 
@@ -13,19 +16,31 @@ Command add_render_command(CLI::App& app) {
   struct Opts {
     RenderJob job;
     std::string size = "1280x720";
+    std::string extent{render::name_of(render::kTopExtentNames, render::TopExtent::flight)};
     double from_s = 0, to_s = 0, still_s = 0;
   };
   auto o = std::make_shared<Opts>();
+  // The choices from render's name tables.
+  const auto names = [](const auto& table) {
+    std::vector<std::string> out;
+    for (const auto& entry : table) out.emplace_back(entry.first);
+    return out;
+  };
   CLI::App* sub = app.add_subcommand(
       "render",
-      "Render a run log offscreen: DIR/frames/frame_NNNNNN.png and DIR/flight.mp4, or one still "
-      "(DIR/still_<camera>_<T>s.png); see docs/RENDER.md");
+      "Render a run log offscreen: DIR/flight.mp4 (--frames keeps DIR/frames/frame_NNNNNN.png "
+      "too), or one still (DIR/still_<camera>_<T>s.png); see docs/RENDER.md");
   sub->add_option("RUN_H5", o->job.log, "Run log written by skyrelay run")
       ->required()
       ->check(CLI::ExistingFile);
   sub->add_option("--out", o->job.out_dir, "Output folder")->required()->check(non_empty_folder());
   sub->add_option("--camera", o->job.camera, "chase (behind the UAV), top (map) or orbit")
-      ->check(CLI::IsMember({"chase", "top", "orbit"}))
+      ->check(CLI::IsMember(names(render::kCameraNames)))
+      ->capture_default_str();
+  sub->add_option("--extent", o->extent,
+                  "What the top camera shows: flight (its path, the GNs it serves and the BS) "
+                  "or full (the whole area)")
+      ->check(CLI::IsMember(names(render::kTopExtentNames)))
       ->capture_default_str();
   sub->add_option("--size", o->size, "Frame size WxH in pixels")->capture_default_str();
   sub->add_option("--fps", o->job.fps, "Video frames per second")
@@ -44,6 +59,9 @@ Command add_render_command(CLI::App& app) {
   sub->add_option("--msaa", o->job.msaa_samples, "Anti-aliasing samples: 4, or 1 for speed")
       ->check(CLI::IsMember({1, 4}))
       ->capture_default_str();
+  sub->add_flag("--frames", o->job.keep_frames,
+                "Keep the PNG frames (DIR/frames) beside the video (without a video they are "
+                "always written)");
   sub->add_flag("-q,--quiet", o->job.quiet, "Print nothing on success");
   return {sub, [o, from, to, still] {
             if (!render_available()) return run_render_job(o->job, std::cerr);
@@ -56,6 +74,7 @@ Command add_render_command(CLI::App& app) {
               return 2;
             }
             RenderJob job = o->job;
+            job.extent = *render::value_of(render::kTopExtentNames, o->extent);  // checked above
             job.width_px = w;
             job.height_px = h;
             if (*from) job.from_s = o->from_s;

@@ -1,15 +1,19 @@
 #include "render_job.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <mutex>
 #include <optional>
+#include <system_error>
 #include <thread>
 #include <utility>
+#include <vector>
 
 #include "commands.hpp"
 #include "skyrelay/cosim/h5.hpp"
@@ -117,6 +121,62 @@ std::string still_name(const std::string& camera, double t_s) {
   return buf;
 }
 
+namespace fs = std::filesystem;
+
+/// A fresh private folder inside the output folder (mkdtemp: a new name, mode 0700), where
+/// every output is written before it is renamed into place. Nothing else can be in it, so
+/// no planted symlink is followed there; rename() replaces whatever has the final name (a
+/// symlink included) without following it. Removed with what is left in it.
+class Staging {
+ public:
+  explicit Staging(const fs::path& out_dir) {
+    std::string t = (out_dir / ".skyrelay-render-XXXXXX").string();
+    if (::mkdtemp(t.data()) == nullptr) {
+      throw fs::filesystem_error("cannot create a temporary folder", fs::path(t),
+                                 std::error_code(errno, std::generic_category()));
+    }
+    dir_ = t;
+  }
+  ~Staging() {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);  // best effort: never throws from here
+  }
+  Staging(const Staging&) = delete;
+  Staging& operator=(const Staging&) = delete;
+  const fs::path& dir() const { return dir_; }
+
+  /// Moves `from` (in the staging folder) to `to`, replacing a file or symlink there.
+  static void publish_file(const fs::path& from, const fs::path& to) { fs::rename(from, to); }
+
+  /// Moves the folder of frames `from` to `to`. A real folder there keeps its other files:
+  /// its old frame_*.png go and the new frames are renamed into it one by one. Anything
+  /// else with that name (a symlink, a file) is moved into the staging folder, so it goes
+  /// with it, and the new folder takes its place.
+  void publish_frames(const fs::path& from, const fs::path& to) const {
+    const fs::file_status st = fs::symlink_status(to);
+    if (fs::is_directory(st)) {
+      std::vector<fs::path> old;
+      for (const auto& e : fs::directory_iterator(to)) {
+        if (is_frame(e.path()) && !fs::is_directory(e.symlink_status())) old.push_back(e.path());
+      }
+      for (const fs::path& p : old) fs::remove(p);  // a symlink goes, not what it points to
+      std::vector<fs::path> fresh;
+      for (const auto& e : fs::directory_iterator(from)) fresh.push_back(e.path());
+      for (const fs::path& p : fresh) fs::rename(p, to / p.filename());
+      return;
+    }
+    if (fs::exists(st)) fs::rename(to, dir_ / "replaced");
+    fs::rename(from, to);
+  }
+
+  static bool is_frame(const fs::path& p) {
+    return p.filename().string().rfind("frame_", 0) == 0 && p.extension() == ".png";
+  }
+
+ private:
+  fs::path dir_;
+};
+
 }  // namespace
 
 bool render_available() {
@@ -124,6 +184,7 @@ bool render_available() {
 }
 
 int run_render_job(const RenderJob& job, std::ostream& log) {
+  // Everything is checked before anything is written.
   const auto camera = render::parse_camera(job.camera);
   if (!camera) {
     log << "skyrelay: error: --camera: expected chase, top or orbit, got " << job.camera << "\n";
@@ -144,68 +205,69 @@ int run_render_job(const RenderJob& job, std::ostream& log) {
     throw BadInput(e.what());  // the file named is not a log this skyrelay can draw
   }
   const cosim::Replay& replay = *loaded;
-  render::RenderOptions ro;
-  ro.width_px = job.width_px;
-  ro.height_px = job.height_px;
-  ro.camera = *camera;
-  ro.msaa_samples = job.msaa_samples;
-  ro.orbit_period_s = 20.0 * job.speed;  // one turn per 20 s of video
-  cosim::SceneOptions so;
-  so.rotor_rev_per_s = 2.2 / job.speed;  // about 2 turns per video second: visible, no aliasing
-  std::filesystem::create_directories(job.out_dir);
-
-  if (job.still_s) {
-    if (*job.still_s < replay.start_s() || *job.still_s > replay.end_s()) {
-      log << "skyrelay: error: --still " << *job.still_s << " is outside the flight ["
-          << replay.start_s() << ", " << replay.end_s() << "] s\n";
-      return 2;
-    }
-    render::Renderer renderer(ro);
-    const auto path = job.out_dir / still_name(job.camera, *job.still_s);
-    render::write_png(path.string(), renderer.render(replay.scene_at(*job.still_s, so)));
-    if (!job.quiet) log << "skyrelay: wrote " << path.string() << "\n";
-    return 0;
+  if (job.still_s && (*job.still_s < replay.start_s() || *job.still_s > replay.end_s())) {
+    log << "skyrelay: error: --still " << *job.still_s << " is outside the flight ["
+        << replay.start_s() << ", " << replay.end_s() << "] s\n";
+    return 2;
   }
-
   const double from = std::max(job.from_s.value_or(replay.start_s()), replay.start_s());
   const double to = std::min(job.to_s.value_or(replay.end_s()), replay.end_s());
-  if (!(to >= from)) {
+  if (!job.still_s && !(to >= from)) {
     log << "skyrelay: error: empty time window [" << from << ", " << to << "] s (flight "
         << replay.start_s() << " to " << replay.end_s() << " s)\n";
     return 2;
   }
+  render::RenderOptions ro;
+  ro.width_px = job.width_px;
+  ro.height_px = job.height_px;
+  ro.camera = *camera;
+  ro.top_extent = job.extent;
+  ro.msaa_samples = job.msaa_samples;
+  ro.orbit_period_s = 20.0 * job.speed;  // one turn per 20 s of video
+  cosim::SceneOptions so;
+  so.rotor_rev_per_s = 2.2 / job.speed;  // about 2 turns per video second: visible, no aliasing
+  render::Renderer renderer(ro);         // font or context trouble shows before any file
+
+  fs::create_directories(job.out_dir);
+  const Staging staging(job.out_dir);
+
+  if (job.still_s) {
+    const auto tmp = staging.dir() / "still.png";
+    render::write_png(tmp.string(), renderer.render(replay.scene_at(*job.still_s, so)));
+    const auto path = job.out_dir / still_name(job.camera, *job.still_s);
+    Staging::publish_file(tmp, path);
+    if (!job.quiet) log << "skyrelay: wrote " << path.string() << "\n";
+    return 0;
+  }
+
   const double step_s = job.speed / job.fps;  // flight time per frame
   const long frames = static_cast<long>(std::floor((to - from) / step_s + 1e-9)) + 1;
-
-  const auto frames_dir = job.out_dir / "frames";
-  std::filesystem::create_directories(frames_dir);
-  for (const auto& e : std::filesystem::directory_iterator(frames_dir)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("frame_", 0) == 0 && e.path().extension() == ".png") {
-      std::filesystem::remove(e.path());
-    }
-  }
   std::unique_ptr<render::VideoEncoder> video;
   const auto video_path = job.out_dir / "flight.mp4";
+  const auto video_tmp = staging.dir() / "flight.mp4";
   if (job.video == "mp4") {
     const std::string ffmpeg = render::VideoEncoder::find_ffmpeg();
     if (ffmpeg.empty()) {
       log << "skyrelay: note: ffmpeg not found on PATH: writing PNG frames only, no "
           << video_path.filename().string() << "\n";
     } else {
-      video = std::make_unique<render::VideoEncoder>(ffmpeg, video_path.string(), job.width_px,
+      video = std::make_unique<render::VideoEncoder>(ffmpeg, video_tmp.string(), job.width_px,
                                                      job.height_px, job.fps);
     }
   }
+  // Without a video the frames are the output, so they are kept.
+  const bool keep_frames = job.keep_frames || !video;
+  const auto frames_dir = job.out_dir / "frames";
+  const auto frames_tmp = staging.dir() / "frames";
+  if (keep_frames) fs::create_directory(frames_tmp);
   if (!job.quiet) {
     log << "skyrelay: rendering " << frames << " frames (" << job.camera << ", " << job.width_px
         << "x" << job.height_px << ", t " << from << " to " << to << " s at " << job.speed
         << "x) -> " << job.out_dir.string() << "\n";
   }
-  render::Renderer renderer(ro);
   const auto t0 = std::chrono::steady_clock::now();
   {
-    FrameSink sink(frames_dir, video.get());
+    FrameSink sink(keep_frames ? frames_tmp : fs::path(), video.get());
     long next_report = frames / 10;
     for (long i = 0; i < frames; ++i) {
       const double t = std::min(from + static_cast<double>(i) * step_s, to);
@@ -220,13 +282,19 @@ int run_render_job(const RenderJob& job, std::ostream& log) {
   if (video) video->finish();
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Complete: into place.
+  if (video) Staging::publish_file(video_tmp, video_path);
+  if (keep_frames) staging.publish_frames(frames_tmp, frames_dir);
   if (!job.quiet) {
-    log << "skyrelay: wrote " << frames << " frames to " << frames_dir.string();
-    if (video) log << " and " << video_path.string();
-    char buf[64];
-    std::snprintf(buf, sizeof buf, " in %.1f s (%.1f frames/s)\n", wall_s,
-                  static_cast<double>(frames) / std::max(wall_s, 1e-9));
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "skyrelay: rendered %ld frames in %.1f s (%.1f frames/s)\n",
+                  frames, wall_s, static_cast<double>(frames) / std::max(wall_s, 1e-9));
     log << buf;
+    if (video) log << "skyrelay: wrote " << video_path.string() << "\n";
+    if (keep_frames) {
+      log << "skyrelay: wrote " << frames_dir.string() << "/ (" << frames
+          << " PNG frames, frame_000000.png ...)\n";
+    }
   }
   return 0;
 }

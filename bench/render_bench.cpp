@@ -1,7 +1,18 @@
-// Frames per second of the offscreen renderer at 1280x720 (chase camera) on a real run's
-// scenes: rendering only, with PNG writing, and with H.264 encoding through ffmpeg; and the
-// CPU geometry build alone. items_per_second = frames per second (real time: llvmpipe
-// renders on its own threads). Figures and machine load: docs/PERFORMANCE.md, Rendering.
+// Frames per second of the offscreen renderer at 1280x720 on a real run's scenes: rendering
+// only, with PNG writing, and with H.264 encoding through ffmpeg; and the CPU geometry build
+// alone. items_per_second = frames per second (real time: llvmpipe renders on its own
+// threads). Figures and machine load: docs/PERFORMANCE.md, Rendering.
+//
+// BM_Render/0/4 (chase camera, 4x MSAA, rendering alone), 2-core VM (AMD EPYC, llvmpipe on
+// 2 threads), Release; the previous renderer and this one run alternately, 1-minute load
+// average given (1.2-1.7 is the benchmark itself):
+//   before (ground and sky multisampled, full resolve): 20.4-21.3 ms, 47-49 frames/s, load
+//          1.2-1.5; 21-32 ms at load 2.5 (another build running)
+//   after  (objects alone multisampled, cleared and resolved in the tiles they reach; panel
+//          beside the view): 8.6-9.4 ms, 106-117 frames/s, load 1.2-1.5; 12.5-14.8 ms,
+//          68-80 frames/s at load 2.5. With the panel hidden (3D view over the whole frame)
+//          about 10 ms, 100 frames/s.
+//   CPU per frame with llvmpipe on the calling thread (LP_NUM_THREADS=0): 30-41 -> 12-16 ms.
 
 #include <benchmark/benchmark.h>
 #include <unistd.h>
@@ -116,14 +127,18 @@ void BM_DynamicGeometry(benchmark::State& state) {
   state.counters["mesh_vertices"] = static_cast<double>(vertices);
 }
 
-// Args: camera (0 chase, 1 top, 2 orbit), MSAA samples.
+// Args: camera (0 chase, 1 top, 2 orbit), MSAA samples. Time is wall time per frame; CPU is
+// the CPU time of the whole process per frame (llvmpipe's threads included), the figure that
+// other work on the machine changes least.
 BENCHMARK(BM_Render)
     ->Args({0, 4})
     ->Args({0, 1})
     ->Args({1, 4})
+    ->Args({2, 4})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(3.0)
-    ->UseRealTime();
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
 BENCHMARK(BM_DynamicGeometry)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RenderPng)->Args({0, 4})->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
 BENCHMARK(BM_RenderEncode)

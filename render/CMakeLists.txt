@@ -1,10 +1,11 @@
 # Offscreen rendering. Two targets:
-#   skyrelay::render_scene  the Scene struct (pure data), its colour scales and the frame's
-#                           geometry built on the CPU; always built, so cosim can describe
-#                           frames and tests can check geometry without any GL around.
+#   skyrelay::render_scene  the Scene struct (pure data), its colour scales, the frame's
+#                           geometry built on the CPU and label placement; always built, so
+#                           cosim can describe frames and tests can check geometry and
+#                           labels without any GL around.
 #   skyrelay::render_gl     the OSMesa renderer, PNG and ffmpeg video; only when OSMesa,
 #                           FreeType and libpng are found. Consumers test if(TARGET ...).
-add_library(skyrelay_render_scene src/scene.cpp src/geometry.cpp)
+add_library(skyrelay_render_scene src/scene.cpp src/geometry.cpp src/labels.cpp)
 add_library(skyrelay::render_scene ALIAS skyrelay_render_scene)
 target_include_directories(skyrelay_render_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(skyrelay_render_scene PRIVATE Eigen3::Eigen skyrelay::warnings)

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 #include "colour.hpp"
 
@@ -267,7 +268,7 @@ void build_tower(Mesh& m, const Vector3d& bs, double side) {
     const double z0 = hgt * i / bands, z1 = hgt * (i + 1) / bands;
     const double r0 = w0 + (w1 - w0) * z0 / hgt, r1 = w0 + (w1 - w0) * z1 / hgt;
     const Rgba c = i % 2 == 0 ? Rgba{0.85f, 0.18f, 0.15f, 1} : Rgba{0.95f, 0.95f, 0.95f, 1};
-    m.cylinder(base + Vector3d(0, 0, z0), {0, 0, z1 - z0}, r0, r1, 4, c, false);
+    m.cylinder(base + Vector3d(0, 0, z0), {0, 0, z1 - z0}, r0, r1, 4, c);  // capped: closed
   }
   // Antenna sectors around the top.
   for (int k = 0; k < 3; ++k) {
@@ -286,20 +287,79 @@ double side_of(double area_side_m) {
 
 }  // namespace
 
-GeometryView geometry_view(const Scene& sc, CameraKind camera) {
+GroundRect top_view_extent(const Scene& sc, TopExtent extent) {
+  const double side = side_of(sc.area_side_m);
+  if (extent == TopExtent::full) {
+    const double h = 0.54 * side;
+    return {-h, -h, h, h};
+  }
+  GroundRect r{INFINITY, INFINITY, -INFINITY, -INFINITY};
+  auto add = [&r](double x, double y) {
+    if (!std::isfinite(x) || !std::isfinite(y)) return;
+    r.x0_m = std::min(r.x0_m, x);
+    r.y0_m = std::min(r.y0_m, y);
+    r.x1_m = std::max(r.x1_m, x);
+    r.y1_m = std::max(r.y1_m, y);
+  };
+  auto grown = [side](GroundRect b) {
+    // At least a fifth of the area across, so that a hover over one spot still shows its
+    // neighbourhood; then the margin, which also keeps markers at the edge whole.
+    const double min_span = 0.2 * side;
+    for (auto [lo, hi] : {std::pair{&b.x0_m, &b.x1_m}, std::pair{&b.y0_m, &b.y1_m}}) {
+      if (*hi - *lo < min_span) {
+        const double c = 0.5 * (*lo + *hi);
+        *lo = c - 0.5 * min_span;
+        *hi = c + 0.5 * min_span;
+      }
+    }
+    const double margin = 0.12 * std::max(b.width_m(), b.height_m());
+    return GroundRect{b.x0_m - margin, b.y0_m - margin, b.x1_m + margin, b.y1_m + margin};
+  };
+  add(sc.bs_position_m.x, sc.bs_position_m.y);
+  for (const Vec3& p : sc.planned_path_m) add(p.x, p.y);
+  for (const GroundNode& g : sc.gns) {
+    if (g.target_bits > 0) add(g.position_m.x, g.position_m.y);
+  }
+  if (!(r.x0_m <= r.x1_m && r.y0_m <= r.y1_m)) return top_view_extent(sc, TopExtent::full);
+  GroundRect box = grown(r);
+  bool inside = true;
+  auto within = [&box](const Vec3& p) {
+    return !(std::isfinite(p.x) && std::isfinite(p.y)) ||
+           (p.x >= box.x0_m && p.x <= box.x1_m && p.y >= box.y0_m && p.y <= box.y1_m);
+  };
+  for (const Vec3& p : sc.flown_path_m) inside = inside && within(p);
+  inside = inside && within(sc.uav.position_m);
+  if (!inside) {
+    for (const Vec3& p : sc.flown_path_m) add(p.x, p.y);
+    add(sc.uav.position_m.x, sc.uav.position_m.y);
+    box = grown(r);
+  }
+  return box;
+}
+
+bool operator==(const GeometryView& a, const GeometryView& b) {
+  return a.perspective == b.perspective && a.uav_scale == b.uav_scale &&
+         a.marker_span_m == b.marker_span_m;
+}
+
+GeometryView geometry_view(const Scene& sc, CameraKind camera, TopExtent extent) {
   const double side = side_of(sc.area_side_m);
   const double d = std::max(sc.uav.frame_diagonal_m, 0.1);
   GeometryView v;
+  v.marker_span_m = side;
   switch (camera) {
     case CameraKind::chase:
       break;
     case CameraKind::orbit:
       v.uav_scale = std::max(1.0, side / 28.0 / d);
       break;
-    case CameraKind::top:
+    case CameraKind::top: {
+      const GroundRect r = top_view_extent(sc, extent);
       v.perspective = false;
-      v.uav_scale = std::max(1.0, side / 13.0 / d);
+      v.marker_span_m = std::max(r.width_m(), r.height_m()) / 1.08;
+      v.uav_scale = std::max(1.0, v.marker_span_m / 13.0 / d);
       break;
+    }
   }
   return v;
 }
@@ -340,21 +400,22 @@ StaticGeometry build_static_geometry(const StaticWorld& world, const GeometryVie
                   {{-g, -g, 0}, {}, {}}, {{g, g, 0}, {}, {}},  {{-g, g, 0}, {}, {}}};
   }
   Mesh opaque{out.opaque};
-  const double gn_r = side * 0.011;
-  const double pole_h = side * 0.022;
+  const double mark = std::max(view.marker_span_m, 1.0);  // marker sizes and z offsets
+  const double gn_r = mark * 0.011;
+  const double pole_h = mark * 0.022;
   for (const Vec3& gp : world.gn_positions_m) {
     const Vector3d p(gp.x, gp.y, 0.0);
     // The dark track under each GN's share-of-bits arc.
-    opaque.ring(p + Vector3d(0, 0, side * 4e-4), gn_r * 1.25, gn_r * 1.75, 0, 2 * kPi,
+    opaque.ring(p + Vector3d(0, 0, mark * 4e-4), gn_r * 1.25, gn_r * 1.75, 0, 2 * kPi,
                 {0.18f, 0.20f, 0.24f, 1});
     if (view.perspective) {
       opaque.cylinder(p, {0, 0, pole_h}, gn_r * 0.12, gn_r * 0.12, 6, {0.35f, 0.36f, 0.40f, 1});
     }
   }
   const Vector3d bs = v3(world.bs_position_m);
-  opaque.ring(Vector3d(bs.x(), bs.y(), side * 3e-4), 0, side * 0.016, 0, 2 * kPi,
+  opaque.ring(Vector3d(bs.x(), bs.y(), mark * 3e-4), 0, mark * 0.016, 0, 2 * kPi,
               {0.45f, 0.30f, 0.70f, 1});
-  build_tower(opaque, bs, side);
+  build_tower(opaque, bs, mark);
   std::vector<Vector3d> pts;
   for (const Vec3& p : world.planned_path_m) pts.push_back(v3(p));
   Lines planned{out.planned};
@@ -366,26 +427,26 @@ DynamicGeometry build_dynamic_geometry(const Scene& sc, const GeometryView& view
   DynamicGeometry out;
   Mesh discs{out.gn_discs}, opaque{out.opaque}, translucent{out.translucent};
   Lines flown{out.flown}, link{out.link}, drop{out.drop};
-  const double side = side_of(sc.area_side_m);
+  const double mark = std::max(view.marker_span_m, 1.0);  // marker sizes and z offsets
   const Vector3d uav = v3(sc.uav.position_m);
-  const double gn_r = side * 0.011;
-  const double pole_h = side * 0.022;
+  const double gn_r = mark * 0.011;
+  const double pole_h = mark * 0.022;
   for (const GroundNode& g : sc.gns) {
     const Vector3d p(g.position_m.x, g.position_m.y, 0.0);
     const Rgba c = rgba(gn_state_colour(g.state));
-    discs.ring(p + Vector3d(0, 0, side * 7e-4), 0.0, gn_r, 0, 2 * kPi, c);  // above any ring
+    discs.ring(p + Vector3d(0, 0, mark * 7e-4), 0.0, gn_r, 0, 2 * kPi, c);  // above any ring
     // Share of its bits delivered: a gold arc clockwise from north, over the static track.
     const double share =
         g.target_bits > 0 ? std::clamp(g.delivered_bits / g.target_bits, 0.0, 1.0) : 0.0;
-    const Vector3d rc = p + Vector3d(0, 0, side * 4e-4);
+    const Vector3d rc = p + Vector3d(0, 0, mark * 4e-4);
     if (share > 0) {
-      opaque.ring(rc + Vector3d(0, 0, side * 1e-4), gn_r * 1.25, gn_r * 1.75,
+      opaque.ring(rc + Vector3d(0, 0, mark * 1e-4), gn_r * 1.25, gn_r * 1.75,
                   kPi / 2 - 2 * kPi * share, kPi / 2, {1.0f, 0.78f, 0.10f, 1});
     }
     if (view.perspective) opaque.sphere(p + Vector3d(0, 0, pole_h), gn_r * 0.45, c);
     if (g.state != GnState::waiting) {
       // Halo so the served GN pops out from the rest.
-      translucent.ring(p + Vector3d(0, 0, side * 6e-4), gn_r * 1.9, gn_r * 2.6, 0, 2 * kPi,
+      translucent.ring(p + Vector3d(0, 0, mark * 6e-4), gn_r * 1.9, gn_r * 2.6, 0, 2 * kPi,
                        {c.r, c.g, c.b, 0.55f}, false);
     }
   }
@@ -400,8 +461,8 @@ DynamicGeometry build_dynamic_geometry(const Scene& sc, const GeometryView& view
                      {1.0f, 0.95f, 0.7f, 0.35f}, false);
   } else {
     // Shadow under the UAV and a dashed drop line: where it is over the ground.
-    translucent.ring(Vector3d(uav.x(), uav.y(), side * 5e-4), 0,
-                     std::max(sc.uav.frame_diagonal_m * view.uav_scale * 0.6, side * 0.006), 0,
+    translucent.ring(Vector3d(uav.x(), uav.y(), mark * 5e-4), 0,
+                     std::max(sc.uav.frame_diagonal_m * view.uav_scale * 0.6, mark * 0.006), 0,
                      2 * kPi, {0.05f, 0.05f, 0.08f, 0.45f}, false);
     drop.segment(Vector3d(uav.x(), uav.y(), 0.0), uav, {0.15f, 0.15f, 0.2f, 0.9f},
                  {0.15f, 0.15f, 0.2f, 0.9f}, 0.0, uav.z());
@@ -411,7 +472,7 @@ DynamicGeometry build_dynamic_geometry(const Scene& sc, const GeometryView& view
   if (pts.size() > 1) flown.polyline(pts, {0.30f, 0.15f, 0.85f, 1.0f});
   if (sc.link.active && sc.link.gn >= 0 && static_cast<std::size_t>(sc.link.gn) < sc.gns.size()) {
     const Vec3& gp = sc.gns[static_cast<std::size_t>(sc.link.gn)].position_m;
-    Vector3d g(gp.x, gp.y, view.perspective ? pole_h : side * 1e-3);
+    Vector3d g(gp.x, gp.y, view.perspective ? pole_h : mark * 1e-3);
     if (!view.perspective) {
       // Start at the ring's edge so the GN's own colour stays visible.
       const Vector3d d = Vector3d(uav.x() - gp.x, uav.y() - gp.y, 0.0);
@@ -422,6 +483,195 @@ DynamicGeometry build_dynamic_geometry(const Scene& sc, const GeometryView& view
     const double l1 = (uav - g).norm();
     link.segment(g, uav, c, c, 0.0, l1);
     link.segment(uav, bs, c, c, l1, l1 + (bs - uav).norm());
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- screen tiles
+
+namespace {
+
+/// Clip coordinates (x, y, z, w) of a world point.
+struct Clip {
+  double x, y, z, w;
+};
+Clip to_clip(const ClipMatrix& m, const float p[3]) {
+  auto row = [&](int r) {
+    const auto i = static_cast<std::size_t>(r);
+    return double(m[i]) * p[0] + double(m[4 + i]) * p[1] + double(m[8 + i]) * p[2] +
+           double(m[12 + i]);
+  };
+  return {row(0), row(1), row(2), row(3)};
+}
+/// Signed distance to the near plane in clip space (GL keeps z >= -w).
+double near_side(const Clip& c) {
+  return c.z + c.w;
+}
+Clip mix(const Clip& a, const Clip& b, double t) {
+  return {a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t, a.z + (b.z - a.z) * t,
+          a.w + (b.w - a.w) * t};
+}
+
+}  // namespace
+
+TileCover::TileCover(int width_px, int height_px, int tile_px)
+    : width_px_(width_px),
+      height_px_(height_px),
+      tile_px_(tile_px),
+      vw_(double(width_px)),
+      vh_(double(height_px)) {
+  if (width_px <= 0 || height_px <= 0 || tile_px <= 0) {
+    throw std::invalid_argument("TileCover: sizes must be positive");
+  }
+  cols_ = (width_px + tile_px - 1) / tile_px;
+  rows_ = (height_px + tile_px - 1) / tile_px;
+  covered_.assign(static_cast<std::size_t>(cols_) * static_cast<std::size_t>(rows_), 0);
+}
+
+void TileCover::set_viewport(int x_px, int y_px, int width_px, int height_px) {
+  vx_ = x_px;
+  vy_ = y_px;
+  vw_ = width_px;
+  vh_ = height_px;
+}
+
+void TileCover::add_all() {
+  std::fill(covered_.begin(), covered_.end(), 1);
+}
+
+void TileCover::add_rect(double x0, double y0, double x1, double y1) {
+  if (!(std::isfinite(x0) && std::isfinite(y0) && std::isfinite(x1) && std::isfinite(y1))) {
+    add_all();  // cannot tell where: cover everything
+    return;
+  }
+  if (x1 < 0 || y1 < 0 || x0 >= width_px_ || y0 >= height_px_ || x1 < x0 || y1 < y0) return;
+  const auto tile = [this](double v, int n) {
+    return std::clamp(static_cast<int>(std::floor(v / tile_px_)), 0, n - 1);
+  };
+  const int c0 = tile(x0, cols_), c1 = tile(x1, cols_);
+  const int r0 = tile(y0, rows_), r1 = tile(y1, rows_);
+  for (int r = r0; r <= r1; ++r) {
+    for (int c = c0; c <= c1; ++c) {
+      covered_[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols_) +
+               static_cast<std::size_t>(c)] = 1;
+    }
+  }
+}
+
+void TileCover::add_triangles(const ClipMatrix& vp, const std::vector<MeshVertex>& v,
+                              std::size_t first, std::size_t count) {
+  const double hw = 0.5 * vw_, hh = 0.5 * vh_;
+  const std::size_t end = std::min(v.size(), first + count);
+  for (std::size_t i = first; i + 3 <= end; i += 3) {
+    // Clip the triangle to the near plane (Sutherland-Hodgman, one plane: at most 4 corners).
+    const Clip in[3] = {to_clip(vp, v[i].p), to_clip(vp, v[i + 1].p), to_clip(vp, v[i + 2].p)};
+    Clip out[4];
+    int n = 0;
+    for (int k = 0; k < 3; ++k) {
+      const Clip& a = in[k];
+      const Clip& b = in[(k + 1) % 3];
+      const double da = near_side(a), db = near_side(b);
+      if (da >= 0) out[n++] = a;
+      if ((da >= 0) != (db >= 0)) out[n++] = mix(a, b, da / (da - db));
+    }
+    if (n == 0) continue;
+    double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
+    for (int k = 0; k < n; ++k) {
+      // On the near plane w is the near distance (perspective) or 1 (orthographic): > 0.
+      const double w = out[k].w;
+      if (!(w > 0)) {  // NaN, or a degenerate matrix
+        add_all();
+        return;
+      }
+      const double x = vx_ + (out[k].x / w + 1.0) * hw, y = vy_ + (out[k].y / w + 1.0) * hh;
+      if (!std::isfinite(x) || !std::isfinite(y)) {
+        add_all();
+        return;
+      }
+      x0 = std::min(x0, x);
+      x1 = std::max(x1, x);
+      y0 = std::min(y0, y);
+      y1 = std::max(y1, y);
+    }
+    // A pixel is drawn when one of its samples is inside: the samples lie in the pixel.
+    add_rect(x0 - 1.0, y0 - 1.0, x1 + 1.0, y1 + 1.0);
+  }
+}
+
+void TileCover::add_segments(const ClipMatrix& vp, const std::vector<LineVertex>& v,
+                             std::size_t first, std::size_t count, double reach_px) {
+  const double hw = 0.5 * vw_, hh = 0.5 * vh_;
+  const double pad = std::max(reach_px, 0.0) + 1.0;
+  const std::size_t end = std::min(v.size(), first + count);
+  for (std::size_t i = first; i + 2 <= end; i += 2) {
+    Clip a = to_clip(vp, v[i].p), b = to_clip(vp, v[i + 1].p);
+    const double da = near_side(a), db = near_side(b);
+    if (da < 0 && db < 0) continue;
+    if (da < 0) a = mix(a, b, da / (da - db));
+    if (db < 0) b = mix(b, a, db / (db - da));
+    if (!(a.w > 0) || !(b.w > 0)) {
+      add_all();
+      return;
+    }
+    const double ax = vx_ + (a.x / a.w + 1.0) * hw, ay = vy_ + (a.y / a.w + 1.0) * hh;
+    const double bx = vx_ + (b.x / b.w + 1.0) * hw, by = vy_ + (b.y / b.w + 1.0) * hh;
+    if (!(std::isfinite(ax) && std::isfinite(ay) && std::isfinite(bx) && std::isfinite(by))) {
+      add_all();
+      return;
+    }
+    // Cut the projected segment to the frame grown by the pad (Liang-Barsky), then mark it
+    // piece by piece, each no longer than a tile: a long diagonal covers a band of tiles, not
+    // its whole bounding box.
+    double t0 = 0.0, t1 = 1.0;
+    const double dx = bx - ax, dy = by - ay;
+    const double lo_x = -pad, hi_x = width_px_ + pad, lo_y = -pad, hi_y = height_px_ + pad;
+    bool visible = true;
+    for (const auto& [p, q] : {std::pair{-dx, ax - lo_x}, std::pair{dx, hi_x - ax},
+                               std::pair{-dy, ay - lo_y}, std::pair{dy, hi_y - ay}}) {
+      if (p == 0) {
+        if (q < 0) visible = false;
+        continue;
+      }
+      const double r = q / p;
+      if (p < 0) {
+        t0 = std::max(t0, r);
+      } else {
+        t1 = std::min(t1, r);
+      }
+    }
+    if (!visible || t0 > t1) continue;
+    const double cx0 = ax + dx * t0, cy0 = ay + dy * t0;
+    const double cx1 = ax + dx * t1, cy1 = ay + dy * t1;
+    const double len = std::hypot(cx1 - cx0, cy1 - cy0);
+    const int pieces = std::max(1, static_cast<int>(std::ceil(len / tile_px_)));
+    for (int k = 0; k < pieces; ++k) {
+      const double s0 = static_cast<double>(k) / pieces, s1 = static_cast<double>(k + 1) / pieces;
+      const double px0 = cx0 + (cx1 - cx0) * s0, py0 = cy0 + (cy1 - cy0) * s0;
+      const double px1 = cx0 + (cx1 - cx0) * s1, py1 = cy0 + (cy1 - cy0) * s1;
+      add_rect(std::min(px0, px1) - pad, std::min(py0, py1) - pad, std::max(px0, px1) + pad,
+               std::max(py0, py1) + pad);
+    }
+  }
+}
+
+std::size_t TileCover::covered_count() const {
+  return static_cast<std::size_t>(std::count(covered_.begin(), covered_.end(), 1));
+}
+
+std::vector<TileCover::Rect> TileCover::rects() const {
+  std::vector<Rect> out;
+  for (int r = 0; r < rows_; ++r) {
+    for (int c = 0; c < cols_;) {
+      if (!covered(c, r)) {
+        ++c;
+        continue;
+      }
+      int e = c;
+      while (e < cols_ && covered(e, r)) ++e;
+      out.push_back({c * tile_px_, r * tile_px_, std::min(e * tile_px_, width_px_),
+                     std::min((r + 1) * tile_px_, height_px_)});
+      c = e;
+    }
   }
   return out;
 }

@@ -5,12 +5,16 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "skyrelay/cosim/h5.hpp"
 
@@ -135,6 +139,175 @@ TEST(Cli, MissingFileExitsTwo) {
   const Result r = sh("run /no/such/scenario.yaml");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("scenario.yaml"), std::string::npos) << r.out;
+}
+
+// ---------------------------------------------------------------- skyrelay render
+
+/// `skyrelay render ARGS`. Mesa and LLVM keep a few allocations until exit; under the asan
+/// preset LeakSanitizer would fail the process for them, so it gets the render tests'
+/// suppressions (which name those libraries only; ignored by other builds).
+Result render(const std::string& args) {
+  std::string env;
+  if (const char* src = std::getenv("SKYRELAY_SOURCE_DIR")) {
+    env = "LSAN_OPTIONS=suppressions=" +
+          skyrelay::testing::quote(fs::path(src) / "tests" / "render" / "lsan.supp") + " ";
+  }
+  return skyrelay::testing::shell(env + SKYRELAY_BIN + " render " + args);
+}
+
+/// A short logged flight to render (kinematic, a small battery: about 14 s).
+fs::path render_log(const fs::path& dir) {
+  const Result r = sh(std::string("run ") + kFast + " --set uav.battery_wh=3 -q --out " +
+                      skyrelay::testing::quote(dir));
+  EXPECT_EQ(r.code, 0) << r.out;
+  return dir / "run.h5";
+}
+
+/// Skips the test when this skyrelay was built without rendering.
+#define SKIP_WITHOUT_RENDERING(log)                                                          \
+  do {                                                                                       \
+    const Result probe = render((log).string() + " --out " +                                 \
+                                ((log).parent_path() / "probe").string() + " --still 0 -q"); \
+    if (probe.out.find("rendering is unavailable") != std::string::npos) {                   \
+      GTEST_SKIP() << "built without rendering";                                             \
+    }                                                                                        \
+    fs::remove_all((log).parent_path() / "probe");                                           \
+  } while (false)
+
+bool have_ffmpeg() {
+  return skyrelay::testing::shell("command -v ffmpeg").code == 0;
+}
+
+std::vector<std::string> entries(const fs::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+const char* kSmallVideo = " --size 320x180 --fps 2 --speed 7";  // a frame every 3.5 s of flight
+
+TEST(Cli, RenderWritesTheVideoAloneUnlessFramesAreKeptAndNamesEveryOutput) {
+  const fs::path dir = temp_dir("render_video");
+  const fs::path log = render_log(dir / "run");
+  SKIP_WITHOUT_RENDERING(log);
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg not on PATH";
+  // Default: the frames go straight to ffmpeg; only the video is written.
+  const fs::path out = dir / "video";
+  const Result r = render(log.string() + " --out " + out.string() + kSmallVideo);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(entries(out), std::vector<std::string>{"flight.mp4"}) << "no frames, no temporary";
+  EXPECT_GT(fs::file_size(out / "flight.mp4"), 1000u);
+  EXPECT_NE(r.out.find("wrote " + (out / "flight.mp4").string()), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("wrote " + (out / "frames").string()), std::string::npos) << r.out;
+  // --frames keeps them too, and says so.
+  const Result k = render(log.string() + " --out " + out.string() + kSmallVideo + " --frames");
+  ASSERT_EQ(k.code, 0) << k.out;
+  EXPECT_EQ(entries(out), (std::vector<std::string>{"flight.mp4", "frames"}));
+  const auto frames = entries(out / "frames");
+  ASSERT_FALSE(frames.empty());
+  EXPECT_EQ(frames.front(), "frame_000000.png");
+  EXPECT_NE(k.out.find("wrote " + (out / "flight.mp4").string()), std::string::npos) << k.out;
+  EXPECT_NE(k.out.find("wrote " + (out / "frames").string() + "/ (" +
+                       std::to_string(frames.size()) + " PNG frames"),
+            std::string::npos)
+      << k.out;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, RenderReplacesPlantedSymlinksWithoutFollowingThem) {
+  // Symlinks planted where the outputs go, pointing at files and a folder of someone else's:
+  // the outputs replace the links, what they point to stays as it was.
+  const fs::path dir = temp_dir("render_links");
+  const fs::path log = render_log(dir / "run");
+  SKIP_WITHOUT_RENDERING(log);
+  const fs::path victim = dir / "victim", out = dir / "out";
+  fs::create_directories(victim);
+  fs::create_directories(out);
+  std::ofstream(victim / "a.txt") << "keep me\n";
+  std::ofstream(victim / "b.txt") << "keep me too\n";
+  fs::create_symlink(victim / "a.txt", out / "flight.mp4");
+  fs::create_symlink(victim / "b.txt", out / "still_top_5.0s.png");
+  fs::create_symlink(victim, out / "frames");
+  ASSERT_EQ(render(log.string() + " --out " + out.string() + kSmallVideo + " --frames -q").code, 0);
+  ASSERT_EQ(
+      render(log.string() + " --out " + out.string() + " --size 320x180 --camera top --still 5 -q")
+          .code,
+      0);
+  auto text = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  EXPECT_EQ(text(victim / "a.txt"), "keep me\n");
+  EXPECT_EQ(text(victim / "b.txt"), "keep me too\n");
+  EXPECT_EQ(entries(victim), (std::vector<std::string>{"a.txt", "b.txt"}));
+  EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(out / "still_top_5.0s.png")));
+  EXPECT_TRUE(fs::is_directory(fs::symlink_status(out / "frames")));
+  EXPECT_FALSE(entries(out / "frames").empty());
+  if (have_ffmpeg()) {
+    EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(out / "flight.mp4")));
+  }
+  for (const std::string& e : entries(out)) {
+    EXPECT_EQ(e.find(".skyrelay-render-"), std::string::npos) << "temporary left: " << e;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Cli, RenderFramesReplaceOldFramesAndKeepOtherFiles) {
+  // Without a video the frames are the output. A frames folder from before keeps what is not
+  // a frame; frames beyond the new count are gone.
+  const fs::path dir = temp_dir("render_frames");
+  const fs::path log = render_log(dir / "run");
+  SKIP_WITHOUT_RENDERING(log);
+  const fs::path out = dir / "out";
+  fs::create_directories(out / "frames");
+  std::ofstream(out / "frames" / "notes.txt") << "mine\n";
+  std::ofstream(out / "frames" / "frame_999999.png") << "old\n";
+  const Result r = render(log.string() + " --out " + out.string() + kSmallVideo + " --video none");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto names = entries(out / "frames");
+  EXPECT_TRUE(std::count(names.begin(), names.end(), "notes.txt") == 1);
+  EXPECT_TRUE(std::count(names.begin(), names.end(), "frame_999999.png") == 0);
+  EXPECT_EQ(names.front(), "frame_000000.png");
+  EXPECT_EQ(entries(out), std::vector<std::string>{"frames"});  // no video, no temporary
+  EXPECT_NE(r.out.find("wrote " + (out / "frames").string() + "/"), std::string::npos) << r.out;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, RenderRefusesBadInputBeforeWritingAnything) {
+  const fs::path dir = temp_dir("render_bad");
+  const fs::path log = render_log(dir / "run");
+  SKIP_WITHOUT_RENDERING(log);
+  const fs::path out = dir / "out";
+  for (const std::string& args :
+       {std::string(" --extent sideways --camera top --still 5"), std::string(" --still 1e6"),
+        std::string(" --from 100 --to 50"), std::string(" --size 10x10 --still 5"),
+        std::string(" --camera side"), std::string(" --frames=maybe")}) {
+    const Result r = render(log.string() + " --out " + out.string() + args);
+    EXPECT_EQ(r.code, 2) << args << ": " << r.out;
+    EXPECT_FALSE(fs::exists(out)) << args << ": nothing written";
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Cli, RenderStillOfTheWholeAreaNamesItsFile) {
+  const fs::path dir = temp_dir("render_still");
+  const fs::path log = render_log(dir / "run");
+  SKIP_WITHOUT_RENDERING(log);
+  const fs::path out = dir / "out";
+  for (const char* extent : {"flight", "full"}) {
+    const Result r = render(log.string() + " --out " + out.string() +
+                            " --size 640x360 --camera top --extent " + extent + " --still 5");
+    ASSERT_EQ(r.code, 0) << r.out;
+    const fs::path still = out / "still_top_5.0s.png";
+    EXPECT_NE(r.out.find("wrote " + still.string()), std::string::npos) << r.out;
+    std::ifstream in(still, std::ios::binary);
+    char sig[8] = {};
+    in.read(sig, 8);
+    EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+  }
+  EXPECT_EQ(entries(out), std::vector<std::string>{"still_top_5.0s.png"});
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
-# Frame geometry on the CPU: no GL needed, always built.
+# Frame geometry, screen tiles and label placement on the CPU: no GL needed, always built.
 skyrelay_add_test(test_render_geometry
-  SOURCES geometry_test.cpp
+  SOURCES geometry_test.cpp labels_test.cpp
   LIBS skyrelay::render_scene)
 
 # Renderer tests: only with the OSMesa renderer. Frames are small (320x180) so the suite is

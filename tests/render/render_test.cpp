@@ -12,8 +12,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "skyrelay/cosim/log.hpp"
 #include "skyrelay/cosim/replay.hpp"
@@ -289,21 +292,201 @@ fs::path small_run(const fs::path& dir) {
 }
 
 TEST(RealRun, FramesShowTheGroundNodesAndTheUav) {
+  // The top view of the flight shows every GN it serves (and the UAV); that of the whole
+  // area every GN. Each GN is where the camera projects it, in its state colour.
   const fs::path dir = temp_dir("real");
   const cosim::Replay replay(small_run(dir));
-  Renderer r(small(CameraKind::top));
-  for (double t : {replay.start_s(), 0.5 * (replay.start_s() + replay.end_s()), replay.end_s()}) {
-    const Scene s = replay.scene_at(t);
-    const Image img = r.render(s);
-    EXPECT_GT(distinct_colours(img), 200u);
-    for (const GroundNode& g : s.gns) {
-      const auto p = r.project(s, {g.position_m.x, g.position_m.y, 0.0});
-      ASSERT_TRUE(inside(p));
-      EXPECT_LT(distance(pixel(img, p->x, p->y), gn_state_colour(g.state)), 40.0) << t;
+  for (TopExtent extent : {TopExtent::flight, TopExtent::full}) {
+    RenderOptions o = small(CameraKind::top);
+    o.top_extent = extent;
+    Renderer r(o);
+    for (double t : {replay.start_s(), 0.5 * (replay.start_s() + replay.end_s()), replay.end_s()}) {
+      const Scene s = replay.scene_at(t);
+      const Image img = r.render(s);
+      EXPECT_GT(distinct_colours(img), 200u);
+      std::size_t shown = 0;
+      for (const GroundNode& g : s.gns) {
+        if (extent == TopExtent::flight && !(g.target_bits > 0)) continue;
+        const auto p = r.project(s, {g.position_m.x, g.position_m.y, 0.0});
+        ASSERT_TRUE(inside(p));
+        EXPECT_LT(distance(pixel(img, p->x, p->y), gn_state_colour(g.state)), 40.0) << t;
+        ++shown;
+      }
+      EXPECT_GT(shown, 0u);
+      EXPECT_TRUE(inside(r.project(s, s.uav.position_m)));
     }
-    EXPECT_TRUE(inside(r.project(s, s.uav.position_m)));
   }
   fs::remove_all(dir);
+}
+
+/// The synthetic scene with anchors that collide: two GNs almost on top of each other, one
+/// right beside the BS (under the UAV's map halo), as GN5/GN7 and GN9 in the default flight.
+Scene crowded_scene() {
+  Scene s = testing::synthetic_scene();
+  GroundNode g = s.gns[3];
+  g.position_m = {150, -96, 0};  // next to GN3 at (140, -100)
+  s.gns.push_back(g);
+  g.position_m = {12, 8, 0};  // beside the BS at the origin
+  s.gns.push_back(g);
+  s.uav.position_m = {0, 0, 100};  // hovering over the BS
+  return s;
+}
+
+/// No two labels overlap (a label's two lines belong together), none covers a marker but its
+/// own, all inside the 3D view.
+void expect_labels_clear(const FrameLayout& l, const std::string& what, std::size_t at_least) {
+  std::vector<const FrameLayout::Text*> labels;
+  for (const auto& t : l.texts) {
+    if (t.kind == FrameLayout::TextKind::label) labels.push_back(&t);
+  }
+  EXPECT_GE(labels.size(), at_least) << what;
+  for (const auto* a : labels) {
+    EXPECT_TRUE(l.scene.contains(a->box)) << what << " " << a->text;
+    EXPECT_FALSE(a->box.intersects(l.hud)) << what << " " << a->text;
+    for (std::size_t m = 0; m < l.markers.size(); ++m) {
+      if (static_cast<int>(m) == a->marker) continue;
+      EXPECT_FALSE(a->box.intersects(l.markers[m])) << what << " " << a->text << " on marker " << m;
+    }
+    for (const auto* b : labels) {
+      if (a == b || a->marker == b->marker) continue;
+      EXPECT_FALSE(a->box.intersects(b->box)) << what << " " << a->text << " / " << b->text;
+    }
+    for (const auto& t : l.texts) {  // axis numbers, the panel
+      if (t.kind != FrameLayout::TextKind::label) {
+        EXPECT_FALSE(a->box.intersects(t.box)) << what << " " << a->text << " / " << t.text;
+      }
+    }
+  }
+}
+
+TEST(Renderer, LabelsNeverOverlapWhereAnchorsCollide) {
+  const Scene s = crowded_scene();
+  for (CameraKind cam : {CameraKind::top, CameraKind::orbit, CameraKind::chase}) {
+    for (const auto& [w, h] : {std::pair{1280, 720}, std::pair{854, 480}}) {
+      RenderOptions o = small(cam);
+      o.width_px = w;
+      o.height_px = h;
+      Renderer r(o);
+      const FrameLayout l = r.layout(s);
+      // The chase camera looks past the BS at a few GNs; the others see them all.
+      expect_labels_clear(l, std::string(camera_name(cam)) + " " + std::to_string(w),
+                          cam == CameraKind::chase ? 1 : s.gns.size() + 2);
+    }
+  }
+  // The top view names all of them, the two close GNs and the one by the BS included.
+  RenderOptions o = small(CameraKind::top);
+  o.width_px = 1280;
+  o.height_px = 720;
+  Renderer r(o);
+  const FrameLayout l = r.layout(s);
+  for (std::size_t k = 0; k < s.gns.size(); ++k) {
+    const std::string name = "GN" + std::to_string(k);
+    EXPECT_TRUE(std::any_of(l.texts.begin(), l.texts.end(), [&](const FrameLayout::Text& t) {
+      return t.text == name;
+    })) << name;
+  }
+  for (const char* name : {"BS", "UAV"}) {
+    EXPECT_TRUE(std::any_of(l.texts.begin(), l.texts.end(), [&](const FrameLayout::Text& t) {
+      return t.text == name;
+    })) << name;
+  }
+}
+
+TEST(Renderer, OverlayScalesWithTheFrameAndKeepsClearOfTheScene) {
+  const Scene s = testing::synthetic_scene();
+  std::map<int, int> regular_px;  // frame height -> the panel's body font
+  for (const auto& [w, h] : {std::pair{854, 480}, std::pair{1280, 720}, std::pair{1920, 1080}}) {
+    RenderOptions o = small(CameraKind::orbit);
+    o.width_px = w;
+    o.height_px = h;
+    Renderer r(o);
+    const FrameLayout l = r.layout(s);
+    const std::string at = std::to_string(w) + "x" + std::to_string(h);
+    // A panel beside the 3D view, not over it; together they fill the frame.
+    ASSERT_GT(l.hud.width(), 0.0) << at;
+    EXPECT_FALSE(l.hud.intersects(l.scene)) << at;
+    EXPECT_DOUBLE_EQ(l.hud.width() + l.scene.width(), w) << at;
+    EXPECT_LT(l.hud.width(), 0.3 * w) << at;
+    std::vector<const FrameLayout::Text*> hud;
+    for (const auto& t : l.texts) {
+      if (t.kind == FrameLayout::TextKind::hud) hud.push_back(&t);
+    }
+    ASSERT_GT(hud.size(), 20u) << at;
+    for (const auto* a : hud) {
+      EXPECT_TRUE(l.hud.contains(a->box)) << at << " " << a->text;
+      for (const auto* b : hud) {
+        if (a != b) {
+          EXPECT_FALSE(a->box.intersects(b->box)) << at << " " << a->text << " / " << b->text;
+        }
+      }
+      EXPECT_GE(a->font_px, 10) << at << " " << a->text;  // legible at 854x480 too
+    }
+    for (const auto* a : hud) {
+      if (a->text == "time") regular_px[h] = a->font_px;
+    }
+    // The orbit view shows every GN in the 3D view, none under the panel.
+    for (const GroundNode& g : s.gns) {
+      const auto p = r.project(s, g.position_m);
+      ASSERT_TRUE(p) << at;
+      EXPECT_GT(p->x, l.scene.x0 + 5) << at;
+      EXPECT_LT(p->x, l.scene.x1 - 5) << at;
+    }
+  }
+  // Fonts in proportion to the frame height (16 px at 720 rows), rounded.
+  EXPECT_EQ(regular_px[720], 16);
+  EXPECT_EQ(regular_px[1080], 24);
+  EXPECT_EQ(regular_px[480], 11);
+}
+
+TEST(Renderer, TopViewShowsTheFlightOrTheWholeArea) {
+  Scene s = testing::synthetic_scene();
+  GroundNode idle = s.gns[1];  // served nothing in this flight, far out in a corner
+  idle.position_m = {-190, 190, 0};
+  idle.target_bits = 0;
+  idle.delivered_bits = 0;
+  s.gns.push_back(idle);
+  RenderOptions o = small(CameraKind::top);
+  o.width_px = 640;
+  o.height_px = 360;
+  Renderer flight(o);
+  o.top_extent = TopExtent::full;
+  Renderer full(o);
+  const FrameLayout lf = flight.layout(s), la = full.layout(s);
+  auto in_view = [](const FrameLayout& l, const std::optional<Pixel>& p) {
+    return p && p->x >= l.scene.x0 && p->x < l.scene.x1 && p->y >= l.scene.y0 && p->y < l.scene.y1;
+  };
+  const Vec3 corner = idle.position_m;
+  EXPECT_FALSE(in_view(lf, flight.project(s, corner)));
+  EXPECT_TRUE(in_view(la, full.project(s, corner)));
+  for (std::size_t k = 0; k + 1 < s.gns.size(); ++k) {
+    EXPECT_TRUE(in_view(lf, flight.project(s, s.gns[k].position_m))) << k;
+  }
+  // Zoomed in: the served GNs lie further apart on screen than in the view of the area.
+  const auto a0 = flight.project(s, s.gns[0].position_m),
+             a1 = flight.project(s, s.gns[2].position_m);
+  const auto b0 = full.project(s, s.gns[0].position_m), b1 = full.project(s, s.gns[2].position_m);
+  EXPECT_GT(std::hypot(a0->x - a1->x, a0->y - a1->y),
+            1.15 * std::hypot(b0->x - b1->x, b0->y - b1->y));
+}
+
+TEST(Renderer, ResolvingOnlyWhereObjectsAreChangesNoPixel) {
+  // The objects are drawn into a multisampled layer that is cleared and resolved only in the
+  // tiles found (on the CPU) to hold them. Resolved everywhere instead, the frame must be the
+  // same to the byte: elsewhere the layer is transparent. A tile the cover missed would lose
+  // what is drawn there.
+  for (CameraKind cam : {CameraKind::chase, CameraKind::top, CameraKind::orbit}) {
+    for (const auto& [w, h] : {std::pair{320, 180}, std::pair{854, 480}}) {
+      RenderOptions o = small(cam);
+      o.width_px = w;
+      o.height_px = h;
+      Renderer tiles(o);
+      o.resolve_everywhere = true;
+      Renderer everywhere(o);
+      for (const Scene& s : {crowded_scene(), testing::synthetic_scene()}) {
+        EXPECT_EQ(tiles.render(s).rgb, everywhere.render(s).rgb) << camera_name(cam) << " " << w;
+      }
+    }
+  }
 }
 
 int run(const std::string& cmd) {
@@ -328,7 +511,7 @@ TEST(RenderCommand, WritesFramesAndAVideoFfprobeAgreesWith) {
   // 14 s of flight at speed 7 and 5 frames/s: frames at t = 0, 1.4, ... -> floor(14/1.4)+1.
   const std::string bin = SKYRELAY_BIN;
   ASSERT_EQ(run(bin + " render " + log.string() + " --out " + dir.string() +
-                " --size 320x180 --fps 5 --speed 7 --camera chase -q"),
+                " --size 320x180 --fps 5 --speed 7 --camera chase --frames -q"),
             0);
   const long expected =
       static_cast<long>(std::floor((replay.end_s() - replay.start_s()) / 1.4 + 1e-9)) + 1;

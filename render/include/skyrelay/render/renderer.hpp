@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "skyrelay/render/geometry.hpp"
+#include "skyrelay/render/labels.hpp"
 #include "skyrelay/render/scene.hpp"
 
 namespace skyrelay::render {
@@ -21,7 +22,7 @@ class RenderError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// "chase" | "top" | "orbit"; nullopt for anything else.
+/// "chase" | "top" | "orbit" (kCameraNames); nullopt for anything else.
 std::optional<CameraKind> parse_camera(const std::string& name);
 const char* camera_name(CameraKind kind);
 
@@ -29,7 +30,11 @@ struct RenderOptions {
   int width_px = 1280;
   int height_px = 720;
   CameraKind camera = CameraKind::chase;
-  int msaa_samples = 4;           ///< 1 = no anti-aliasing (faster)
+  TopExtent top_extent = TopExtent::flight;  ///< what the top camera shows
+  int msaa_samples = 4;                      ///< 1 = no anti-aliasing (faster)
+  /// Clear and resolve the multisampled layer of objects over the whole view instead of only
+  /// the tiles the objects reach (TileCover): slower, the same frames (tests compare them).
+  bool resolve_everywhere = false;
   double orbit_period_s = 120.0;  ///< orbit camera: one turn per this much overlay.time_s
   std::string font_path = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
   std::string bold_font_path = "/usr/share/fonts/truetype/dejavu/DejaVuSans-Bold.ttf";
@@ -47,6 +52,24 @@ struct Pixel {
   double x = 0.0, y = 0.0;
 };
 
+/// Where a frame's parts are, in image pixels (x right, y down), and every string the overlay
+/// writes with its box: what tests check (nothing overlaps) and what a caller may want to
+/// know (the 3D view's viewport).
+struct FrameLayout {
+  PixelRect scene;  ///< the 3D view
+  PixelRect hud;    ///< the overlay panel beside it (zero size: frame too small, no panel)
+  enum class TextKind { hud, label, axis };
+  struct Text {
+    TextKind kind = TextKind::hud;
+    std::string text;
+    PixelRect box;  ///< advance width x line height
+    int font_px = 0;
+    int marker = -1;  ///< a label's marker (index into markers); its lines share it
+  };
+  std::vector<Text> texts;
+  std::vector<PixelRect> markers;  ///< the labelled markers (GN, BS, UAV) on screen
+};
+
 class Renderer {
  public:
   /// Creates the OSMesa context, shaders and font atlas. Throws RenderError.
@@ -62,6 +85,9 @@ class Renderer {
 
   /// Where `world_m` lands in the frame render(scene) draws (same camera).
   std::optional<Pixel> project(const Scene& scene, const Vec3& world_m) const;
+
+  /// The layout render(scene) draws: viewport, panel, texts and markers. No GL work.
+  FrameLayout layout(const Scene& scene);
 
  private:
   struct Impl;
