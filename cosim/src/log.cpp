@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "log_read.hpp"
 #include "skyrelay/common/units.hpp"
 #include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/log_layout.hpp"
@@ -33,11 +34,7 @@ struct Sizes {
 
   std::vector<std::uint64_t> dims(std::string_view shape) const {
     std::vector<std::uint64_t> out;
-    while (!shape.empty()) {
-      const std::size_t comma = shape.find(',');
-      out.push_back(of(shape.substr(0, comma)));
-      shape = comma == std::string_view::npos ? std::string_view{} : shape.substr(comma + 1);
-    }
+    for (const std::string_view d : L::shape_dims(shape)) out.push_back(of(d));
     return out;
   }
 };
@@ -330,15 +327,9 @@ bool is_run_log(const H5Reader& rd) {
   return has(L::root_attr::skyrelay_version) && has(L::plan_attr::r_min_bits);
 }
 
-std::string attr_str(const H5Reader& rd, const L::Entry& e) {
-  return rd.attr_string(std::string(e.object), std::string(e.name));
-}
-double attr_f64(const H5Reader& rd, const L::Entry& e) {
-  return rd.attr_double(std::string(e.object), std::string(e.name));
-}
-std::int64_t attr_i64(const H5Reader& rd, const L::Entry& e) {
-  return rd.attr_int(std::string(e.object), std::string(e.name));
-}
+using detail::attr_double;
+using detail::attr_int;
+using detail::attr_string;
 
 /// Every dataset of the file, depth first in name order.
 void walk_datasets(const H5Reader& rd, const std::string& group,
@@ -366,20 +357,20 @@ std::string describe_log(const std::filesystem::path& file) {
   o << file.string() << "\n";
   if (is_run_log(rd)) {
     o << std::fixed << std::setprecision(3);
-    o << "  skyrelay " << attr_str(rd, L::root_attr::skyrelay_version) << ", seed "
-      << attr_i64(rd, L::root_attr::seed) << ", payload " << attr_str(rd, L::root_attr::payload)
-      << ", engine " << attr_str(rd, L::root_attr::engine) << "\n";
-    o << "  plan   " << attr_str(rd, L::plan_attr::algorithm) << " / "
-      << attr_str(rd, L::plan_attr::schedule)
-      << " schedule, N = " << attr_i64(rd, L::plan_attr::slots) << " slots of "
-      << attr_f64(rd, L::plan_attr::slot_s) << " s\n";
-    o << "  r_min  planned " << attr_f64(rd, L::plan_attr::r_min_bits) / 1e6 << " Mbit, flown "
-      << attr_f64(rd, L::radio_attr::r_min_bits) / 1e6 << " Mbit\n";
+    o << "  skyrelay " << attr_string(rd, L::root_attr::skyrelay_version) << ", seed "
+      << attr_int(rd, L::root_attr::seed) << ", payload " << attr_string(rd, L::root_attr::payload)
+      << ", engine " << attr_string(rd, L::root_attr::engine) << "\n";
+    o << "  plan   " << attr_string(rd, L::plan_attr::algorithm) << " / "
+      << attr_string(rd, L::plan_attr::schedule)
+      << " schedule, N = " << attr_int(rd, L::plan_attr::slots) << " slots of "
+      << attr_double(rd, L::plan_attr::slot_s) << " s\n";
+    o << "  r_min  planned " << attr_double(rd, L::plan_attr::r_min_bits) / 1e6 << " Mbit, flown "
+      << attr_double(rd, L::radio_attr::r_min_bits) / 1e6 << " Mbit\n";
     o << std::setprecision(1);
-    o << "  energy planned " << attr_f64(rd, L::plan_attr::energy_j) / 1e3 << " kJ, flown "
-      << attr_f64(rd, L::sim_attr::energy_j) / 1e3 << " kJ of "
-      << attr_f64(rd, L::sim_attr::battery_j) / 1e3 << " kJ; flight "
-      << attr_f64(rd, L::sim_attr::flight_time_s) << " s\n";
+    o << "  energy planned " << attr_double(rd, L::plan_attr::energy_j) / 1e3 << " kJ, flown "
+      << attr_double(rd, L::sim_attr::energy_j) / 1e3 << " kJ of "
+      << attr_double(rd, L::sim_attr::battery_j) / 1e3 << " kJ; flight "
+      << attr_double(rd, L::sim_attr::flight_time_s) << " s\n";
   }
   walk_datasets(rd, "/", [&](const std::string& path) {
     o << "  " << std::left << std::setw(34) << path << " (";
@@ -412,16 +403,16 @@ std::string describe_log_json(const std::filesystem::path& file) {
       if (!rd.has_attr(std::string(e->object), std::string(e->name))) continue;
       switch (e->type) {
         case L::Type::f64: {
-          const double v = attr_f64(rd, *e);
+          const double v = attr_double(rd, *e);
           attrs[std::string(e->key)] = std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr;
           break;
         }
         case L::Type::i32:
         case L::Type::i64:
-          attrs[std::string(e->key)] = attr_i64(rd, *e);
+          attrs[std::string(e->key)] = attr_int(rd, *e);
           break;
         case L::Type::str:
-          attrs[std::string(e->key)] = attr_str(rd, *e);
+          attrs[std::string(e->key)] = attr_string(rd, *e);
           break;
       }
     }

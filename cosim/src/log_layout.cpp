@@ -182,6 +182,16 @@ std::string Entry::where() const {
   return out;
 }
 
+std::vector<std::string_view> shape_dims(std::string_view shape) {
+  std::vector<std::string_view> out;
+  while (!shape.empty()) {
+    const std::size_t comma = shape.find(',');
+    out.push_back(shape.substr(0, comma));
+    shape = comma == std::string_view::npos ? std::string_view{} : shape.substr(comma + 1);
+  }
+  return out;
+}
+
 std::span<const Entry* const> entries() {
   return kEntries;
 }
@@ -223,16 +233,12 @@ std::string layout_json() {
     o["attribute"] = e->is_attribute() ? nlohmann::ordered_json(e->name) : nullptr;
     o["type"] = to_string(e->type);
     nlohmann::ordered_json shape = nlohmann::ordered_json::array();
-    std::string_view s = e->shape;
-    while (!s.empty()) {
-      const std::size_t comma = s.find(',');
-      const std::string_view dim = s.substr(0, comma);
+    for (const std::string_view dim : shape_dims(e->shape)) {
       if (!dim.empty() && dim.front() >= '0' && dim.front() <= '9') {
         shape.push_back(std::stoi(std::string(dim)));
       } else {
         shape.push_back(dim);
       }
-      s = comma == std::string_view::npos ? std::string_view{} : s.substr(comma + 1);
     }
     o["shape"] = shape;
     o["units"] = e->units;

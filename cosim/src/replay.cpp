@@ -7,6 +7,7 @@
 #include <numeric>
 #include <optional>
 
+#include "log_read.hpp"
 #include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/log_layout.hpp"
 #include "skyrelay/scenarios/scenario.hpp"
@@ -18,25 +19,21 @@ constexpr double kPi = std::numbers::pi;
 
 namespace L = run_log;
 
-std::string path(const L::Entry& e) {
-  return std::string(e.object);
-}
-
 /// A (rows, N) dataset; empty if the entry is absent and optional (not `always`).
 template <std::size_t N>
 std::vector<std::array<double, N>> rows(const H5Reader& rd, const L::Entry& e,
                                         std::size_t expect_rows) {
   std::vector<std::array<double, N>> out;
-  if (!rd.exists(path(e))) {
+  if (!rd.exists(e.path())) {
     if (e.presence == L::Presence::always) throw H5Error(e.where() + ": missing");
     return out;
   }
-  const auto d = rd.dims(path(e));
+  const auto d = rd.dims(e.path());
   if (d.size() != 2 || d[1] != N || d[0] != expect_rows) {
     throw H5Error(e.where() + ": expected shape (" + std::to_string(expect_rows) + ", " +
                   std::to_string(N) + ")");
   }
-  const std::vector<double> flat = rd.read_double(path(e));
+  const std::vector<double> flat = rd.read_double(e.path());
   out.resize(expect_rows);
   for (std::size_t i = 0; i < expect_rows; ++i) {
     for (std::size_t k = 0; k < N; ++k) out[i][k] = flat[i * N + k];
@@ -45,8 +42,8 @@ std::vector<std::array<double, N>> rows(const H5Reader& rd, const L::Entry& e,
 }
 
 std::vector<double> column(const H5Reader& rd, const L::Entry& e, std::size_t n) {
-  if (!rd.exists(path(e))) throw H5Error(e.where() + ": missing");
-  std::vector<double> v = rd.read_double(path(e));
+  if (!rd.exists(e.path())) throw H5Error(e.where() + ": missing");
+  std::vector<double> v = rd.read_double(e.path());
   if (v.size() != n) {
     throw H5Error(e.where() + ": expected " + std::to_string(n) + " values, got " +
                   std::to_string(v.size()));
@@ -54,18 +51,9 @@ std::vector<double> column(const H5Reader& rd, const L::Entry& e, std::size_t n)
   return v;
 }
 
-std::string attr_string(const H5Reader& rd, const L::Entry& e) {
-  if (!rd.has_attr(path(e), std::string(e.name))) throw H5Error(e.where() + ": missing");
-  return rd.attr_string(path(e), std::string(e.name));
-}
-double attr_double(const H5Reader& rd, const L::Entry& e) {
-  if (!rd.has_attr(path(e), std::string(e.name))) throw H5Error(e.where() + ": missing");
-  return rd.attr_double(path(e), std::string(e.name));
-}
-std::int64_t attr_int(const H5Reader& rd, const L::Entry& e) {
-  if (!rd.has_attr(path(e), std::string(e.name))) throw H5Error(e.where() + ": missing");
-  return rd.attr_int(path(e), std::string(e.name));
-}
+using detail::attr_double;
+using detail::attr_int;
+using detail::attr_string;
 
 render::Vec3 vec(const std::array<double, 3>& a) {
   return {a[0], a[1], a[2]};
@@ -88,8 +76,8 @@ void Replay::load(const H5Reader& rd, const std::string& file) {
   for (const L::Entry* required :
        {&L::sim::time_s, &L::sim::position_m, &L::scenario::gn_position_m,
         &L::scenario::bs_position_m, &L::radio::served_gn}) {
-    if (!rd.exists(path(*required))) {
-      throw H5Error("not a skyrelay run log (no " + path(*required) + ")");
+    if (!rd.exists(required->path())) {
+      throw H5Error("not a skyrelay run log (no " + required->path() + ")");
     }
   }
   // The resolved scenario gives the area, payload and vehicle. A log without one that this
@@ -102,7 +90,7 @@ void Replay::load(const H5Reader& rd, const std::string& file) {
     throw H5Error(L::root_attr::scenario.where() +
                   ": not a scenario this skyrelay reads (a log of another version?): " + e.what());
   }
-  time_s_ = rd.read_double(path(L::sim::time_s));
+  time_s_ = rd.read_double(L::sim::time_s.path());
   const std::size_t t = time_s_.size();
   if (t == 0) throw H5Error(L::sim::time_s.where() + " is empty");
   position_m_ = rows<3>(rd, L::sim::position_m, t);
@@ -111,14 +99,14 @@ void Replay::load(const H5Reader& rd, const std::string& file) {
   energy_j_ = column(rd, L::sim::energy_j, t);
   snr_db_ = column(rd, L::radio::snr_db, t);
   rate_bps_ = column(rd, L::radio::rate_bps, t);
-  const std::vector<std::int32_t> served = rd.read_int(path(L::radio::served_gn));
+  const std::vector<std::int32_t> served = rd.read_int(L::radio::served_gn.path());
   if (served.size() != t)
     throw H5Error(L::radio::served_gn.where() + ": expected one value per sample");
   served_gn_.assign(served.begin(), served.end());
 
   render::Scene& b = base_;
-  const std::vector<double> gn = rd.read_double(path(L::scenario::gn_position_m));
-  const std::vector<double> bs = rd.read_double(path(L::scenario::bs_position_m));
+  const std::vector<double> gn = rd.read_double(L::scenario::gn_position_m.path());
+  const std::vector<double> bs = rd.read_double(L::scenario::bs_position_m.path());
   if (bs.size() != 3 || gn.size() % 3 != 0) throw H5Error("/scenario: bad shapes");
   b.bs_position_m = {bs[0], bs[1], bs[2]};
   const std::size_t k = gn.size() / 3;
@@ -154,7 +142,7 @@ void Replay::load(const H5Reader& rd, const std::string& file) {
 
   // Plan: waypoints and the model's energy.
   {
-    const std::vector<double> q = rd.read_double(path(L::plan::position_m));
+    const std::vector<double> q = rd.read_double(L::plan::position_m.path());
     for (std::size_t i = 0; i + 2 < q.size(); i += 3) {
       const render::Vec3 p{q[i], q[i + 1], q[i + 2]};
       if (!b.planned_path_m.empty()) {

@@ -15,6 +15,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace skyrelay::cosim::run_log {
 
@@ -582,6 +583,9 @@ inline constexpr Entry radio_idle{
     "gn_id_attr.radio_idle",  "/radio/served_gn", "idle", Type::i64, "", "1",
     "value of an idle sample"};
 }  // namespace gn_id_attr
+
+/// The dims of a shape, in order: "T,3" -> {"T", "3"}; "" (a scalar) -> {}.
+std::vector<std::string_view> shape_dims(std::string_view shape);
 
 /// Every entry, in writing order.
 std::span<const Entry* const> entries();

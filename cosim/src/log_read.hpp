@@ -1,0 +1,29 @@
+#pragma once
+// Attributes of a run log read by their layout entry; a missing one is an H5Error naming it
+// (object@name), so no reader makes up a value. Private to cosim (log.cpp, replay.cpp).
+
+#include <cstdint>
+#include <string>
+
+#include "skyrelay/cosim/h5.hpp"
+#include "skyrelay/cosim/log_layout.hpp"
+
+namespace skyrelay::cosim::detail {
+
+inline void require_attr(const H5Reader& rd, const run_log::Entry& e) {
+  if (!rd.has_attr(e.path(), std::string(e.name))) throw H5Error(e.where() + ": missing");
+}
+inline std::string attr_string(const H5Reader& rd, const run_log::Entry& e) {
+  require_attr(rd, e);
+  return rd.attr_string(e.path(), std::string(e.name));
+}
+inline double attr_double(const H5Reader& rd, const run_log::Entry& e) {
+  require_attr(rd, e);
+  return rd.attr_double(e.path(), std::string(e.name));
+}
+inline std::int64_t attr_int(const H5Reader& rd, const run_log::Entry& e) {
+  require_attr(rd, e);
+  return rd.attr_int(e.path(), std::string(e.name));
+}
+
+}  // namespace skyrelay::cosim::detail
