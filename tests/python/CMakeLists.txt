@@ -6,11 +6,6 @@ set(_skyrelay_py_env
   "PYTHONDONTWRITEBYTECODE=1")
 set(_skyrelay_pytest ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
   --rootdir=${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-add_test(NAME python_pytest COMMAND ${_skyrelay_pytest} -m "not timing"
+add_test(NAME python_pytest COMMAND ${_skyrelay_pytest} 
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(python_pytest PROPERTIES ENVIRONMENT "${_skyrelay_py_env}" TIMEOUT 600)
-# The GIL test measures two threads against one: it needs both cores to itself.
-add_test(NAME python_pytest_timing COMMAND ${_skyrelay_pytest} -m timing
-  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-set_tests_properties(python_pytest_timing PROPERTIES ENVIRONMENT "${_skyrelay_py_env}"
-  TIMEOUT 300 RUN_SERIAL TRUE)

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import hashlib
 import os
 import signal
 import threading
@@ -19,66 +18,73 @@ ALG1_SMALL = {**NO_RENDER, "planner.algorithm": "alg1", "ground_nodes.count": 4,
               "area.side_m": 400}
 
 
-def _wall(fn) -> float:
-    t0 = time.perf_counter()
-    fn()
-    return time.perf_counter() - t0
-
-
-def _hash_work() -> None:
-    buf = b"x" * (32 << 20)
-    for _ in range(4):
-        hashlib.sha256(buf).digest()  # releases the GIL: a reference of parallel work
-
-
-def _parallel(fn) -> float:
-    threads = [threading.Thread(target=fn) for _ in range(2)]
-    t0 = time.perf_counter()
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    return time.perf_counter() - t0
-
-
-def _ratio(fn) -> float:
-    """Best of three two-thread wall times over best of three serial pairs."""
-    serial = min(_wall(lambda: (fn(), fn())) for _ in range(3))
-    return min(_parallel(fn) for _ in range(3)) / serial
-
-
-@pytest.mark.timing
-@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="needs two cores")
-def test_two_threads_plan_faster_than_in_series():
-    s = skyrelay.Scenario.load(overrides=ALG1_SMALL)
-    skyrelay.plan(s)  # warm up (vehicle tables, page faults)
-    # Other processes taking the cores make any timing meaningless: a reference that releases
-    # the GIL (hashlib) says whether two threads can run at once right now.
-    reference = _ratio(_hash_work)
-    if reference > 0.75:
-        pytest.skip(f"the machine is busy: two hashing threads take {reference:.2f} of serial")
-    ratio = _ratio(lambda: skyrelay.plan(s))
-    assert ratio < 0.8, f"two threads planning take {ratio:.2f} of serial (reference {reference:.2f})"
-
-
-def test_python_runs_while_another_thread_flies():
-    s = skyrelay.Scenario.load(overrides=NO_RENDER)  # the default hover, a 1 s rigid-body flight
-    p = skyrelay.plan(s)
-    worker = threading.Thread(target=skyrelay.fly, args=(s, p))
+def _ticks_while(target, *args) -> tuple[int, float]:
+    """Runs target(*args) in a thread; counts this thread's 1 ms sleeps until it returns."""
+    worker = threading.Thread(target=target, args=args)
     ticks = 0
     t0 = time.perf_counter()
     worker.start()
     while worker.is_alive():
         ticks += 1
         time.sleep(0.001)
-    elapsed = time.perf_counter() - t0
+    worker.join()
+    return ticks, time.perf_counter() - t0
+
+
+# Whether two threads finish faster than in series depends on what else the machine runs, so
+# that speed-up is measured in bench/python_gil_bench.py, not asserted here. What is asserted
+# cannot depend on load: while C++ works, other Python threads run, and two threads planning
+# at once get exactly the plans of one thread planning twice.
+
+
+def test_python_runs_while_another_thread_plans():
+    s = skyrelay.Scenario.load(overrides=ALG1_SMALL)
+    ticks, elapsed = _ticks_while(skyrelay.plan, s)
+    # Holding the GIL, planning would leave this loop no turn until it returned (a tick or
+    # two); released, the loop ticks about every millisecond (40 per second even when busy).
+    assert elapsed > 0.2
+    assert ticks > 40 * elapsed, f"{ticks} ticks in {elapsed:.2f} s"
+
+
+def test_two_threads_planning_at_once_get_the_plans_of_one():
+    s = skyrelay.Scenario.load(overrides=ALG1_SMALL)
+    serial = skyrelay.plan(s)
+    results = [None, None]
+
+    def work(i):
+        results[i] = skyrelay.plan(s)
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for r in results:
+        assert r.r_min_bits == serial.r_min_bits
+        assert (r.position_m == serial.position_m).all()
+        assert (r.served_gn == serial.served_gn).all()
+
+
+def test_python_runs_while_another_thread_flies():
+    s = skyrelay.Scenario.load(overrides=NO_RENDER)  # the default hover, a 1 s rigid-body flight
+    p = skyrelay.plan(s)
+    ticks, elapsed = _ticks_while(skyrelay.fly, s, p)
     # Holding the GIL, the flight would leave this loop no turn until it returned (a tick or
     # two); released, the loop ticks about every millisecond (40 per second even when busy).
     assert elapsed > 0.2
     assert ticks > 40 * elapsed, f"{ticks} ticks in {elapsed:.2f} s"
 
 
-def test_ctrl_c_interrupts_planning():
+@pytest.fixture
+def sigint_raises():
+    """Python's own SIGINT handler, even where the test runner started with SIGINT ignored
+    (then Python installs none)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_ctrl_c_interrupts_planning(sigint_raises):
     s = skyrelay.Scenario.load(overrides={**NO_RENDER, "planner.algorithm": "alg1"})  # ~3 s
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     t0 = time.perf_counter()
@@ -90,7 +96,7 @@ def test_ctrl_c_interrupts_planning():
     assert elapsed < 2.0, f"interrupted after {elapsed:.2f} s"
 
 
-def test_ctrl_c_interrupts_a_flight():
+def test_ctrl_c_interrupts_a_flight(sigint_raises):
     s = skyrelay.Scenario.load(overrides={**NO_RENDER, "uav.battery_wh": 200})  # ~4 s of flight
     p = skyrelay.plan(s)
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
