@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "render_job.hpp"
 #include "skyrelay/render/geometry.hpp"
+#include "skyrelay/render/output.hpp"
 
 namespace skyrelay::app {
 
@@ -16,7 +17,9 @@ Command add_render_command(CLI::App& app) {
   struct Opts {
     RenderJob job;
     std::string size = "1280x720";
+    std::string camera{render::name_of(render::kCameraNames, render::CameraKind::chase)};
     std::string extent{render::name_of(render::kTopExtentNames, render::TopExtent::flight)};
+    std::string video{render::name_of(render::kVideoFormatNames, render::VideoFormat::mp4)};
     double from_s = 0, to_s = 0, still_s = 0;
   };
   auto o = std::make_shared<Opts>();
@@ -34,7 +37,7 @@ Command add_render_command(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   sub->add_option("--out", o->job.out_dir, "Output folder")->required()->check(non_empty_folder());
-  sub->add_option("--camera", o->job.camera, "chase (behind the UAV), top (map) or orbit")
+  sub->add_option("--camera", o->camera, "chase (behind the UAV), top (map) or orbit")
       ->check(CLI::IsMember(names(render::kCameraNames)))
       ->capture_default_str();
   sub->add_option("--extent", o->extent,
@@ -51,8 +54,8 @@ Command add_render_command(CLI::App& app) {
   sub->add_option("--speed", o->job.speed, "Flight seconds per video second")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  sub->add_option("--video", o->job.video, "mp4 (H.264 via the ffmpeg program) or none")
-      ->check(CLI::IsMember({"mp4", "none"}))
+  sub->add_option("--video", o->video, "mp4 (H.264 via the ffmpeg program) or none")
+      ->check(CLI::IsMember(names(render::kVideoFormatNames)))
       ->capture_default_str();
   CLI::Option* still = sub->add_option("--still", o->still_s,
                                        "Write one PNG at this flight time (s) instead of a video");
@@ -74,7 +77,10 @@ Command add_render_command(CLI::App& app) {
               return 2;
             }
             RenderJob job = o->job;
-            job.extent = *render::value_of(render::kTopExtentNames, o->extent);  // checked above
+            // Checked above by IsMember against the same tables.
+            job.camera = *render::value_of(render::kCameraNames, o->camera);
+            job.extent = *render::value_of(render::kTopExtentNames, o->extent);
+            job.video = *render::value_of(render::kVideoFormatNames, o->video);
             job.width_px = w;
             job.height_px = h;
             if (*from) job.from_s = o->from_s;

@@ -115,9 +115,10 @@ class FrameSink {
   std::thread worker_;  // last: starts after everything it uses exists
 };
 
-std::string still_name(const std::string& camera, double t_s) {
+std::string still_name(render::CameraKind camera, double t_s) {
   char buf[64];
-  std::snprintf(buf, sizeof buf, "still_%s_%.1fs.png", camera.c_str(), t_s);
+  std::snprintf(buf, sizeof buf, "still_%s_%.1fs.png",
+                render::name_of(render::kCameraNames, camera).data(), t_s);
   return buf;
 }
 
@@ -185,17 +186,8 @@ bool render_available() {
 
 int run_render_job(const RenderJob& job, std::ostream& log) {
   // Everything is checked before anything is written.
-  const auto camera = render::parse_camera(job.camera);
-  if (!camera) {
-    log << "skyrelay: error: --camera: expected chase, top or orbit, got " << job.camera << "\n";
-    return 2;
-  }
   if (!(job.fps > 0) || !(job.speed > 0)) {
     log << "skyrelay: error: --fps and --speed must be > 0\n";
-    return 2;
-  }
-  if (job.video != "mp4" && job.video != "none") {
-    log << "skyrelay: error: --video: expected mp4 or none, got " << job.video << "\n";
     return 2;
   }
   std::optional<cosim::Replay> loaded;
@@ -220,7 +212,7 @@ int run_render_job(const RenderJob& job, std::ostream& log) {
   render::RenderOptions ro;
   ro.width_px = job.width_px;
   ro.height_px = job.height_px;
-  ro.camera = *camera;
+  ro.camera = job.camera;
   ro.top_extent = job.extent;
   ro.msaa_samples = job.msaa_samples;
   ro.orbit_period_s = 20.0 * job.speed;  // one turn per 20 s of video
@@ -245,7 +237,7 @@ int run_render_job(const RenderJob& job, std::ostream& log) {
   std::unique_ptr<render::VideoEncoder> video;
   const auto video_path = job.out_dir / "flight.mp4";
   const auto video_tmp = staging.dir() / "flight.mp4";
-  if (job.video == "mp4") {
+  if (job.video == render::VideoFormat::mp4) {
     const std::string ffmpeg = render::VideoEncoder::find_ffmpeg();
     if (ffmpeg.empty()) {
       log << "skyrelay: note: ffmpeg not found on PATH: writing PNG frames only, no "
@@ -261,9 +253,10 @@ int run_render_job(const RenderJob& job, std::ostream& log) {
   const auto frames_tmp = staging.dir() / "frames";
   if (keep_frames) fs::create_directory(frames_tmp);
   if (!job.quiet) {
-    log << "skyrelay: rendering " << frames << " frames (" << job.camera << ", " << job.width_px
-        << "x" << job.height_px << ", t " << from << " to " << to << " s at " << job.speed
-        << "x) -> " << job.out_dir.string() << "\n";
+    log << "skyrelay: rendering " << frames << " frames ("
+        << render::name_of(render::kCameraNames, job.camera) << ", " << job.width_px << "x"
+        << job.height_px << ", t " << from << " to " << to << " s at " << job.speed << "x) -> "
+        << job.out_dir.string() << "\n";
   }
   const auto t0 = std::chrono::steady_clock::now();
   {

@@ -15,22 +15,23 @@
 #include <string>
 
 #include "skyrelay/render/geometry.hpp"
+#include "skyrelay/render/output.hpp"
 
 namespace skyrelay::app {
 
 struct RenderJob {
   std::filesystem::path log;  ///< run.h5
   std::filesystem::path out_dir;
-  std::string camera = "chase";  ///< chase | top | orbit
+  render::CameraKind camera = render::CameraKind::chase;
   int width_px = 1280, height_px = 720;
   double fps = 30.0;                   ///< video frames per second
   double speed = 10.0;                 ///< flight seconds per video second
   std::optional<double> from_s, to_s;  ///< flight time window (default: the whole flight)
-  std::string video = "mp4";           ///< mp4 | none
-  std::optional<double> still_s;       ///< one PNG at this flight time instead of frames + video
-  int msaa_samples = 4;                ///< 4 (anti-aliased) or 1 (faster)
-  bool quiet = false;                  ///< no progress on `log`
-  bool keep_frames = false;            ///< also keep the PNG frames beside the video
+  render::VideoFormat video = render::VideoFormat::mp4;
+  std::optional<double> still_s;  ///< one PNG at this flight time instead of frames + video
+  int msaa_samples = 4;           ///< 4 (anti-aliased) or 1 (faster)
+  bool quiet = false;             ///< no progress on `log`
+  bool keep_frames = false;       ///< also keep the PNG frames beside the video
   render::TopExtent extent = render::TopExtent::flight;  ///< what the top camera shows
 };
 

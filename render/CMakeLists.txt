@@ -8,7 +8,7 @@
 add_library(skyrelay_render_scene src/scene.cpp src/geometry.cpp src/labels.cpp)
 add_library(skyrelay::render_scene ALIAS skyrelay_render_scene)
 target_include_directories(skyrelay_render_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(skyrelay_render_scene PRIVATE Eigen3::Eigen skyrelay::warnings)
+target_link_libraries(skyrelay_render_scene PUBLIC skyrelay::common PRIVATE Eigen3::Eigen skyrelay::warnings)
 
 pkg_check_modules(FREETYPE IMPORTED_TARGET freetype2)
 if(OSMESA_FOUND AND FREETYPE_FOUND AND PNG_FOUND)

@@ -32,5 +32,5 @@ add_library(skyrelay_scenarios
   ${CMAKE_CURRENT_BINARY_DIR}/generated/default_yaml.cpp)
 add_library(skyrelay::scenarios ALIAS skyrelay_scenarios)
 target_include_directories(skyrelay_scenarios PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(skyrelay_scenarios PUBLIC skyrelay::planner skyrelay::radio skyrelay::physics Eigen3::Eigen
+target_link_libraries(skyrelay_scenarios PUBLIC skyrelay::planner skyrelay::radio skyrelay::physics skyrelay::render_scene Eigen3::Eigen
   PRIVATE yaml-cpp skyrelay::common skyrelay::warnings)

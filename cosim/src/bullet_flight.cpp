@@ -207,23 +207,26 @@ namespace detail {
 std::unique_ptr<SessionEngine> make_session_engine(const scenarios::Scenario& s,
                                                    const planner::Plan& plan,
                                                    const Eigen::Vector3d& start_world_m) {
-  if (s.physics.engine == "kinematic")
-    return std::make_unique<KinematicSessionFlight>(plan, s.physics.step_s, start_world_m);
-  if (s.physics.engine == "bullet")
-    return std::make_unique<BulletSessionFlight>(s, plan, start_world_m);
-  throw scenarios::ScenarioError("physics.engine: expected kinematic|bullet, got '" +
-                                 s.physics.engine + "'");
+  switch (s.physics.engine) {
+    case scenarios::Engine::kinematic:
+      return std::make_unique<KinematicSessionFlight>(plan, s.physics.step_s, start_world_m);
+    case scenarios::Engine::bullet:
+      return std::make_unique<BulletSessionFlight>(s, plan, start_world_m);
+  }
+  throw std::invalid_argument("physics.engine: not in kEngineNames");
 }
 
 }  // namespace detail
 
 std::unique_ptr<FlightEngine> make_flight_engine(const scenarios::Scenario& s,
                                                  const planner::Plan& plan) {
-  if (s.physics.engine == "kinematic")
-    return std::make_unique<KinematicFlight>(plan, s.physics.step_s);
-  if (s.physics.engine == "bullet") return std::make_unique<BulletFlight>(s, plan);
-  throw scenarios::ScenarioError("physics.engine: expected kinematic|bullet, got '" +
-                                 s.physics.engine + "'");
+  switch (s.physics.engine) {
+    case scenarios::Engine::kinematic:
+      return std::make_unique<KinematicFlight>(plan, s.physics.step_s);
+    case scenarios::Engine::bullet:
+      return std::make_unique<BulletFlight>(s, plan);
+  }
+  throw std::invalid_argument("physics.engine: not in kEngineNames");
 }
 
 }  // namespace skyrelay::cosim

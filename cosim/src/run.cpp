@@ -73,7 +73,7 @@ void check_steps_divide_slot(const scenarios::Scenario& s) {
         << " s, got " << s.physics.step_s << " s";
     throw scenarios::ScenarioError(msg.str());
   }
-  if (s.physics.engine == "bullet") {
+  if (s.physics.engine == scenarios::Engine::bullet) {
     const double per_update = 1.0 / (s.physics.controller_rate_hz * s.physics.step_s);
     if (per_update < 1.0 - 1e-9 ||
         std::abs(per_update - std::round(per_update)) > 1e-9 * per_update) {
@@ -91,11 +91,11 @@ RunRecord begin_record(const scenarios::Scenario& s, const planner::Problem& pro
   RunRecord r;
   r.scenario_yaml = scenarios::to_yaml(s);
   r.seed = s.seed;
-  r.payload = s.payload.type == scenarios::PayloadType::ris ? "ris" : "fdr";
+  r.payload = name_of(scenarios::kPayloadTypeNames, s.payload.type);
   r.gn_world_m = problem.gn_world_m;
   r.bs_world_m = problem.bs_world_m;
   r.area_side_m = s.area.side_m;
-  r.power_model = s.planner.power_model;
+  r.power_model = name_of(planner::kPowerModelNames, s.planner.power_model);
   r.altitude_m = s.uav.altitude_m;
   r.payload_size =
       s.payload.type == scenarios::PayloadType::ris ? s.payload.elements : s.payload.antennas;

@@ -11,53 +11,24 @@
 namespace skyrelay::planner {
 
 std::string to_string(Algorithm a) {
-  switch (a) {
-    case Algorithm::hover:
-      return "hover";
-    case Algorithm::circle:
-      return "circle";
-    case Algorithm::rhombus:
-      return "rhombus";
-    case Algorithm::spiral:
-      return "spiral";
-    case Algorithm::alg1:
-      return "alg1";
-  }
-  return "?";
+  return std::string(name_of(kAlgorithmNames, a));
 }
-
 std::string to_string(ScheduleKind s) {
-  return s == ScheduleKind::benchmark ? "benchmark" : "optimal";
+  return std::string(name_of(kScheduleNames, s));
 }
-
 std::string to_string(Init i) {
-  switch (i) {
-    case Init::hover:
-      return "hover";
-    case Init::circle:
-      return "circle";
-    case Init::rhombus:
-      return "rhombus";
-    case Init::spiral:
-      return "spiral";
-    case Init::tour:
-      return "tour";
-    case Init::best:
-      return "best";
-  }
-  return "?";
+  return std::string(name_of(kInitNames, i));
 }
-
 std::string to_string(NSearch s) {
-  return s == NSearch::fast ? "fast" : "exhaustive";
+  return std::string(name_of(kNSearchNames, s));
 }
 
 Eigen::Matrix3d steady_R_world_body(const SteadyTilt& tilt, const Eigen::Vector3d& v_world_mps) {
   const Eigen::Vector3d v_rel = v_world_mps - tilt.wind_world_mps;
   const Eigen::Vector3d drag_n =
       -0.5 * tilt.air_density_kgpm3 * tilt.drag_area_m2 * v_rel.norm() * v_rel;
-  const Eigen::Vector3d thrust = tilt.mass_kg * tilt.gravity_mps2 * Eigen::Vector3d::UnitZ() -
-                                 drag_n;
+  const Eigen::Vector3d thrust =
+      tilt.mass_kg * tilt.gravity_mps2 * Eigen::Vector3d::UnitZ() - drag_n;
   const Eigen::Vector3d z = thrust.normalized();
   // Yaw 0: body x in the plane of world x and z_body.
   const Eigen::Vector3d y = z.cross(Eigen::Vector3d::UnitX()).normalized();

@@ -269,8 +269,8 @@ void register_runs(py::module_& m) {
             d["slot_s"] = p.power.slot_s;
             d["max_speed_mps"] = p.power.max_speed_mps;
             d["step_s"] = s.physics.step_s;
-            d["engine"] = s.physics.engine;
-            d["payload"] = s.payload.type == scenarios::PayloadType::ris ? "ris" : "fdr";
+            d["engine"] = std::string(name_of(scenarios::kEngineNames, s.physics.engine));
+            d["payload"] = std::string(name_of(scenarios::kPayloadTypeNames, s.payload.type));
             d["max_slots"] = planner::max_slots(p.power, 0.0);
             d["min_slots"] = planner::min_slots(p.power, p.link.payload == radio::Payload::fdr
                                                              ? p.link.fdr.relay_max_power_w

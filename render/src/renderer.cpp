@@ -32,10 +32,6 @@
 
 namespace skyrelay::render {
 
-std::optional<CameraKind> parse_camera(const std::string& name) {
-  return value_of(kCameraNames, name);
-}
-
 const char* camera_name(CameraKind kind) {
   return name_of(kCameraNames, kind).data();  // the table's literals are NUL-terminated
 }

@@ -88,10 +88,7 @@ planner::PowerParams power_params(const Scenario& s) {
   p.battery_j = wh_to_j(s.uav.battery_wh);
   p.slot_s = s.planner.slot_s;
   p.wind_direction_rad = s.environment.wind_direction_deg * kPi / 180.0;
-  const std::string& model = s.planner.power_model;
-  p.model = model == "kinematic" ? planner::PowerModelKind::kinematic
-            : model == "zeng"    ? planner::PowerModelKind::zeng
-                                 : planner::PowerModelKind::paper;
+  p.model = s.planner.power_model;
   p.zeng = zeng_params(s);
   p.payload_weight_kg = payload_weight_kg(s);
   if (s.payload.type == PayloadType::ris) {
@@ -142,25 +139,12 @@ planner::Problem planner_problem(const Scenario& s) {
 
 planner::PlannerOptions planner_options(const Scenario& s) {
   planner::PlannerOptions o;
-  const std::string& a = s.planner.algorithm;
-  o.algorithm = a == "circle"    ? planner::Algorithm::circle
-                : a == "rhombus" ? planner::Algorithm::rhombus
-                : a == "spiral"  ? planner::Algorithm::spiral
-                : a == "alg1"    ? planner::Algorithm::alg1
-                                 : planner::Algorithm::hover;
-  o.schedule = s.planner.schedule == "benchmark" ? planner::ScheduleKind::benchmark
-                                                 : planner::ScheduleKind::optimal;
+  o.algorithm = s.planner.algorithm;
+  o.schedule = s.planner.schedule;
   o.outer_iterations = s.planner.outer_iterations;
   o.inner_iterations = s.planner.inner_iterations;
-  const std::string& i = s.planner.init;
-  o.init = i == "hover"     ? planner::Init::hover
-           : i == "circle"  ? planner::Init::circle
-           : i == "rhombus" ? planner::Init::rhombus
-           : i == "spiral"  ? planner::Init::spiral
-           : i == "tour"    ? planner::Init::tour
-                            : planner::Init::best;
-  o.n_search =
-      s.planner.n_search == "exhaustive" ? planner::NSearch::exhaustive : planner::NSearch::fast;
+  o.init = s.planner.init;
+  o.n_search = s.planner.n_search;
   o.milp.time_limit_s = s.planner.milp_time_limit_s;
   o.milp.relative_gap = s.planner.milp_relative_gap;
   o.milp.max_nodes = s.planner.milp_max_nodes;

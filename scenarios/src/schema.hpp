@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "schema_kinds.hpp"
-#include "vehicles.hpp"
 #include "skyrelay/planner/power.hpp"
 #include "skyrelay/scenarios/model.hpp"
+#include "vehicles.hpp"
 
 namespace skyrelay::scenarios::detail {
 
@@ -155,7 +155,7 @@ inline Row positions_row() {
   return r;
 }
 
-/// choice() options from one of radio's name tables (radio/oriented.hpp).
+/// choice() options from a choice's name table (common/names.hpp).
 template <class E, std::size_t N>
 std::vector<std::pair<std::string, E>> options_of(
     const std::array<std::pair<std::string_view, E>, N>& table) {
@@ -167,8 +167,6 @@ std::vector<std::pair<std::string, E>> options_of(
 /// Every key, in file order.
 inline const std::vector<Row>& schema() {
   static const std::vector<Row> rows = [] {
-    const std::vector<std::string> planner_algorithms = {"hover", "circle", "rhombus", "spiral",
-                                                         "alg1"};
     std::vector<Row> t;
     t.push_back(unsigned64(SKYRELAY_FIELD(seed),
                            "seed of every random draw (GN placement: derive_seed(seed, 0))"));
@@ -194,8 +192,8 @@ inline const std::vector<Row>& schema() {
     t.push_back(real(SKYRELAY_FIELD(uav.max_speed_kmh), positive(), "v_max, km/h"));
     t.push_back(real(SKYRELAY_FIELD(uav.max_thrust_kg), positive(), "T_max, kg"));
     // Up to 10 kWh: far beyond any multirotor's pack, small enough that no energy overflows.
-    t.push_back(real(SKYRELAY_FIELD(uav.battery_wh), above_up_to(0.0, 1e4),
-                     "B_c: battery capacity, Wh"));
+    t.push_back(
+        real(SKYRELAY_FIELD(uav.battery_wh), above_up_to(0.0, 1e4), "B_c: battery capacity, Wh"));
     t.push_back(motor_row());
     t.push_back(
         real(SKYRELAY_FIELD(uav.drag_coefficient), non_negative(), "C_d: drag shape coefficient"));
@@ -224,8 +222,7 @@ inline const std::vector<Row>& schema() {
     t.push_back(real(SKYRELAY_FIELD(environment.turbulence_w20_mps), non_negative(),
                      "wind speed at 20 ft that sets the Dryden intensity, m/s"));
 
-    t.push_back(choice<PayloadType>(SKYRELAY_FIELD(payload.type),
-                                    {{"ris", PayloadType::ris}, {"fdr", PayloadType::fdr}},
+    t.push_back(choice<PayloadType>(SKYRELAY_FIELD(payload.type), options_of(kPayloadTypeNames),
                                     "ris (reconfigurable intelligent surface) or fdr "
                                     "(full-duplex decode-and-forward relay)"));
     t.push_back(integer(SKYRELAY_FIELD(payload.elements), integer_at_least(0),
@@ -291,41 +288,43 @@ inline const std::vector<Row>& schema() {
         "(patch-like, gain 2 (q + 1) cos^q)"));
     t.push_back(real(SKYRELAY_FIELD(radio.fdr.pattern_q), non_negative(),
                      "q of the FDR cos_q antenna pattern"));
-    t.push_back(point<3>(SKYRELAY_FIELD(radio.fdr.boresight_body),
-                         "FDR antenna boresight in the body frame (normalised); [0, 0, -1] = down"));
+    t.push_back(
+        point<3>(SKYRELAY_FIELD(radio.fdr.boresight_body),
+                 "FDR antenna boresight in the body frame (normalised); [0, 0, -1] = down"));
     t.push_back(choice<radio::A2gEnvironment>(
         SKYRELAY_FIELD(radio.a2g.environment), options_of(radio::kA2gEnvironmentNames),
         "air_to_ground: Al-Hourani et al. (IEEE WCL 2014) environment"));
     t.push_back(real(SKYRELAY_FIELD(radio.a2g.rician_k_db), any_number(),
                      "air_to_ground: Rician K factor in line of sight, dB (Rayleigh out of it)"));
 
-    t.push_back(choice(SKYRELAY_FIELD(planner.algorithm), planner_algorithms,
-                       "trajectory: hover, a benchmark shape, or Algorithm 1"));
-    t.push_back(choice(SKYRELAY_FIELD(planner.schedule), {"benchmark", "optimal"},
-                       "TDMA schedule: nearest-first floor(N/K) slots each, or optimised"));
-    t.push_back(choice(SKYRELAY_FIELD(planner.power_model), {"paper", "kinematic", "zeng"},
-                       "power model the planner budgets with: paper (eqs. (17)-(20)), kinematic "
-                       "(thrust from each slot's acceleration) or zeng (Zeng et al.'s "
-                       "rotary-wing P(V))"));
+    t.push_back(choice<planner::Algorithm>(SKYRELAY_FIELD(planner.algorithm),
+                                           options_of(planner::kAlgorithmNames),
+                                           "trajectory: hover, a benchmark shape, or Algorithm 1"));
+    t.push_back(choice<planner::ScheduleKind>(
+        SKYRELAY_FIELD(planner.schedule), options_of(planner::kScheduleNames),
+        "TDMA schedule: nearest-first floor(N/K) slots each, or optimised"));
+    t.push_back(choice<planner::PowerModelKind>(
+        SKYRELAY_FIELD(planner.power_model), options_of(planner::kPowerModelNames),
+        "power model the planner budgets with: paper (eqs. (17)-(20)), kinematic "
+        "(thrust from each slot's acceleration) or zeng (Zeng et al.'s "
+        "rotary-wing P(V))"));
     t.push_back(real(SKYRELAY_FIELD(planner.slot_s), positive(), "delta_t: slot length, s"));
     t.push_back(integer(SKYRELAY_FIELD(planner.outer_iterations), integer_at_least(1),
                         "iter_1 of Algorithm 1"));
     t.push_back(integer(SKYRELAY_FIELD(planner.inner_iterations), integer_at_least(1),
                         "iter_2 of Algorithm 1"));
-    t.push_back(choice(SKYRELAY_FIELD(planner.init),
-                       {"hover", "circle", "rhombus", "spiral", "tour", "best"},
-                       "Algorithm 1's initial trajectory (tour: visit every GN; best: the best of all)"));
-    t.push_back(choice(SKYRELAY_FIELD(planner.n_search), {"fast", "exhaustive"},
-                       "search over N in [N_min, N_max]: golden section + local, or every N"));
+    t.push_back(choice<planner::Init>(
+        SKYRELAY_FIELD(planner.init), options_of(planner::kInitNames),
+        "Algorithm 1's initial trajectory (tour: visit every GN; best: the best of all)"));
+    t.push_back(choice<planner::NSearch>(
+        SKYRELAY_FIELD(planner.n_search), options_of(planner::kNSearchNames),
+        "search over N in [N_min, N_max]: golden section + local, or every N"));
     t.push_back(choice<planner::RateBound>(
-        SKYRELAY_FIELD(planner.sca.rate_bound),
-        {{"exact", planner::RateBound::exact}, {"high_snr", planner::RateBound::high_snr}},
+        SKYRELAY_FIELD(planner.sca.rate_bound), options_of(planner::kRateBoundNames),
         "rate bound Algorithm 1's SCA step maximises: exact (tangent of log2(1 + gamma), a "
         "global under-estimator) or high_snr (the paper's log2(gamma) of PQ.4)"));
     t.push_back(choice<planner::RelayPowerBound>(
-        SKYRELAY_FIELD(planner.sca.relay_power),
-        {{"tracking", planner::RelayPowerBound::tracking},
-         {"fixed", planner::RelayPowerBound::fixed}},
+        SKYRELAY_FIELD(planner.sca.relay_power), options_of(planner::kRelayPowerBoundNames),
         "FDR relay power in the SCA step: tracking (follows the move, keeps the hops "
         "balanced) or fixed (at the iterate's Remark 1 value, as in the paper's PQ.4-FDR)"));
     t.push_back(real(SKYRELAY_FIELD(planner.milp_time_limit_s), positive(),
@@ -340,8 +339,8 @@ inline const std::vector<Row>& schema() {
                         "price the steady-flight tilt (drag in the mean wind at each slot's "
                         "speed) in the planned links; needs radio.attitude_aware"));
 
-    t.push_back(choice(SKYRELAY_FIELD(physics.engine), {"kinematic", "bullet"},
-                       "kinematic playback of the plan, or Bullet rigid-body dynamics"));
+    t.push_back(choice<Engine>(SKYRELAY_FIELD(physics.engine), options_of(kEngineNames),
+                               "kinematic playback of the plan, or Bullet rigid-body dynamics"));
     t.push_back(real(SKYRELAY_FIELD(physics.step_s), positive(),
                      "simulation step, s; the radio is evaluated every step"));
     t.push_back(real(SKYRELAY_FIELD(physics.log_rate_hz), positive(),
@@ -376,14 +375,11 @@ inline const std::vector<Row>& schema() {
     t.push_back(
         real(SKYRELAY_FIELD(physics.max_tilt_deg), positive(), "largest commanded tilt, degrees"));
     t.push_back(choice<PowerSource>(
-        SKYRELAY_FIELD(physics.power),
-        {{physics::to_string(PowerSource::bemt), PowerSource::bemt},
-         {physics::to_string(PowerSource::table_fit), PowerSource::table_fit}},
+        SKYRELAY_FIELD(physics.power), options_of(physics::kPowerSourceNames),
         "motor power: bemt (blade-element rotors, brushless motors, battery circuit, from "
         "uav.vehicle) or table_fit (the paper's Table I fit per motor, like for like)"));
     t.push_back(choice<GainsMode>(
-        SKYRELAY_FIELD(physics.gains),
-        {{"auto", GainsMode::automatic}, {"manual", GainsMode::manual}},
+        SKYRELAY_FIELD(physics.gains), options_of(kGainsModeNames),
         "controller gains: auto (from the rotor time constant, stable for every vehicle) or "
         "manual (the physics.gain_* keys, checked for stability)"));
     t.push_back(real(SKYRELAY_FIELD(physics.landing_speed_mps), positive(),
@@ -402,15 +398,17 @@ inline const std::vector<Row>& schema() {
     t.push_back(
         boolean(SKYRELAY_FIELD(render.enabled),
                 "render the flight at the end of `skyrelay run` (frames, video into --out)"));
-    t.push_back(choice(SKYRELAY_FIELD(render.camera), {"chase", "top", "orbit"},
-                       "camera: behind the UAV, map of the area, or circling the area"));
+    t.push_back(choice<render::CameraKind>(
+        SKYRELAY_FIELD(render.camera), options_of(render::kCameraNames),
+        "camera: behind the UAV, map of the area, or circling the area"));
     t.push_back(integer(SKYRELAY_FIELD(render.width_px), integer_in(16, 8192), "frame width, px"));
     t.push_back(
         integer(SKYRELAY_FIELD(render.height_px), integer_in(16, 8192), "frame height, px"));
     t.push_back(real(SKYRELAY_FIELD(render.fps), positive(), "video frames per second"));
     t.push_back(real(SKYRELAY_FIELD(render.speed), positive(), "flight seconds per video second"));
-    t.push_back(choice(SKYRELAY_FIELD(render.video), {"mp4", "none"},
-                       "mp4 (H.264 through the ffmpeg program) or none (PNG frames only)"));
+    t.push_back(choice<render::VideoFormat>(
+        SKYRELAY_FIELD(render.video), options_of(render::kVideoFormatNames),
+        "mp4 (H.264 through the ffmpeg program) or none (PNG frames only)"));
     return t;
   }();
   return rows;
@@ -519,15 +517,15 @@ inline const std::vector<CrossCheck>& cross_checks() {
         F out;
         if (s.payload.type == PayloadType::ris && s.radio.ris.rows > 0 &&
             s.payload.elements % s.radio.ris.rows != 0) {
-          out.push_back({{"radio.ris.rows", "payload.elements"},
-                         "expected a divisor of payload.elements = " +
-                             std::to_string(s.payload.elements) + " (columns = M / rows), got " +
-                             std::to_string(s.radio.ris.rows)});
+          out.push_back(
+              {{"radio.ris.rows", "payload.elements"},
+               "expected a divisor of payload.elements = " + std::to_string(s.payload.elements) +
+                   " (columns = M / rows), got " + std::to_string(s.radio.ris.rows)});
         }
         if (!(s.radio.fdr.boresight_body.norm() > 1e-9)) {
-          out.push_back({{"radio.fdr.boresight_body"},
-                         "expected a non-zero direction, got " +
-                             point_text(s.radio.fdr.boresight_body)});
+          out.push_back(
+              {{"radio.fdr.boresight_body"},
+               "expected a non-zero direction, got " + point_text(s.radio.fdr.boresight_body)});
         }
         if (s.planner.attitude_aware && !s.radio.attitude_aware) {
           out.push_back({{"planner.attitude_aware", "radio.attitude_aware"},
@@ -615,10 +613,10 @@ inline const std::vector<CrossCheck>& cross_checks() {
       {[](const Scenario& s) {
         F out;
         // Manual gains must keep the attitude loop stable for this vehicle's rotors.
-        if (s.physics.gains == GainsMode::manual && s.physics.engine == "bullet") {
+        if (s.physics.gains == GainsMode::manual && s.physics.engine == Engine::bullet) {
           if (auto why = unstable_manual_gains(s)) {
-            out.push_back({{"physics.gain_rate_1ps", "physics.gain_attitude_1ps2",
-                            "physics.gains", "uav.vehicle"},
+            out.push_back({{"physics.gain_rate_1ps", "physics.gain_attitude_1ps2", "physics.gains",
+                            "uav.vehicle"},
                            *why});
           }
         }
@@ -627,9 +625,10 @@ inline const std::vector<CrossCheck>& cross_checks() {
         if (m.thrust_to_weight < kMinThrustToWeight) {
           out.push_back({{"uav.mass_kg", "uav.vehicle", "physics.power", "payload.type"},
                          "expected a vehicle that can hover with margin (thrust / weight >= " +
-                             format_double(kMinThrustToWeight) + "), got " + m.vehicle +
-                             " with " + format_double(m.max_thrust_n / s.environment.gravity_mps2) +
-                             " kg of thrust for " + format_double(m.weight_n / s.environment.gravity_mps2) +
+                             format_double(kMinThrustToWeight) + "), got " + m.vehicle + " with " +
+                             format_double(m.max_thrust_n / s.environment.gravity_mps2) +
+                             " kg of thrust for " +
+                             format_double(m.weight_n / s.environment.gravity_mps2) +
                              " kg (thrust / weight " + format_double(m.thrust_to_weight) +
                              "): lighten it by " +
                              format_double((m.weight_n - m.max_thrust_n / kMinThrustToWeight) /

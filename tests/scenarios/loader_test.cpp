@@ -86,7 +86,7 @@ TEST(ScenarioLoader, FileValuesOverrideDefaults) {
   EXPECT_EQ(s.uav.battery_wh, 60.0);
   EXPECT_EQ(s.payload.type, PayloadType::ris);
   EXPECT_EQ(s.payload.elements, 1350);
-  EXPECT_EQ(s.planner.algorithm, "circle");
+  EXPECT_EQ(s.planner.algorithm, planner::Algorithm::circle);
   EXPECT_EQ(s.uav.max_thrust_kg, 17.0);  // untouched keys keep their defaults
 }
 

@@ -4,6 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+#include <string>
+#include <string_view>
+
 namespace skyrelay::scenarios {
 namespace {
 
@@ -32,7 +36,7 @@ TEST(ScenarioModel, MotorFitReachesThePlannerUnchanged) {
 
 TEST(ScenarioModel, ZengPowerModelUsesTheScenariosWeightAndAir) {
   Scenario s = fdr_scenario();
-  s.planner.power_model = "zeng";
+  s.planner.power_model = planner::PowerModelKind::zeng;
   s.environment.air_density_kgpm3 = 1.1;
   s.environment.gravity_mps2 = 9.81;
   const planner::PowerParams p = power_params(s);
@@ -57,8 +61,8 @@ TEST(ScenarioModel, ScaKeysReachThePlannersOptions) {
   const Scenario d = load_default_scenario();
   EXPECT_EQ(planner_options(d).sca.rate_bound, planner::RateBound::exact);
   EXPECT_EQ(planner_options(d).sca.relay_power, planner::RelayPowerBound::tracking);
-  const Scenario s = load_default_scenario(
-      {"planner.sca.rate_bound=high_snr", "planner.sca.relay_power=fixed"});
+  const Scenario s =
+      load_default_scenario({"planner.sca.rate_bound=high_snr", "planner.sca.relay_power=fixed"});
   EXPECT_EQ(planner_options(s).sca.rate_bound, planner::RateBound::high_snr);
   EXPECT_EQ(planner_options(s).sca.relay_power, planner::RelayPowerBound::fixed);
   EXPECT_THROW((void)load_default_scenario({"planner.sca.relay_power=tracked"}), ScenarioError);
@@ -66,8 +70,52 @@ TEST(ScenarioModel, ScaKeysReachThePlannersOptions) {
 
 TEST(ScenarioModel, KinematicPowerModelMaps) {
   Scenario s = fdr_scenario();
-  s.planner.power_model = "kinematic";
+  s.planner.power_model = planner::PowerModelKind::kinematic;
   EXPECT_EQ(power_params(s).model, planner::PowerModelKind::kinematic);
+}
+
+// Each choice's one name table: every name maps back to its value and no name is spelt twice,
+// and every named value of a scenario choice is what the loader stores for that name.
+template <class E, std::size_t N>
+void expect_table_is_a_bijection(const NameTable<E, N>& table, const std::string& key) {
+  std::set<std::string_view> names;
+  for (const auto& [name, value] : table) {
+    EXPECT_TRUE(names.insert(name).second) << key << ": " << name << " twice";
+    EXPECT_EQ(name_of(table, value), name) << key;
+    EXPECT_EQ(value_of(table, name), value) << key;
+  }
+  EXPECT_FALSE(value_of(table, "no-such-name").has_value()) << key;
+}
+
+TEST(ScenarioModel, EveryChoiceTableNamesEachValueOnceAndTheLoaderStoresIt) {
+  expect_table_is_a_bijection(planner::kAlgorithmNames, "planner.algorithm");
+  expect_table_is_a_bijection(planner::kScheduleNames, "planner.schedule");
+  expect_table_is_a_bijection(planner::kPowerModelNames, "planner.power_model");
+  expect_table_is_a_bijection(planner::kInitNames, "planner.init");
+  expect_table_is_a_bijection(planner::kNSearchNames, "planner.n_search");
+  expect_table_is_a_bijection(kEngineNames, "physics.engine");
+  expect_table_is_a_bijection(kPayloadTypeNames, "payload.type");
+  expect_table_is_a_bijection(kGainsModeNames, "physics.gains");
+  expect_table_is_a_bijection(physics::kPowerSourceNames, "physics.power");
+  expect_table_is_a_bijection(render::kCameraNames, "render.camera");
+  expect_table_is_a_bijection(render::kVideoFormatNames, "render.video");
+  for (const auto& [name, value] : planner::kAlgorithmNames) {
+    EXPECT_EQ(load_default_scenario({"planner.algorithm=" + std::string(name)}).planner.algorithm,
+              value);
+  }
+  for (const auto& [name, value] : planner::kInitNames) {
+    EXPECT_EQ(load_default_scenario({"planner.init=" + std::string(name)}).planner.init, value);
+  }
+  for (const auto& [name, value] : kEngineNames) {
+    EXPECT_EQ(load_default_scenario({"physics.engine=" + std::string(name)}).physics.engine, value);
+  }
+  for (const auto& [name, value] : render::kCameraNames) {
+    EXPECT_EQ(load_default_scenario({"render.camera=" + std::string(name)}).render.camera, value);
+  }
+  // No silent fallback: a name outside the table is refused, not mapped to a default.
+  EXPECT_THROW((void)load_default_scenario({"planner.power_model=magic"}), ScenarioError);
+  EXPECT_THROW((void)load_default_scenario({"physics.engine=ode"}), ScenarioError);
+  EXPECT_THROW((void)load_default_scenario({"render.video=gif"}), ScenarioError);
 }
 
 }  // namespace

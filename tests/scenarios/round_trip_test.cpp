@@ -205,20 +205,20 @@ Scenario every_field_changed() {
   s.radio.a2g.environment = radio::A2gEnvironment::dense_urban;
   s.radio.a2g.rician_k_db = 7.0;
   s.planner.attitude_aware = true;
-  s.planner.algorithm = "alg1";
-  s.planner.schedule = "benchmark";
-  s.planner.power_model = "kinematic";
+  s.planner.algorithm = planner::Algorithm::alg1;
+  s.planner.schedule = planner::ScheduleKind::benchmark;
+  s.planner.power_model = planner::PowerModelKind::kinematic;
   s.planner.slot_s = 0.5;
   s.planner.outer_iterations = 5;
   s.planner.inner_iterations = 6;
-  s.physics.engine = "kinematic";
+  s.physics.engine = Engine::kinematic;
   s.physics.step_s = 2e-3;
   s.physics.log_rate_hz = 50.0;
   s.environment.wind_direction_deg = 45.5;
   s.environment.turbulence = true;
   s.environment.turbulence_w20_mps = 5.5;
-  s.planner.init = "spiral";
-  s.planner.n_search = "exhaustive";
+  s.planner.init = planner::Init::spiral;
+  s.planner.n_search = planner::NSearch::exhaustive;
   s.planner.milp_time_limit_s = 2.5;
   s.planner.milp_relative_gap = 0.01;
   s.planner.milp_max_nodes = 7;
@@ -247,12 +247,12 @@ Scenario every_field_changed() {
   s.physics.gain_rate_1ps = 15.0;
   s.physics.max_tilt_deg = 45.0;
   s.render.enabled = false;
-  s.render.camera = "top";
+  s.render.camera = render::CameraKind::top;
   s.render.width_px = 640;
   s.render.height_px = 360;
   s.render.fps = 25.0;
   s.render.speed = 5.0;
-  s.render.video = "none";
+  s.render.video = render::VideoFormat::none;
   return s;
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "skyrelay/common/cancel.hpp"
+#include "skyrelay/common/names.hpp"
 #include "skyrelay/planner/power.hpp"
 #include "skyrelay/planner/schedule.hpp"
 #include "skyrelay/radio/link.hpp"
@@ -21,8 +22,8 @@ namespace skyrelay::planner {
 /// wind; yaw is held at 0.
 struct SteadyTilt {
   bool enabled = false;
-  double mass_kg = 0.0;                ///< frame + payload
-  double drag_area_m2 = 0.0;           ///< horizontal C_D A
+  double mass_kg = 0.0;       ///< frame + payload
+  double drag_area_m2 = 0.0;  ///< horizontal C_D A
   double air_density_kgpm3 = 1.225;
   double gravity_mps2 = 9.8;
   Eigen::Vector3d wind_world_mps = Eigen::Vector3d::Zero();  ///< mean wind (blowing towards)
@@ -79,6 +80,27 @@ enum class RateBound { exact, high_snr };
 /// (u1_0/u1)^(n_p/4) in the tangent-bounded distances, which keeps the hops balanced, with
 /// a convex row keeping it <= P_max; the bound stays a global under-estimator.
 enum class RelayPowerBound { fixed, tracking };
+
+/// The one name table of each choice (scenario keys, logs, summaries).
+inline constexpr NameTable<Algorithm, 5> kAlgorithmNames{{{"hover", Algorithm::hover},
+                                                          {"circle", Algorithm::circle},
+                                                          {"rhombus", Algorithm::rhombus},
+                                                          {"spiral", Algorithm::spiral},
+                                                          {"alg1", Algorithm::alg1}}};
+inline constexpr NameTable<ScheduleKind, 2> kScheduleNames{
+    {{"benchmark", ScheduleKind::benchmark}, {"optimal", ScheduleKind::optimal}}};
+inline constexpr NameTable<Init, 6> kInitNames{{{"hover", Init::hover},
+                                                {"circle", Init::circle},
+                                                {"rhombus", Init::rhombus},
+                                                {"spiral", Init::spiral},
+                                                {"tour", Init::tour},
+                                                {"best", Init::best}}};
+inline constexpr NameTable<NSearch, 2> kNSearchNames{
+    {{"fast", NSearch::fast}, {"exhaustive", NSearch::exhaustive}}};
+inline constexpr NameTable<RateBound, 2> kRateBoundNames{
+    {{"exact", RateBound::exact}, {"high_snr", RateBound::high_snr}}};
+inline constexpr NameTable<RelayPowerBound, 2> kRelayPowerBoundNames{
+    {{"tracking", RelayPowerBound::tracking}, {"fixed", RelayPowerBound::fixed}}};
 
 /// Controls of one SCA trajectory step (PQ.4-RIS / PQ.4-FDR) and of the SCA loop.
 struct ScaOptions {

@@ -5,18 +5,24 @@
 // Weights W are in kilogram-force (kg) as in the paper's motor fit (Zeng's in N); powers in
 // W; energies in J; speeds in m/s.
 
-#include "skyrelay/common/zeng_params.hpp"
 #include <Eigen/Core>
 #include <cmath>
 #include <vector>
 
+#include "skyrelay/common/names.hpp"
 #include "skyrelay/common/thrust_power_fit.hpp"
+#include "skyrelay/common/zeng_params.hpp"
 
 namespace skyrelay::planner {
 
 /// Which analytic model prices a slot's thrust: the paper's eqs. (17)-(20), the
 /// physics-consistent kinematic model below, or Zeng et al.'s eq. (12).
 enum class PowerModelKind { paper, kinematic, zeng };
+/// The one name table of planner.power_model (scenario key, logs).
+inline constexpr NameTable<PowerModelKind, 3> kPowerModelNames{
+    {{"paper", PowerModelKind::paper},
+     {"kinematic", PowerModelKind::kinematic},
+     {"zeng", PowerModelKind::zeng}}};
 
 /// Rotor and airframe of Zeng et al.'s eq. (12); defaults are their Table I.
 using ZengParams = skyrelay::ZengParams;

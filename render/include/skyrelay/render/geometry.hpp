@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "skyrelay/common/names.hpp"
 #include "skyrelay/render/scene.hpp"
 
 namespace skyrelay::render {
@@ -31,28 +32,13 @@ enum class CameraKind {
 enum class TopExtent { flight, full };
 
 /// The one name table of each choice (command line, messages).
-inline constexpr std::array<std::pair<std::string_view, CameraKind>, 3> kCameraNames{
+inline constexpr NameTable<CameraKind, 3> kCameraNames{
     {{"chase", CameraKind::chase}, {"top", CameraKind::top}, {"orbit", CameraKind::orbit}}};
-inline constexpr std::array<std::pair<std::string_view, TopExtent>, 2> kTopExtentNames{
+inline constexpr NameTable<TopExtent, 2> kTopExtentNames{
     {{"flight", TopExtent::flight}, {"full", TopExtent::full}}};
 
-/// Name of a choice from its table; throws std::invalid_argument for a value not in it.
-template <class E, std::size_t N>
-std::string_view name_of(const std::array<std::pair<std::string_view, E>, N>& table, E value) {
-  for (const auto& [name, v] : table) {
-    if (v == value) return name;
-  }
-  throw std::invalid_argument("render: value missing from its name table");
-}
-/// The choice named `name` in its table, or nullopt.
-template <class E, std::size_t N>
-std::optional<E> value_of(const std::array<std::pair<std::string_view, E>, N>& table,
-                          std::string_view name) {
-  for (const auto& [n, v] : table) {
-    if (n == name) return v;
-  }
-  return std::nullopt;
-}
+using skyrelay::name_of;  // the tables' look-ups (common/names.hpp)
+using skyrelay::value_of;
 
 /// A rectangle on the ground, metres, x0 < x1 and y0 < y1.
 struct GroundRect {

@@ -22,8 +22,7 @@ class RenderError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// "chase" | "top" | "orbit" (kCameraNames); nullopt for anything else.
-std::optional<CameraKind> parse_camera(const std::string& name);
+/// "chase" | "top" | "orbit" (kCameraNames).
 const char* camera_name(CameraKind kind);
 
 struct RenderOptions {

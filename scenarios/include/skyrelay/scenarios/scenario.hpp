@@ -12,10 +12,13 @@
 #include <string>
 #include <vector>
 
+#include "skyrelay/common/names.hpp"
 #include "skyrelay/common/thrust_power_fit.hpp"
 #include "skyrelay/physics/power_source.hpp"
 #include "skyrelay/planner/plan.hpp"
 #include "skyrelay/radio/oriented.hpp"
+#include "skyrelay/render/geometry.hpp"
+#include "skyrelay/render/output.hpp"
 
 namespace skyrelay::scenarios {
 
@@ -24,6 +27,17 @@ enum class PayloadType { ris, fdr };
 using PowerSource = physics::PowerSource;
 /// physics.gains: derived from the vehicle's rotor dynamics, or the physics.gain_* keys.
 enum class GainsMode { automatic, manual };
+/// physics.engine: kinematic playback of the plan, or Bullet rigid-body dynamics.
+enum class Engine { kinematic, bullet };
+
+/// The one name table of each choice defined here; the other choices' tables live beside
+/// their enums (planner::kAlgorithmNames, radio::kChannelNames, render::kCameraNames, ...).
+inline constexpr NameTable<PayloadType, 2> kPayloadTypeNames{
+    {{"ris", PayloadType::ris}, {"fdr", PayloadType::fdr}}};
+inline constexpr NameTable<GainsMode, 2> kGainsModeNames{
+    {{"auto", GainsMode::automatic}, {"manual", GainsMode::manual}}};
+inline constexpr NameTable<Engine, 2> kEngineNames{
+    {{"kinematic", Engine::kinematic}, {"bullet", Engine::bullet}}};
 
 /// Motor fit of eq. (17), P_th = c1 W^2 + c2 W + c3 with W in kg (common/thrust_power_fit.hpp).
 using MotorSpec = ThrustPowerFit;
@@ -125,14 +139,14 @@ struct Scenario {
   } radio;
 
   struct Planner {
-    std::string algorithm = "hover";   ///< hover | circle | rhombus | spiral | alg1
-    std::string schedule = "optimal";  ///< benchmark | optimal
-    std::string power_model = "paper";
-    double slot_s = 1.0;              ///< delta_t
-    int outer_iterations = 20;        ///< iter_1
-    int inner_iterations = 20;        ///< iter_2
-    std::string init = "best";        ///< alg1 start: hover | circle | rhombus | spiral | best
-    std::string n_search = "fast";    ///< fast | exhaustive search over N
+    planner::Algorithm algorithm = planner::Algorithm::hover;
+    planner::ScheduleKind schedule = planner::ScheduleKind::optimal;
+    planner::PowerModelKind power_model = planner::PowerModelKind::paper;
+    double slot_s = 1.0;                                 ///< delta_t
+    int outer_iterations = 20;                           ///< iter_1
+    int inner_iterations = 20;                           ///< iter_2
+    planner::Init init = planner::Init::best;            ///< Algorithm 1's start
+    planner::NSearch n_search = planner::NSearch::fast;  ///< search over N
     double milp_time_limit_s = 10.0;  ///< CBC wall-clock safety limit per PA.2 solve
     double milp_relative_gap = 1e-3;  ///< CBC relative gap
     int milp_max_nodes = 20;          ///< CBC node limit (0: none); reproducible, unlike time
@@ -148,9 +162,9 @@ struct Scenario {
   } planner;
 
   struct Physics {
-    std::string engine = "bullet";  ///< bullet rigid body, or kinematic playback of the plan
-    double step_s = 1e-3;           ///< simulation step; the radio is evaluated every step
-    double log_rate_hz = 100.0;     ///< decimation of the logged time series
+    Engine engine = Engine::bullet;  ///< bullet rigid body, or kinematic playback of the plan
+    double step_s = 1e-3;            ///< simulation step; the radio is evaluated every step
+    double log_rate_hz = 100.0;      ///< decimation of the logged time series
     double controller_rate_hz = 500.0;
     double motor_time_constant_s = 0.05;      ///< first-order thrust lag per rotor
     double yaw_moment_coefficient_m = 0.016;  ///< rotor reaction torque per newton of thrust
@@ -178,13 +192,13 @@ struct Scenario {
   } mission;
 
   struct Render {
-    bool enabled = true;           ///< `skyrelay run` renders the flight into --out when true
-    std::string camera = "chase";  ///< chase | top | orbit
+    bool enabled = true;  ///< `skyrelay run` renders the flight into --out when true
+    render::CameraKind camera = render::CameraKind::chase;
     int width_px = 960;
     int height_px = 540;
-    double fps = 30.0;          ///< video frames per second
-    double speed = 10.0;        ///< flight seconds per video second
-    std::string video = "mp4";  ///< mp4 (H.264 via ffmpeg) | none (frames only)
+    double fps = 30.0;                                     ///< video frames per second
+    double speed = 10.0;                                   ///< flight seconds per video second
+    render::VideoFormat video = render::VideoFormat::mp4;  ///< H.264 via ffmpeg, or frames only
   } render;
 };
 
