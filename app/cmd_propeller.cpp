@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "skyrelay/common/json_text.hpp"
 #include "skyrelay/physics/rotor.hpp"
 #include "skyrelay/scenarios/scenario.hpp"
 
@@ -180,7 +181,7 @@ Command add_propeller_command(CLI::App& app) {
           j["rpm"] = num(o->rpm);
           j["air_speed_mps"] = num(v);
           j["air_density_kgpm3"] = num(o->rho);
-          os << j.dump() << "\n";
+          os << json_text(j) << "\n";
         } else {
           os << "CT               " << ct << "\nCP               " << cp << "\nthrust           "
              << l.thrust_n << " N\ntorque           " << l.torque_nm << " N m\nshaft power      "

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "skyrelay/common/json_text.hpp"
 #include "skyrelay/cosim/sweep.hpp"
 #include "skyrelay/cosim/sweep_slurm.hpp"
 #include "skyrelay/scenarios/scenario.hpp"
@@ -91,10 +92,6 @@ std::string hms(double s) {
   return buf;
 }
 
-nlohmann::json json_number(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
-
 std::filesystem::path self_exe() {
   std::error_code ec;
   const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
@@ -111,7 +108,7 @@ int run_merge(const std::string& dir, bool json) {
         {"missing", m.missing.size()},  {"complete", m.complete}, {"journals", m.journals},
         {"results", m.h5_path.string()}};
     j["missing_instances"] = m.missing;
-    std::cout << j.dump() << "\n";
+    std::cout << json_text(j) << "\n";
   } else {
     std::cout << "merged           " << m.done << " of " << m.total << " instances from "
               << m.journals << " journal" << (m.journals == 1 ? "" : "s") << "\n"
@@ -135,9 +132,9 @@ int run_status(const std::string& dir, int shards, bool json) {
                      {"done", st.done},
                      {"failed", st.failed},
                      {"shard_count", st.shard_count},
-                     {"mean_instance_s", json_number(st.mean_instance_s)},
-                     {"remaining_core_s", json_number(st.remaining_core_s)},
-                     {"eta_s", json_number(st.eta_s)},
+                     {"mean_instance_s", number_or_null<nlohmann::json>(st.mean_instance_s)},
+                     {"remaining_core_s", number_or_null<nlohmann::json>(st.remaining_core_s)},
+                     {"eta_s", number_or_null<nlohmann::json>(st.eta_s)},
                      {"merged", st.h5_complete}};
     j["shards"] = nlohmann::json::array();
     for (const auto& s : st.shards) {
@@ -147,11 +144,11 @@ int run_status(const std::string& dir, int shards, bool json) {
                              {"started", s.started},
                              {"running", s.running},
                              {"rate_per_s", s.rate_per_s},
-                             {"eta_s", json_number(s.eta_s)},
-                             {"since_update_s", json_number(s.since_update_s)},
+                             {"eta_s", number_or_null<nlohmann::json>(s.eta_s)},
+                             {"since_update_s", number_or_null<nlohmann::json>(s.since_update_s)},
                              {"host", s.host}});
     }
-    std::cout << j.dump() << "\n";
+    std::cout << json_text(j) << "\n";
     return 0;
   }
   char pct[32];
@@ -321,7 +318,7 @@ Command add_sweep_command(CLI::App& app) {
                                  {"sweep_script", r.sweep_script.string()},
                                  {"merge_script", r.merge_script.string()},
                                  {"notes", r.notes}};
-                std::cout << j.dump() << "\n";
+                std::cout << json_text(j) << "\n";
                 return 0;
               }
               for (const auto& n : r.notes) std::cerr << "skyrelay: note: " << n << "\n";
@@ -393,7 +390,7 @@ Command add_sweep_command(CLI::App& app) {
                                {"journal", r.journal_path.string()}};
               j["results"] =
                   r.h5_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.h5_path.string());
-              std::cout << j.dump() << "\n";
+              std::cout << json_text(j) << "\n";
             } else if (!o->quiet) {
               std::cout << "instances        " << r.total << " (" << r.resumed << " from journals, "
                         << r.run << " run now, " << r.failed << " failed)\n"

@@ -13,6 +13,8 @@ file (`skyrelay info --layout`); the tools name entries by key, e.g. "sim.positi
 import json
 import os
 
+import numpy as np
+
 _HERE = os.path.dirname(os.path.abspath(__file__))
 with open(os.path.join(_HERE, "run_log_layout.json"), encoding="utf-8") as _f:
     LAYOUT = json.load(_f)
@@ -40,6 +42,16 @@ def has(f, key):
     return obj is not None and e["attribute"] in obj.attrs
 
 
+def values(ds):
+    """A dataset's values, with those equal to its `_FillValue` attribute (a missing value:
+    an idle sample, a failed instance) as NaN. skyrelay's files hold no NaN themselves."""
+    v = ds[()]
+    fill = ds.attrs.get("_FillValue")
+    if fill is not None and getattr(v, "dtype", None) is not None and v.dtype.kind == "f":
+        v = np.where(v == fill, np.nan, v)
+    return v
+
+
 def get(f, key):
     """The entry `key` of the open h5py.File `f`: a numpy array for a dataset, a number or
     str for an attribute. KeyError if the log does not hold it."""
@@ -47,7 +59,7 @@ def get(f, key):
     if not has(f, key):
         raise KeyError("%s: the log has no %s (%s)" % (f.filename, key, e["presence"]))
     if e["attribute"] is None:
-        return f[e["path"]][()]
+        return values(f[e["path"]])
     return _text(f[e["path"]].attrs[e["attribute"]])
 
 

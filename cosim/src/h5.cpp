@@ -21,10 +21,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cerrno>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <string_view>
 #include <system_error>
 #include <utility>
@@ -486,7 +488,20 @@ void H5Writer::Impl::write(const std::string& raw_path, std::span<const T> data,
 void H5Writer::write(const std::string& path, std::span<const double> data,
                      const DatasetSpec& spec) {
   QuietErrors quiet;
-  impl_->write(path, data, spec);
+  // Checked where it is written: a NaN or Inf in a log is a bug upstream, not a result.
+  std::vector<double> filled;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    if (std::isfinite(data[i])) continue;
+    if (!spec.missing_allowed || !std::isnan(data[i])) {
+      impl_->where.fail(normalize(path), "refusing to write a non-finite value (" +
+                                             std::to_string(data[i]) + " at index " +
+                                             std::to_string(i) + ")");
+    }
+    if (filled.empty()) filled.assign(data.begin(), data.end());
+    filled[i] = kMissingValue;
+  }
+  impl_->write(path, filled.empty() ? data : std::span<const double>(filled), spec);
+  if (spec.missing_allowed) attr(path, "_FillValue", kMissingValue);
 }
 
 void H5Writer::write(const std::string& path, std::span<const std::int32_t> data,
@@ -540,6 +555,10 @@ void H5Writer::attach_scale(const std::string& raw_dataset, unsigned dim,
 void H5Writer::attr(const std::string& object_path, const std::string& name, double value) {
   QuietErrors quiet;
   const std::string path = normalize(object_path);
+  if (!std::isfinite(value)) {
+    impl_->where.fail(path, "refusing to write a non-finite attribute " + name + " (" +
+                                std::to_string(value) + ")");
+  }
   impl_->require_open(path);
   const ObjectHandle obj = impl_->open_or_create(path);
   write_attr(impl_->where, obj.get(), path, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value);
@@ -692,7 +711,14 @@ std::vector<std::uint64_t> H5Reader::dims(const std::string& raw_path) const {
 
 std::vector<double> H5Reader::read_double(const std::string& path) const {
   QuietErrors quiet;
-  return impl_->read<double>(path, H5T_NATIVE_DOUBLE);
+  std::vector<double> v = impl_->read<double>(path, H5T_NATIVE_DOUBLE);
+  if (has_attr(path, "_FillValue")) {
+    const double fill = attr_double(path, "_FillValue");
+    for (double& x : v) {
+      if (x == fill) x = std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+  return v;
 }
 
 std::vector<std::int32_t> H5Reader::read_int(const std::string& path) const {

@@ -4,6 +4,8 @@
 #include <functional>
 #include <iomanip>
 #include <nlohmann/json.hpp>
+
+#include "skyrelay/common/json_text.hpp"
 #include <span>
 #include <sstream>
 #include <stdexcept>
@@ -188,6 +190,7 @@ class H5LogVisitor final : public RunLogVisitor {
     s.units = e.units;
     s.description = e.description;
     s.time_series = e.shape.front() == 'T';
+    s.missing_allowed = e.missing_when_idle;
     return s;
   }
   void scale(const L::Entry& e) {
@@ -428,7 +431,7 @@ std::string describe_log_json(const std::filesystem::path& file) {
     datasets.push_back(d);
   });
   j["datasets"] = datasets;
-  return j.dump(2);
+  return json_text(j, 2);
 }
 
 }  // namespace skyrelay::cosim

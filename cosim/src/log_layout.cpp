@@ -2,6 +2,10 @@
 
 #include <array>
 #include <nlohmann/json.hpp>
+
+#include "skyrelay/common/json_text.hpp"
+
+#include "skyrelay/cosim/h5.hpp"
 #include <stdexcept>
 
 namespace skyrelay::cosim::run_log {
@@ -169,7 +173,11 @@ constexpr std::string_view kConventions =
     "`units` attribute, with a `description`. GN ids (/plan/served_gn, /radio/served_gn) are "
     "0-based rows of /scenario/gn_position_m and -1 means idle (attributes index_base = 0, "
     "idle = -1). Every series of /sim and /radio has /sim/time_s as the dimension scale of its "
-    "first dimension. The layout of every entry: `skyrelay info --layout`.";
+    "first dimension. No value is NaN or Inf: where a value is missing (an idle sample or slot) "
+    "a dataset holds -9999 and says so in its `_FillValue` attribute. The layout of every "
+    "entry: `skyrelay info --layout`.";
+
+static_assert(kMissingValue == -9999.0, "kConventions states the fill value");
 
 }  // namespace
 
@@ -244,10 +252,11 @@ std::string layout_json() {
     o["units"] = e->units;
     o["description"] = e->description;
     o["presence"] = to_string(e->presence);
+    o["missing_when_idle"] = e->missing_when_idle;
     list.push_back(o);
   }
   j["entries"] = list;
-  return j.dump(2) + "\n";
+  return json_text(j, 2) + "\n";
 }
 
 }  // namespace skyrelay::cosim::run_log

@@ -6,6 +6,8 @@
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
+
+#include "skyrelay/common/json_text.hpp"
 #include <sstream>
 
 #include "run_loop.hpp"
@@ -343,7 +345,7 @@ std::string summary_json(const RunRecord& r, const std::filesystem::path& log_pa
   j["wall_time_plan_s"] = num(r.wall_time_plan_s);
   j["wall_time_fly_s"] = num(r.wall_time_fly_s);
   // Invalid UTF-8 in a name is replaced, never an exception out of a summary.
-  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  return json_text(j);
 }
 
 }  // namespace skyrelay::cosim

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <span>
+#include <type_traits>
 
 #include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/log.hpp"
@@ -23,6 +24,15 @@ DatasetSpec spec_of(std::vector<std::uint64_t> dims, std::string units, std::str
   s.dims = std::move(dims);
   s.units = std::move(units);
   s.description = std::move(description);
+  return s;
+}
+
+/// An instance's result or a statistic: missing (NaN in memory) for an instance not done or
+/// failed, or a statistic of too few samples; written as kMissingValue with `_FillValue`.
+DatasetSpec result_spec(std::vector<std::uint64_t> dims, std::string units,
+                        std::string description) {
+  DatasetSpec s = spec_of(std::move(dims), std::move(units), std::move(description));
+  s.missing_allowed = true;
   return s;
 }
 
@@ -257,26 +267,26 @@ void write_sweep_h5(const fs::path& file, const SweepSpec& spec, const SweepAggr
   w.write_strings("/instances/reason", c.reason,
                   spec_of({I64}, "1", "why it failed (empty if ok)"));
   w.write("/instances/r_min_bits", c.r_min_bits,
-          spec_of({I64}, "bit", "planned min over GNs of bits"));
-  w.write("/instances/slots", c.slots, spec_of({I64}, "1", "number of slots N"));
-  w.write("/instances/energy_j", c.energy_j, spec_of({I64}, "J", "planned energy"));
+          result_spec({I64}, "bit", "planned min over GNs of bits"));
+  w.write("/instances/slots", c.slots, result_spec({I64}, "1", "number of slots N"));
+  w.write("/instances/energy_j", c.energy_j, result_spec({I64}, "J", "planned energy"));
   w.write("/instances/wall_time_s", c.wall_time_s,
-          spec_of({I64}, "s", "wall time of the instance"));
+          result_spec({I64}, "s", "wall time of the instance"));
   if (spec.fly) {
     w.write("/instances/flown_r_min_bits", c.flown_r_min_bits,
-            spec_of({I64}, "bit", "flown r_min"));
-    w.write("/instances/flown_energy_j", c.flown_energy_j, spec_of({I64}, "J", "flown energy"));
+            result_spec({I64}, "bit", "flown r_min"));
+    w.write("/instances/flown_energy_j", c.flown_energy_j, result_spec({I64}, "J", "flown energy"));
     w.write("/instances/energy_error_j", c.energy_error_j,
-            spec_of({I64}, "J", "flown - planned energy"));
+            result_spec({I64}, "J", "flown - planned energy"));
     w.write("/instances/energy_error_rel", c.energy_error_rel,
-            spec_of({I64}, "1", "(flown - planned) / planned energy"));
+            result_spec({I64}, "1", "(flown - planned) / planned energy"));
   }
   if (!c.gn_bits.empty()) {
-    w.write("/instances/gn_bits", c.gn_bits, spec_of({I64, a.k_max}, "bit", "planned bits per GN"));
+    w.write("/instances/gn_bits", c.gn_bits, result_spec({I64, a.k_max}, "bit", "planned bits per GN"));
   }
   if (!c.gn_position_m.empty()) {
     w.write("/instances/gn_position_m", c.gn_position_m,
-            spec_of({I64, a.k_max, 2}, "m", "GN positions (x, y), NaN-padded"));
+            result_spec({I64, a.k_max, 2}, "m", "GN positions (x, y), missing past the instance's K"));
   }
   if (spec.record_trajectory) {
     const auto rows = static_cast<std::uint64_t>(c.trajectory_served_gn.size());
@@ -297,7 +307,8 @@ void write_sweep_h5(const fs::path& file, const SweepSpec& spec, const SweepAggr
     v.reserve(G);
     for (const GridPointStats& p : a.points) v.push_back(field(p));
     const std::string path = "/stats/" + name;
-    w.write(path, v, spec_of(grid_dims, units, desc));
+    w.write(path, v, std::is_same_v<T, double> ? result_spec(grid_dims, units, desc)
+                                                : spec_of(grid_dims, units, desc));
     stats_paths.push_back(path);
   };
   const auto i32 = [](std::size_t n) { return static_cast<std::int32_t>(n); };

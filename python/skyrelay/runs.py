@@ -240,7 +240,11 @@ def read_group(h5: Any, name: str) -> Group:
 
     def visit(path: str, obj: Any) -> None:
         if isinstance(obj, h5py.Dataset):
-            arrays[path] = _decode(obj[()])
+            value = _decode(obj[()])
+            fill = obj.attrs.get("_FillValue")
+            if fill is not None and isinstance(value, np.ndarray) and value.dtype.kind == "f":
+                value = np.where(value == fill, np.nan, value)  # missing, as in memory
+            arrays[path] = value
 
     group.visititems(visit)
     return Group(arrays, {k: _decode(v) for k, v in group.attrs.items()})

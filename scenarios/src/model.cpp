@@ -8,6 +8,11 @@
 
 namespace skyrelay::scenarios {
 
+namespace {
+/// Above any payload.elements or payload.antennas the schema admits.
+constexpr double kMaxPayloadCount = 1e9;
+}  // namespace
+
 radio::LinkModel link_model(const Scenario& s) {
   radio::LinkModel m;
   m.payload = s.payload.type == PayloadType::ris ? radio::Payload::ris : radio::Payload::fdr;
@@ -155,13 +160,17 @@ planner::PlannerOptions planner_options(const Scenario& s) {
 
 int max_ris_elements(const Scenario& s) {
   const double side = s.radio.wavelength_m / 10.0;  // A_re = lambda/10 x lambda/10 (Table I)
-  return static_cast<int>(std::floor(s.uav.frame_area_m2 / (side * side) + 1e-9));
+  // Clamped: a tiny wavelength on a large frame would otherwise overflow int.
+  return static_cast<int>(
+      std::min(std::floor(s.uav.frame_area_m2 / (side * side) + 1e-9), kMaxPayloadCount));
 }
 
 int max_fdr_antennas(const Scenario& s) {
   // ULA at lambda/2 along the diagonal of a square frame of area A_UAV (Sec. IV).
   const double diagonal = std::sqrt(2.0 * s.uav.frame_area_m2);
-  return static_cast<int>(std::floor(diagonal / (s.radio.wavelength_m / 2.0) + 1e-9)) + 1;
+  return static_cast<int>(std::min(std::floor(diagonal / (s.radio.wavelength_m / 2.0) + 1e-9),
+                                   kMaxPayloadCount)) +
+         1;
 }
 
 }  // namespace skyrelay::scenarios

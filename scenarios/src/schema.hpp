@@ -84,7 +84,13 @@ inline Row motor_row() {
       }
       if (seen[i]) throw ValueError{"." + k, "duplicate key", line_of(kv.first)};
       seen[i] = true;
-      *slots[i] = read_finite(kv.second, "a number", "." + k);
+      // Bounded so that no mass in range gives a power that overflows.
+      *slots[i] = read_finite(kv.second, "a number in [-1e6, 1e6]", "." + k);
+      if (std::abs(*slots[i]) > 1e6) {
+        throw ValueError{"." + k,
+                         "expected a number in [-1e6, 1e6], got " + format_double(*slots[i]),
+                         line_of(kv.second)};
+      }
     }
     for (std::size_t i = 0; i < coefficient_keys.size(); ++i) {
       if (!seen[i]) {
@@ -171,36 +177,37 @@ inline const std::vector<Row>& schema() {
     t.push_back(unsigned64(SKYRELAY_FIELD(seed),
                            "seed of every random draw (GN placement: derive_seed(seed, 0))"));
 
-    t.push_back(real(SKYRELAY_FIELD(area.side_m), positive(),
+    t.push_back(real(SKYRELAY_FIELD(area.side_m), above_up_to(0.0, 1e5),
                      "L: side of the square area [-L/2, L/2]^2 centred on the BS, m (Sec. V)"));
 
     t.push_back(
-        integer(SKYRELAY_FIELD(ground_nodes.count), integer_in(1, 1'000'000),
+        integer(SKYRELAY_FIELD(ground_nodes.count), integer_in(1, 100'000),
                 "K: number of GNs (Table II); follows positions_m when only that is given"));
     t.push_back(positions_row());
-    t.push_back(real(SKYRELAY_FIELD(ground_nodes.height_m), non_negative(),
+    t.push_back(real(SKYRELAY_FIELD(ground_nodes.height_m), in_range(0.0, 1e4),
                      "GN antenna height, m (paper: 0)"));
 
-    t.push_back(point<3>(SKYRELAY_FIELD(base_station.position_m),
+    t.push_back(point<3>(SKYRELAY_FIELD(base_station.position_m), in_range(-1e5, 1e5),
                          "l_BS = [x, y, H_BS], m; the UAV's charging station (Table II)"));
 
-    t.push_back(real(SKYRELAY_FIELD(uav.altitude_m), positive(), "H_u: flight altitude, m"));
     t.push_back(
-        real(SKYRELAY_FIELD(uav.mass_kg), positive(), "U_w: frame *with* battery, kg (Table I)"));
-    t.push_back(real(SKYRELAY_FIELD(uav.battery_weight_kg), non_negative(),
+        real(SKYRELAY_FIELD(uav.altitude_m), above_up_to(0.0, 1e4), "H_u: flight altitude, m"));
+    t.push_back(real(SKYRELAY_FIELD(uav.mass_kg), above_up_to(0.0, 1e3),
+                     "U_w: frame *with* battery, kg (Table I)"));
+    t.push_back(real(SKYRELAY_FIELD(uav.battery_weight_kg), in_range(0.0, 1e3),
                      "B_w: battery, kg; informational, already part of mass_kg"));
-    t.push_back(real(SKYRELAY_FIELD(uav.max_speed_kmh), positive(), "v_max, km/h"));
-    t.push_back(real(SKYRELAY_FIELD(uav.max_thrust_kg), positive(), "T_max, kg"));
+    t.push_back(real(SKYRELAY_FIELD(uav.max_speed_kmh), above_up_to(0.0, 1e3), "v_max, km/h"));
+    t.push_back(real(SKYRELAY_FIELD(uav.max_thrust_kg), above_up_to(0.0, 1e4), "T_max, kg"));
     // Up to 10 kWh: far beyond any multirotor's pack, small enough that no energy overflows.
     t.push_back(
         real(SKYRELAY_FIELD(uav.battery_wh), above_up_to(0.0, 1e4), "B_c: battery capacity, Wh"));
     t.push_back(motor_row());
+    t.push_back(real(SKYRELAY_FIELD(uav.drag_coefficient), in_range(0.0, 10.0),
+                     "C_d: drag shape coefficient"));
     t.push_back(
-        real(SKYRELAY_FIELD(uav.drag_coefficient), non_negative(), "C_d: drag shape coefficient"));
-    t.push_back(
-        real(SKYRELAY_FIELD(uav.frame_area_m2), positive(),
+        real(SKYRELAY_FIELD(uav.frame_area_m2), above_up_to(0.0, 100.0),
              "A_UAV: frame area, m^2 (0.5 m x 0.5 m); bounds RIS elements and FDR antennas"));
-    t.push_back(real(SKYRELAY_FIELD(uav.navigation_power_w), non_negative(),
+    t.push_back(real(SKYRELAY_FIELD(uav.navigation_power_w), in_range(0.0, 1e5),
                      "P_tr: navigation electronics, W"));
     {
       std::vector<std::string> names = {"auto"};
@@ -210,54 +217,56 @@ inline const std::vector<Row>& schema() {
                          "frame drag, battery; auto = mn505s for the RIS, at4130 for the FDR"));
     }
 
-    t.push_back(real(SKYRELAY_FIELD(environment.air_density_kgpm3), positive(),
+    t.push_back(real(SKYRELAY_FIELD(environment.air_density_kgpm3), above_up_to(0.0, 10.0),
                      "rho_a: air density, kg/m^3"));
-    t.push_back(real(SKYRELAY_FIELD(environment.wind_speed_mps), non_negative(),
+    t.push_back(real(SKYRELAY_FIELD(environment.wind_speed_mps), in_range(0.0, 100.0),
                      "v_a: average wind speed, m/s (light air)"));
-    t.push_back(real(SKYRELAY_FIELD(environment.gravity_mps2), positive(), "g, m/s^2"));
-    t.push_back(real(SKYRELAY_FIELD(environment.wind_direction_deg), any_number(),
+    t.push_back(
+        real(SKYRELAY_FIELD(environment.gravity_mps2), above_up_to(0.0, 100.0), "g, m/s^2"));
+    t.push_back(real(SKYRELAY_FIELD(environment.wind_direction_deg), in_range(-360.0, 360.0),
                      "direction the mean wind blows towards, degrees from +x (physics)"));
     t.push_back(boolean(SKYRELAY_FIELD(environment.turbulence),
                         "seeded Dryden turbulence on top of the mean wind (physics)"));
-    t.push_back(real(SKYRELAY_FIELD(environment.turbulence_w20_mps), non_negative(),
+    t.push_back(real(SKYRELAY_FIELD(environment.turbulence_w20_mps), in_range(0.0, 100.0),
                      "wind speed at 20 ft that sets the Dryden intensity, m/s"));
 
     t.push_back(choice<PayloadType>(SKYRELAY_FIELD(payload.type), options_of(kPayloadTypeNames),
                                     "ris (reconfigurable intelligent surface) or fdr "
                                     "(full-duplex decode-and-forward relay)"));
-    t.push_back(integer(SKYRELAY_FIELD(payload.elements), integer_at_least(0),
+    t.push_back(integer(SKYRELAY_FIELD(payload.elements), integer_in(0, 10'000'000),
                         "M: RIS elements of lambda/10 x lambda/10; 1..max_ris_elements (1600)"));
-    t.push_back(real(SKYRELAY_FIELD(payload.element_weight_kg), non_negative(),
+    t.push_back(real(SKYRELAY_FIELD(payload.element_weight_kg), in_range(0.0, 10.0),
                      "E_w: weight per RIS element, kg"));
-    t.push_back(real(SKYRELAY_FIELD(payload.element_power_w), non_negative(),
+    t.push_back(real(SKYRELAY_FIELD(payload.element_power_w), in_range(0.0, 100.0),
                      "P_e: power per RIS element, W (Table I's P_n)"));
-    t.push_back(real(SKYRELAY_FIELD(payload.controller_power_w), non_negative(),
+    t.push_back(real(SKYRELAY_FIELD(payload.controller_power_w), in_range(0.0, 1e4),
                      "P_ct: RIS controller power, W (Table I's P_c)"));
-    t.push_back(integer(SKYRELAY_FIELD(payload.antennas), integer_at_least(0),
+    t.push_back(integer(SKYRELAY_FIELD(payload.antennas), integer_in(0, 10'000),
                         "A_n = A_t + A_r: FDR antennas, split evenly; 2..max_fdr_antennas (12)"));
-    t.push_back(real(SKYRELAY_FIELD(payload.antenna_weight_kg), non_negative(),
+    t.push_back(real(SKYRELAY_FIELD(payload.antenna_weight_kg), in_range(0.0, 100.0),
                      "A_w: weight per FDR antenna, kg"));
-    t.push_back(real(SKYRELAY_FIELD(payload.transceiver_power_w), non_negative(),
+    t.push_back(real(SKYRELAY_FIELD(payload.transceiver_power_w), in_range(0.0, 1e4),
                      "P_R^C: transceiver power per FDR antenna, W"));
-    t.push_back(real(SKYRELAY_FIELD(payload.pa_inverse_efficiency), at_least(1.0),
+    t.push_back(real(SKYRELAY_FIELD(payload.pa_inverse_efficiency), in_range(1.0, 1e3),
                      "alpha: inverse of the power amplifier's drain efficiency"));
-    t.push_back(real(SKYRELAY_FIELD(payload.relay_max_power_dbm), any_number(),
+    t.push_back(real(SKYRELAY_FIELD(payload.relay_max_power_dbm), in_range(-100.0, 80.0),
                      "P_max: FDR maximum transmit power, dBm"));
-    t.push_back(real(SKYRELAY_FIELD(payload.sic_db), at_most(0.0),
+    t.push_back(real(SKYRELAY_FIELD(payload.sic_db), in_range(-300.0, 0.0),
                      "omega: residual self-interference after SIC, dB"));
 
     t.push_back(real(
-        SKYRELAY_FIELD(radio.noise_power_dbm), any_number(),
+        SKYRELAY_FIELD(radio.noise_power_dbm), in_range(-250.0, 50.0),
         "sigma^2, dBm; the captions' dB read as dBW (MODEL_NOTES): Figs. 3-4 -114, Figs. 5-7 -84"));
-    t.push_back(real(SKYRELAY_FIELD(radio.bandwidth_hz), positive(), "B, Hz"));
-    t.push_back(real(SKYRELAY_FIELD(radio.gn_tx_power_dbm), any_number(), "P_t: GN power, dBm"));
-    t.push_back(real(SKYRELAY_FIELD(radio.snr_threshold_db), any_number(),
+    t.push_back(real(SKYRELAY_FIELD(radio.bandwidth_hz), above_up_to(0.0, 1e12), "B, Hz"));
+    t.push_back(
+        real(SKYRELAY_FIELD(radio.gn_tx_power_dbm), in_range(-100.0, 80.0), "P_t: GN power, dBm"));
+    t.push_back(real(SKYRELAY_FIELD(radio.snr_threshold_db), in_range(-100.0, 100.0),
                      "gamma_thr, dB (not given in the paper)"));
-    t.push_back(real(SKYRELAY_FIELD(radio.wavelength_m), positive(), "lambda, m"));
-    t.push_back(real(SKYRELAY_FIELD(radio.reference_distance_m), positive(), "d_0, m"));
-    t.push_back(real(SKYRELAY_FIELD(radio.path_loss_exponent), positive(), "n_p"));
-    t.push_back(real(SKYRELAY_FIELD(radio.gn_antenna_gain_db), any_number(), "G_t, dB"));
-    t.push_back(real(SKYRELAY_FIELD(radio.bs_antenna_gain_db), any_number(), "G_r, dB"));
+    t.push_back(real(SKYRELAY_FIELD(radio.wavelength_m), in_range(1e-4, 1e3), "lambda, m"));
+    t.push_back(real(SKYRELAY_FIELD(radio.reference_distance_m), above_up_to(0.0, 1e3), "d_0, m"));
+    t.push_back(real(SKYRELAY_FIELD(radio.path_loss_exponent), above_up_to(0.0, 10.0), "n_p"));
+    t.push_back(real(SKYRELAY_FIELD(radio.gn_antenna_gain_db), in_range(-100.0, 100.0), "G_t, dB"));
+    t.push_back(real(SKYRELAY_FIELD(radio.bs_antenna_gain_db), in_range(-100.0, 100.0), "G_r, dB"));
     t.push_back(boolean(SKYRELAY_FIELD(radio.attitude_aware),
                         "links from the flown pose: RIS element pattern, array and phase "
                         "alignment, FDR antenna patterns (docs/RADIO.md); false = the paper's "
@@ -266,16 +275,16 @@ inline const std::vector<Row>& schema() {
         SKYRELAY_FIELD(radio.channel), options_of(radio::kChannelNames),
         "hops: free_space (the paper's) or air_to_ground (Al-Hourani probabilistic line of "
         "sight + Rician fading, drawn per slot from derive_seed(seed, 2))"));
-    t.push_back(integer(SKYRELAY_FIELD(radio.ris.rows), integer_at_least(0),
+    t.push_back(integer(SKYRELAY_FIELD(radio.ris.rows), integer_in(0, 10'000'000),
                         "RIS element rows (panel y), a divisor of payload.elements; columns = "
                         "M / rows; 0 = the largest divisor <= sqrt(M)"));
-    t.push_back(real(SKYRELAY_FIELD(radio.ris.spacing_m), positive(),
+    t.push_back(real(SKYRELAY_FIELD(radio.ris.spacing_m), above_up_to(0.0, 10.0),
                      "RIS element pitch, m (lambda/10 of Table I)"));
-    t.push_back(real(SKYRELAY_FIELD(radio.ris.pattern_q), non_negative(),
+    t.push_back(real(SKYRELAY_FIELD(radio.ris.pattern_q), in_range(0.0, 100.0),
                      "q of the RIS element power pattern cos^q(theta) (Tang et al. 2021: 3)"));
-    t.push_back(real(SKYRELAY_FIELD(radio.ris.element_gain_db), any_number(),
+    t.push_back(real(SKYRELAY_FIELD(radio.ris.element_gain_db), in_range(-100.0, 100.0),
                      "G_e: RIS element gain, dB; lossless cos^q: 10 log10(2 (q + 1))"));
-    t.push_back(point<3>(SKYRELAY_FIELD(radio.ris.mount_rpy_deg),
+    t.push_back(point<3>(SKYRELAY_FIELD(radio.ris.mount_rpy_deg), in_range(-360.0, 360.0),
                          "panel frame in the body frame as [roll, pitch, yaw], degrees; the "
                          "panel faces its z axis; [180, 0, 0] faces down"));
     t.push_back(choice<radio::PhaseTracking>(
@@ -286,15 +295,15 @@ inline const std::vector<Row>& schema() {
         SKYRELAY_FIELD(radio.fdr.pattern), options_of(radio::kAntennaPatternNames),
         "FDR antenna power pattern, fixed in the body frame: isotropic (the paper) or cos_q "
         "(patch-like, gain 2 (q + 1) cos^q)"));
-    t.push_back(real(SKYRELAY_FIELD(radio.fdr.pattern_q), non_negative(),
+    t.push_back(real(SKYRELAY_FIELD(radio.fdr.pattern_q), in_range(0.0, 100.0),
                      "q of the FDR cos_q antenna pattern"));
     t.push_back(
-        point<3>(SKYRELAY_FIELD(radio.fdr.boresight_body),
+        point<3>(SKYRELAY_FIELD(radio.fdr.boresight_body), in_range(-1e6, 1e6),
                  "FDR antenna boresight in the body frame (normalised); [0, 0, -1] = down"));
     t.push_back(choice<radio::A2gEnvironment>(
         SKYRELAY_FIELD(radio.a2g.environment), options_of(radio::kA2gEnvironmentNames),
         "air_to_ground: Al-Hourani et al. (IEEE WCL 2014) environment"));
-    t.push_back(real(SKYRELAY_FIELD(radio.a2g.rician_k_db), any_number(),
+    t.push_back(real(SKYRELAY_FIELD(radio.a2g.rician_k_db), in_range(-100.0, 100.0),
                      "air_to_ground: Rician K factor in line of sight, dB (Rayleigh out of it)"));
 
     t.push_back(choice<planner::Algorithm>(SKYRELAY_FIELD(planner.algorithm),
@@ -308,10 +317,11 @@ inline const std::vector<Row>& schema() {
         "power model the planner budgets with: paper (eqs. (17)-(20)), kinematic "
         "(thrust from each slot's acceleration) or zeng (Zeng et al.'s "
         "rotary-wing P(V))"));
-    t.push_back(real(SKYRELAY_FIELD(planner.slot_s), positive(), "delta_t: slot length, s"));
-    t.push_back(integer(SKYRELAY_FIELD(planner.outer_iterations), integer_at_least(1),
+    t.push_back(
+        real(SKYRELAY_FIELD(planner.slot_s), above_up_to(0.0, 3600.0), "delta_t: slot length, s"));
+    t.push_back(integer(SKYRELAY_FIELD(planner.outer_iterations), integer_in(1, 10'000),
                         "iter_1 of Algorithm 1"));
-    t.push_back(integer(SKYRELAY_FIELD(planner.inner_iterations), integer_at_least(1),
+    t.push_back(integer(SKYRELAY_FIELD(planner.inner_iterations), integer_in(1, 10'000),
                         "iter_2 of Algorithm 1"));
     t.push_back(choice<planner::Init>(
         SKYRELAY_FIELD(planner.init), options_of(planner::kInitNames),
@@ -327,12 +337,12 @@ inline const std::vector<Row>& schema() {
         SKYRELAY_FIELD(planner.sca.relay_power), options_of(planner::kRelayPowerBoundNames),
         "FDR relay power in the SCA step: tracking (follows the move, keeps the hops "
         "balanced) or fixed (at the iterate's Remark 1 value, as in the paper's PQ.4-FDR)"));
-    t.push_back(real(SKYRELAY_FIELD(planner.milp_time_limit_s), positive(),
+    t.push_back(real(SKYRELAY_FIELD(planner.milp_time_limit_s), above_up_to(0.0, 86400.0),
                      "wall-clock safety limit of each MILP schedule solve (CBC), s; results "
                      "stopped by it depend on the machine's load"));
-    t.push_back(real(SKYRELAY_FIELD(planner.milp_relative_gap), non_negative(),
+    t.push_back(real(SKYRELAY_FIELD(planner.milp_relative_gap), in_range(0.0, 1.0),
                      "relative gap at which a MILP schedule solve stops"));
-    t.push_back(integer(SKYRELAY_FIELD(planner.milp_max_nodes), integer_at_least(0),
+    t.push_back(integer(SKYRELAY_FIELD(planner.milp_max_nodes), integer_in(0, 1'000'000'000),
                         "branch-and-bound node limit of a MILP solve (0: none); unlike the time "
                         "limit it makes results independent of machine load"));
     t.push_back(boolean(SKYRELAY_FIELD(planner.attitude_aware),
@@ -341,39 +351,39 @@ inline const std::vector<Row>& schema() {
 
     t.push_back(choice<Engine>(SKYRELAY_FIELD(physics.engine), options_of(kEngineNames),
                                "kinematic playback of the plan, or Bullet rigid-body dynamics"));
-    t.push_back(real(SKYRELAY_FIELD(physics.step_s), positive(),
+    t.push_back(real(SKYRELAY_FIELD(physics.step_s), in_range(1e-5, 10.0),
                      "simulation step, s; the radio is evaluated every step"));
-    t.push_back(real(SKYRELAY_FIELD(physics.log_rate_hz), positive(),
+    t.push_back(real(SKYRELAY_FIELD(physics.log_rate_hz), above_up_to(0.0, 1e5),
                      "rate of the logged time series, Hz (at most 1 / step_s)"));
-    t.push_back(real(SKYRELAY_FIELD(physics.controller_rate_hz), positive(),
+    t.push_back(real(SKYRELAY_FIELD(physics.controller_rate_hz), above_up_to(0.0, 1e5),
                      "controller update rate, Hz (step_s times it must divide 1)"));
-    t.push_back(real(SKYRELAY_FIELD(physics.motor_time_constant_s), positive(),
+    t.push_back(real(SKYRELAY_FIELD(physics.motor_time_constant_s), above_up_to(0.0, 10.0),
                      "first-order thrust lag of each rotor, s"));
-    t.push_back(real(SKYRELAY_FIELD(physics.yaw_moment_coefficient_m), non_negative(),
+    t.push_back(real(SKYRELAY_FIELD(physics.yaw_moment_coefficient_m), in_range(0.0, 1.0),
                      "rotor reaction torque per newton of thrust, m"));
-    t.push_back(real(SKYRELAY_FIELD(physics.frame_height_m), positive(),
+    t.push_back(real(SKYRELAY_FIELD(physics.frame_height_m), above_up_to(0.0, 10.0),
                      "frame box height for the inertia, m"));
     t.push_back(real(
-        SKYRELAY_FIELD(physics.rotor_drag_coefficient_spm), non_negative(),
+        SKYRELAY_FIELD(physics.rotor_drag_coefficient_spm), in_range(0.0, 10.0),
         "linear rotor drag k, F = -k (sum of thrust) v_rel in the rotor plane, s/m (0 = off)"));
     t.push_back(boolean(SKYRELAY_FIELD(physics.inflow_model),
                         "momentum-theory inflow: induced power falls with airspeed"));
-    t.push_back(real(SKYRELAY_FIELD(physics.rotor_radius_m), positive(),
+    t.push_back(real(SKYRELAY_FIELD(physics.rotor_radius_m), above_up_to(0.0, 10.0),
                      "rotor radius for the inflow model, m"));
-    t.push_back(real(SKYRELAY_FIELD(physics.max_reference_accel_mps2), positive(),
+    t.push_back(real(SKYRELAY_FIELD(physics.max_reference_accel_mps2), above_up_to(0.0, 100.0),
                      "acceleration limit of the smoothed reference, m/s^2"));
-    t.push_back(real(SKYRELAY_FIELD(physics.gain_position_1ps2), positive(),
+    t.push_back(real(SKYRELAY_FIELD(physics.gain_position_1ps2), above_up_to(0.0, 1e4),
                      "controller position gain k_p, 1/s^2"));
-    t.push_back(real(SKYRELAY_FIELD(physics.gain_velocity_1ps), positive(),
+    t.push_back(real(SKYRELAY_FIELD(physics.gain_velocity_1ps), above_up_to(0.0, 1e3),
                      "controller velocity gain k_v, 1/s"));
-    t.push_back(real(SKYRELAY_FIELD(physics.gain_integral_1ps3), non_negative(),
+    t.push_back(real(SKYRELAY_FIELD(physics.gain_integral_1ps3), in_range(0.0, 1e4),
                      "controller position-integral gain k_i, 1/s^3"));
-    t.push_back(real(SKYRELAY_FIELD(physics.gain_attitude_1ps2), positive(),
+    t.push_back(real(SKYRELAY_FIELD(physics.gain_attitude_1ps2), above_up_to(0.0, 1e6),
                      "controller attitude gain k_R, 1/s^2"));
-    t.push_back(real(SKYRELAY_FIELD(physics.gain_rate_1ps), positive(),
+    t.push_back(real(SKYRELAY_FIELD(physics.gain_rate_1ps), above_up_to(0.0, 1e4),
                      "controller body-rate gain k_omega, 1/s"));
-    t.push_back(
-        real(SKYRELAY_FIELD(physics.max_tilt_deg), positive(), "largest commanded tilt, degrees"));
+    t.push_back(real(SKYRELAY_FIELD(physics.max_tilt_deg), above_up_to(0.0, 89.0),
+                     "largest commanded tilt, degrees"));
     t.push_back(choice<PowerSource>(
         SKYRELAY_FIELD(physics.power), options_of(physics::kPowerSourceNames),
         "motor power: bemt (blade-element rotors, brushless motors, battery circuit, from "
@@ -382,17 +392,17 @@ inline const std::vector<Row>& schema() {
         SKYRELAY_FIELD(physics.gains), options_of(kGainsModeNames),
         "controller gains: auto (from the rotor time constant, stable for every vehicle) or "
         "manual (the physics.gain_* keys, checked for stability)"));
-    t.push_back(real(SKYRELAY_FIELD(physics.landing_speed_mps), positive(),
+    t.push_back(real(SKYRELAY_FIELD(physics.landing_speed_mps), above_up_to(0.0, 100.0),
                      "ground contact faster than this is a crash, m/s"));
-    t.push_back(real(SKYRELAY_FIELD(physics.crash_tilt_deg), positive(),
+    t.push_back(real(SKYRELAY_FIELD(physics.crash_tilt_deg), above_up_to(0.0, 180.0),
                      "tilt beyond this is a crash, degrees"));
 
     t.push_back(boolean(SKYRELAY_FIELD(mission.takeoff_landing),
                         "take off from a pad beside the BS, climb, fly, descend and land, with "
                         "that energy counted (the paper starts and ends at altitude)"));
-    t.push_back(real(SKYRELAY_FIELD(mission.climb_speed_mps), positive(),
+    t.push_back(real(SKYRELAY_FIELD(mission.climb_speed_mps), above_up_to(0.0, 100.0),
                      "vertical speed of the climb and the descent, m/s"));
-    t.push_back(real(SKYRELAY_FIELD(mission.pad_offset_m), non_negative(),
+    t.push_back(real(SKYRELAY_FIELD(mission.pad_offset_m), in_range(0.0, 1e4),
                      "distance of the take-off pad from the BS along +x, m"));
 
     t.push_back(
@@ -404,8 +414,9 @@ inline const std::vector<Row>& schema() {
     t.push_back(integer(SKYRELAY_FIELD(render.width_px), integer_in(16, 8192), "frame width, px"));
     t.push_back(
         integer(SKYRELAY_FIELD(render.height_px), integer_in(16, 8192), "frame height, px"));
-    t.push_back(real(SKYRELAY_FIELD(render.fps), positive(), "video frames per second"));
-    t.push_back(real(SKYRELAY_FIELD(render.speed), positive(), "flight seconds per video second"));
+    t.push_back(real(SKYRELAY_FIELD(render.fps), above_up_to(0.0, 1e3), "video frames per second"));
+    t.push_back(real(SKYRELAY_FIELD(render.speed), above_up_to(0.0, 1e5),
+                     "flight seconds per video second"));
     t.push_back(choice<render::VideoFormat>(
         SKYRELAY_FIELD(render.video), options_of(render::kVideoFormatNames),
         "mp4 (H.264 through the ffmpeg program) or none (PNG frames only)"));

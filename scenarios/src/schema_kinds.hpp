@@ -71,28 +71,18 @@ struct Bound {
   std::function<bool(T)> ok;
 };
 
-inline Bound<double> any_number() {
-  return {"a number", [](double) { return true; }};
-}
-inline Bound<double> positive() {
-  return {"a number > 0", [](double v) { return v > 0.0; }};
-}
-inline Bound<double> non_negative() {
-  return {"a number >= 0", [](double v) { return v >= 0.0; }};
-}
-inline Bound<double> at_least(double lo) {
-  return {"a number >= " + format_double(lo), [lo](double v) { return v >= lo; }};
-}
-inline Bound<double> at_most(double hi) {
-  return {"a number <= " + format_double(hi), [hi](double v) { return v <= hi; }};
+// Every number has a physically meaningful range, closed or open at zero, so that no input
+// can drive a derived quantity to overflow or NaN; messages state the range.
+
+/// [lo, hi].
+inline Bound<double> in_range(double lo, double hi) {
+  return {"a number in [" + format_double(lo) + ", " + format_double(hi) + "]",
+          [lo, hi](double v) { return v >= lo && v <= hi; }};
 }
 /// (lo, hi]: a physically meaningful range open at zero, e.g. a battery.
 inline Bound<double> above_up_to(double lo, double hi) {
   return {"a number in (" + format_double(lo) + ", " + format_double(hi) + "]",
           [lo, hi](double v) { return v > lo && v <= hi; }};
-}
-inline Bound<std::int64_t> integer_at_least(std::int64_t lo) {
-  return {"an integer >= " + std::to_string(lo), [lo](std::int64_t v) { return v >= lo; }};
 }
 inline Bound<std::int64_t> integer_in(std::int64_t lo, std::int64_t hi) {
   return {"an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]",
@@ -276,16 +266,29 @@ Row boolean(std::string key, Get get, std::string doc) {
   return choice<bool>(std::move(key), get, {{"true", true}, {"false", false}}, std::move(doc));
 }
 
-/// A fixed-size point [x, y, ...] of finite numbers; constraints live in cross checks.
+/// A fixed-size point [x, y, ...] of numbers, each within `bound`; relations (a GN inside the
+/// area, a non-zero direction) live in cross checks.
 template <int N, class Get>
-Row point(std::string key, Get get, std::string doc) {
-  const std::string expected = N == 2 ? "[x, y] (2 numbers)" : "[x, y, z] (3 numbers)";
+Row point(std::string key, Get get, Bound<double> bound, std::string doc) {
+  // "a number in [lo, hi]" -> "[x, y, z] (3 numbers in [lo, hi])"
+  const std::string expected = (N == 2 ? "[x, y] (2 numbers" : "[x, y, z] (3 numbers") +
+                               bound.expected.substr(std::string("a number").size()) + ")";
   Row r{std::move(key), expected, std::move(doc), {}, {}, {}};
   r.read = [get, expected](const YAML::Node& n, Scenario& s, ItemLines&) {
     get(s) = read_point<N>(n, expected);
   };
   r.write = [get](const Scenario& s) { return written(point_text(get(s))); };
-  r.check = [](const Scenario&) { return std::vector<Finding>{}; };
+  r.check = [get, bound, expected](const Scenario& s) {
+    std::vector<Finding> out;
+    const auto& p = get(s);
+    for (Eigen::Index i = 0; i < p.size(); ++i) {
+      if (!bound.ok(p[i])) {
+        out.push_back({"", "expected " + expected + ", got " + point_text(p)});
+        break;
+      }
+    }
+    return out;
+  };
   return r;
 }
 

@@ -1,1 +1,2 @@
-skyrelay_add_test(test_common SOURCES rng_test.cpp units_test.cpp LIBS skyrelay::common)
+skyrelay_add_test(test_common SOURCES json_text_test.cpp rng_test.cpp units_test.cpp
+  LIBS skyrelay::common nlohmann_json::nlohmann_json)

@@ -133,6 +133,48 @@ assert t.shape == (3000, 3) and abs(t[2999, 2] - np.sin(0.01 * 8999)) < 1e-15
                        file));
 }
 
+TEST_F(H5Layer, NonFiniteValuesAreRefusedAndMissingOnesWrittenAsTheFillValue) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  const fs::path file = dir_ / "run.h5";
+  {
+    H5Writer w(file);
+    // A NaN where nothing may be missing, and an Inf anywhere, is a bug: refused by name.
+    try {
+      w.write("/radio/power", std::vector<double>{1.0, nan}, spec({2}, "W"));
+      ADD_FAILURE() << "NaN written";
+    } catch (const H5Error& e) {
+      EXPECT_NE(std::string(e.what()).find("/radio/power"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("index 1"), std::string::npos) << e.what();
+    }
+    DatasetSpec missing = spec({3}, "dB");
+    missing.missing_allowed = true;
+    EXPECT_THROW(w.write("/radio/inf", std::vector<double>{inf, 0.0, 0.0}, missing), H5Error);
+    EXPECT_THROW(w.attr("/", "energy_j", nan), H5Error);
+    EXPECT_THROW(w.attr("/", "energy_j", -inf), H5Error);
+    w.write("/radio/snr_db", std::vector<double>{12.5, nan, -3.0}, missing);
+    w.commit();
+  }
+  H5Reader r(file);
+  ASSERT_TRUE(r.has_attr("/radio/snr_db", "_FillValue"));
+  EXPECT_EQ(r.attr_double("/radio/snr_db", "_FillValue"), kMissingValue);
+  const std::vector<double> back = r.read_double("/radio/snr_db");
+  ASSERT_EQ(back.size(), 3u);
+  EXPECT_EQ(back[0], 12.5);
+  EXPECT_TRUE(std::isnan(back[1]));  // the reader gives back what the writer was given
+  EXPECT_EQ(back[2], -3.0);
+
+  if (python_with_h5py().empty()) GTEST_SKIP() << "no python3 with h5py; C++ checks passed";
+  // In the file itself: the fill value, never a NaN.
+  EXPECT_TRUE(run_h5py(R"(
+f = h5py.File(sys.argv[1], "r")
+d = f["radio/snr_db"]
+assert np.all(np.isfinite(d[...])), d[...]
+assert d[1] == d.attrs["_FillValue"] == -9999.0, (d[1], d.attrs["_FillValue"])
+)",
+                       file));
+}
+
 TEST_F(H5Layer, UnitsAttributeIsWritten) {
   const fs::path file = dir_ / "run.h5";
   const std::vector<double> x = {1.0, 2.0};

@@ -123,8 +123,8 @@ RunRecord full_record() {
 
 // Attributes HDF5 itself or the dataset layer add: not entries of the layout.
 bool layer_attribute(const std::string& name) {
-  static const std::set<std::string> names{"units", "description",    "CLASS",
-                                           "NAME",  "DIMENSION_LIST", "REFERENCE_LIST"};
+  static const std::set<std::string> names{"units",          "description",    "CLASS",     "NAME",
+                                           "DIMENSION_LIST", "REFERENCE_LIST", "_FillValue"};
   return names.count(name) > 0;
 }
 
@@ -190,6 +190,11 @@ TEST(LogLayout, FullLogHoldsExactlyTheLayoutsEntriesWithTheirShapesAndUnits) {
   };
   walk("/");
   EXPECT_EQ(found, expected);
+  // Missing values are marked, never NaN in the file (h5.hpp kMissingValue).
+  for (const L::Entry* e : L::entries()) {
+    if (e->is_attribute()) continue;
+    EXPECT_EQ(rd.has_attr(e->path(), "_FillValue"), e->missing_when_idle) << e->key;
+  }
 
   for (const L::Entry* e : L::entries()) {
     const std::string object(e->object), name(e->name);
@@ -287,6 +292,7 @@ TEST(LogLayout, ReplayRefusesALogMissingAnEntryEveryLogHas) {
         DatasetSpec spec;
         spec.dims = rd.dims(path);
         spec.units = rd.attr_string(path, "units");
+        spec.missing_allowed = rd.has_attr(path, "_FillValue");
         if (path == "/plan/served_gn" || path == "/radio/served_gn" ||
             path == "/plan/n_sweep_slots") {
           w.write(path, rd.read_int(path), spec);

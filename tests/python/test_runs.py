@@ -74,6 +74,27 @@ def test_a_plan_read_from_a_log_flies_like_the_planned_one(case):
     assert_arrays_identical(f.energy_j, logged.flight.energy_j, "energy_j")
 
 
+def test_the_log_file_holds_no_nan_and_marks_missing_values(case, tmp_path):
+    import h5py
+
+    overrides, logged = case
+    with h5py.File(logged.path, "r") as f:
+        marked = []
+
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset) and obj.dtype.kind == "f":
+                assert np.all(np.isfinite(obj[()])), name
+                if "_FillValue" in obj.attrs:
+                    marked.append(name)
+
+        f.visititems(visit)
+    assert "radio/snr_db" in marked and "plan/slot_snr_db" in marked
+    # Read back, a missing value is NaN again, where the GN id says idle.
+    idle = logged.flight.served_gn == -1
+    assert np.all(np.isnan(logged.flight.snr_db[idle]))
+    assert np.all(np.isfinite(logged.flight.snr_db[~idle]))
+
+
 def test_arrays_are_read_only_views_that_keep_the_run_alive():
     s = skyrelay.Scenario.load(overrides={**NO_RENDER, "physics.engine": "kinematic"})
     f = skyrelay.fly(s, skyrelay.plan(s))

@@ -2,10 +2,13 @@
 
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -121,9 +124,62 @@ TEST(ScenarioLoader, MotorAutoFollowsPayloadAndNamesOrMapsSelectOne) {
   EXPECT_NE(typo.find("did you mean `c3_w`?"), std::string::npos) << typo;
 }
 
+// Every number of a scenario has a finite range, enforced at load and stated in the message:
+// each numeric key of the resolved default (and each component of a point) is refused at
+// +-1e300 with the key named and its range given.
+TEST(ScenarioLoader, EveryNumericKeyHasAFiniteRangeGivenInItsMessage) {
+  const YAML::Node root = YAML::Load(to_yaml(load_default_scenario()));
+  std::vector<std::pair<std::string, YAML::Node>> leaves;
+  const std::function<void(const YAML::Node&, const std::string&)> walk =
+      [&](const YAML::Node& n, const std::string& prefix) {
+        for (const auto& kv : n) {
+          const std::string key =
+              prefix.empty() ? kv.first.Scalar() : prefix + "." + kv.first.Scalar();
+          if (kv.second.IsMap() && key != "uav.motor") {
+            walk(kv.second, key);
+          } else {
+            leaves.emplace_back(key, kv.second);
+          }
+        }
+      };
+  walk(root, "");
+  const auto is_number = [](const YAML::Node& n) {
+    if (!n.IsScalar()) return false;
+    char* end = nullptr;
+    std::strtod(n.Scalar().c_str(), &end);
+    return !n.Scalar().empty() && *end == '\0';
+  };
+  int numeric = 0;
+  for (const auto& [key, node] : leaves) {
+    if (key == "seed") continue;  // a 64-bit seed: every value is valid
+    std::vector<std::string> hostile;
+    if (is_number(node)) {
+      hostile = {key + "=1e300", key + "=-1e300"};
+    } else if (node.IsSequence() && node.size() == 3 && is_number(node[0])) {
+      hostile = {key + "=[1e300, 0, 0]", key + "=[0, -1e300, 0]"};
+    } else {
+      continue;  // choices, booleans, the GN list (checked against the area)
+    }
+    ++numeric;
+    for (const auto& set : hostile) {
+      try {
+        (void)load_default_scenario({set});
+        ADD_FAILURE() << set << " was accepted";
+      } catch (const ScenarioError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find(key), std::string::npos) << set << ": " << what;
+        const bool states_range =
+            what.find(" in [") != std::string::npos || what.find(" in (") != std::string::npos;
+        EXPECT_TRUE(states_range) << set << ": " << what;
+      }
+    }
+  }
+  EXPECT_GE(numeric, 70);  // the schema's numbers and points, not a handful
+}
+
 TEST(ScenarioLoader, ErrorNamesFileLineAndKey) {
   const std::string e = error_of("seed: 3\nuav:\n  mass_kg: -1\n", {}, "fig5.yaml");
-  EXPECT_EQ(e, "fig5.yaml:3: uav.mass_kg: expected a number > 0, got -1");
+  EXPECT_EQ(e, "fig5.yaml:3: uav.mass_kg: expected a number in (0, 1000], got -1");
 }
 
 TEST(ScenarioLoader, UnknownKeySuggestsNearestKey) {
@@ -146,29 +202,29 @@ TEST(ScenarioLoader, UnknownKeySuggestsNearestKey) {
 
 TEST(ScenarioLoader, RejectsWrongTypes) {
   EXPECT_EQ(error_of("uav:\n  mass_kg: heavy\n"),
-            "test.yaml:2: uav.mass_kg: expected a number > 0, got heavy");
+            "test.yaml:2: uav.mass_kg: expected a number in (0, 1000], got heavy");
   // Quoted: a string in YAML, even if it looks like a number.
   EXPECT_EQ(error_of("uav:\n  mass_kg: \"3\"\n"),
-            "test.yaml:2: uav.mass_kg: expected a number > 0, got the string \"3\"");
+            "test.yaml:2: uav.mass_kg: expected a number in (0, 1000], got the string \"3\"");
   EXPECT_EQ(error_of("payload:\n  antennas: 12.5\n"),
-            "test.yaml:2: payload.antennas: expected an integer >= 0, got 12.5");
+            "test.yaml:2: payload.antennas: expected an integer in [0, 10000], got 12.5");
   EXPECT_EQ(error_of("ground_nodes:\n  count: 1e1\n"),
-            "test.yaml:2: ground_nodes.count: expected an integer in [1, 1000000], got 1e1");
+            "test.yaml:2: ground_nodes.count: expected an integer in [1, 100000], got 1e1");
   EXPECT_EQ(error_of("seed: -1\n"),
             "test.yaml:1: seed: expected an integer in [0, 2^64 - 1], got -1");
   EXPECT_EQ(error_of("base_station:\n  position_m: [0, 15]\n"),
-            "test.yaml:2: base_station.position_m: expected [x, y, z] (3 numbers), got a list of 2 "
-            "items");
+            "test.yaml:2: base_station.position_m: expected [x, y, z] (3 numbers in [-1e+05, "
+            "1e+05]), got a list of 2 items");
   EXPECT_EQ(
       error_of("ground_nodes:\n  positions_m: [[1, 2], [3, 4, 5]]\n"),
       "test.yaml:2: ground_nodes.positions_m[1]: expected [x, y] (2 numbers), got a list of 3 "
       "items");
   EXPECT_EQ(error_of("uav:\n  mass_kg:\n"),
-            "test.yaml:2: uav.mass_kg: expected a number > 0, got nothing (null)");
+            "test.yaml:2: uav.mass_kg: expected a number in (0, 1000], got nothing (null)");
   EXPECT_EQ(error_of("uav:\n  mass_kg: .inf\n"),
-            "test.yaml:2: uav.mass_kg: expected a number > 0, got .inf");
+            "test.yaml:2: uav.mass_kg: expected a number in (0, 1000], got .inf");
   EXPECT_EQ(error_of("uav:\n  mass_kg: [3]\n"),
-            "test.yaml:2: uav.mass_kg: expected a number > 0, got a list of 1 item");
+            "test.yaml:2: uav.mass_kg: expected a number in (0, 1000], got a list of 1 item");
   EXPECT_EQ(error_of("uav: 3\n"),
             "test.yaml:1: uav: expected a map of keys (altitude_m, mass_kg, battery_weight_kg, "
             "max_speed_kmh, max_thrust_kg, battery_wh, motor, drag_coefficient, frame_area_m2, "
@@ -216,8 +272,8 @@ TEST(ScenarioLoader, ReportsEveryErrorOnItsOwnLine) {
   const std::string e =
       error_of("uav:\n  mass_kg: x\n  max_thrust_kg: y\nradio:\n  bandwidth: 1\n");
   EXPECT_EQ(e,
-            "test.yaml:2: uav.mass_kg: expected a number > 0, got x\n"
-            "test.yaml:3: uav.max_thrust_kg: expected a number > 0, got y\n"
+            "test.yaml:2: uav.mass_kg: expected a number in (0, 1000], got x\n"
+            "test.yaml:3: uav.max_thrust_kg: expected a number in (0, 10000], got y\n"
             "test.yaml:5: radio.bandwidth: unknown key; did you mean `radio.bandwidth_hz`?");
 }
 
@@ -243,9 +299,9 @@ TEST(ScenarioLoader, SetOverrideParsesYamlValue) {
 }
 
 TEST(ScenarioLoader, SetOverrideErrorsNameSetAndKey) {
-  EXPECT_EQ(error_of("", {"uav.mass_kg=-2"}), "--set: uav.mass_kg: expected a number > 0, got -2");
+  EXPECT_EQ(error_of("", {"uav.mass_kg=-2"}), "--set: uav.mass_kg: expected a number in (0, 1000], got -2");
   EXPECT_EQ(error_of("", {"uav.mass_kg=abc"}),
-            "--set: uav.mass_kg: expected a number > 0, got abc");
+            "--set: uav.mass_kg: expected a number in (0, 1000], got abc");
   EXPECT_EQ(error_of("", {"uav.battery_kwh=1"}),
             "--set: uav.battery_kwh: unknown key; did you mean `uav.battery_wh`?");
   EXPECT_EQ(error_of("", {"uav.mass_kg"}), "--set: expected dotted.key=value, got 'uav.mass_kg'");
@@ -253,7 +309,7 @@ TEST(ScenarioLoader, SetOverrideErrorsNameSetAndKey) {
                 .find("--set: ground_nodes.positions_m: cannot parse '[[1,2]' as YAML"),
             std::string::npos);
   EXPECT_EQ(error_of("", {"uav.mass_kg="}),
-            "--set: uav.mass_kg: expected a number > 0, got nothing (null)");
+            "--set: uav.mass_kg: expected a number in (0, 1000], got nothing (null)");
 }
 
 TEST(ScenarioLoader, ExplicitPositionsReplacePlacementAndSetCount) {
@@ -362,7 +418,7 @@ TEST(ScenarioLoader, LoadScenarioFileNamesTheFileInErrors) {
     ADD_FAILURE() << "no ScenarioError";
   } catch (const ScenarioError& e) {
     EXPECT_EQ(std::string(e.what()),
-              path.string() + ":2: uav.altitude_m: expected a number > 0, got -5");
+              path.string() + ":2: uav.altitude_m: expected a number in (0, 10000], got -5");
   }
   std::filesystem::remove(path);
 }

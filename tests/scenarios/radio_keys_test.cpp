@@ -72,7 +72,7 @@ TEST(RadioKeys, BadValuesNameFileLineKeyExpectedAndFound) {
   const std::string boresight = error_of("radio: {fdr: {boresight_body: [0, 0, 0]}}\n");
   EXPECT_NE(boresight.find("expected a non-zero direction"), std::string::npos) << boresight;
   const std::string q = error_of("radio: {ris: {pattern_q: -1}}\n");
-  EXPECT_NE(q.find("expected a number >= 0, got -1"), std::string::npos) << q;
+  EXPECT_NE(q.find("expected a number in [0, 100], got -1"), std::string::npos) << q;
 }
 
 TEST(RadioKeys, PlannerAttitudeAwareNeedsTheAttitudeAwareRadio) {

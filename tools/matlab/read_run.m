@@ -43,6 +43,9 @@ for g = 1:numel(info.Groups)
             x = permute(x, rank:-1:1);  % back to the log's row-major shape (T x 3)
         end
         a = attributes_of(ds.Attributes);
+        if isfield(a, 'x_FillValue') && isfloat(x)
+            x(x == a.x_FillValue) = NaN;  % missing (idle) values; the file holds no NaN
+        end
         if isfield(a, 'index_base')
             % 0-based ids with -1 = idle -> 1-based with 0 = idle.
             x = double(x) - double(a.index_base) + 1;
@@ -65,6 +68,6 @@ for i = 1:numel(list)
     v = list(i).Value;
     if iscell(v) && numel(v) == 1, v = v{1}; end
     if isstring(v), v = char(v); end
-    a.(name) = v;
+    a.(matlab.lang.makeValidName(name)) = v;  % _FillValue -> x_FillValue
 end
 end

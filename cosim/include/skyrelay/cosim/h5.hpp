@@ -22,12 +22,20 @@ class H5Error : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// What a file holds where a value is missing (an idle slot's SNR, padding, a failed
+/// instance): no file skyrelay writes holds NaN or Inf. Datasets that may hold it say so with
+/// a `_FillValue` attribute of this value (the netCDF convention, which xarray masks).
+inline constexpr double kMissingValue = -9999.0;
+
 /// Layout of one dataset. dims.size() is the rank (1 to 8, row-major).
 struct DatasetSpec {
   std::vector<std::uint64_t> dims;
   std::string units;         ///< written as the `units` attribute ("1" for dimensionless)
   bool time_series = false;  ///< chunked along dim 0 and deflate-compressed
   std::string description;   ///< optional `description` attribute
+  /// NaN in the data marks a missing value: written as kMissingValue, with `_FillValue`.
+  /// Without it any NaN, and always any Inf, is refused (H5Error): a bug, not a result.
+  bool missing_allowed = false;
 };
 
 class H5Writer {
@@ -39,7 +47,8 @@ class H5Writer {
   H5Writer& operator=(const H5Writer&) = delete;
 
   /// Datasets; `path` like "/plan/position_m"; parent groups are created as needed.
-  /// data.size() must equal the product of spec.dims.
+  /// data.size() must equal the product of spec.dims. Doubles must be finite (see
+  /// DatasetSpec::missing_allowed); H5Error names the dataset and index otherwise.
   void write(const std::string& path, std::span<const double> data, const DatasetSpec& spec);
   void write(const std::string& path, std::span<const std::int32_t> data, const DatasetSpec& spec);
   void write(const std::string& path, std::span<const std::uint64_t> data, const DatasetSpec& spec);
@@ -51,7 +60,7 @@ class H5Writer {
   void attach_scale(const std::string& dataset_path, unsigned dim, const std::string& scale_path);
 
   /// Attributes on a group or dataset ("/" for the root); the object must exist
-  /// (groups are created on demand).
+  /// (groups are created on demand). A double attribute must be finite (H5Error).
   void attr(const std::string& object_path, const std::string& name, double value);
   void attr(const std::string& object_path, const std::string& name, std::int64_t value);
   void attr(const std::string& object_path, const std::string& name, const std::string& value);
@@ -76,6 +85,8 @@ class H5Reader {
   /// True if `path` names a group ("/" included); false if missing or a dataset.
   bool is_group(const std::string& path) const;
   std::vector<std::uint64_t> dims(const std::string& path) const;
+  /// Doubles; values equal to the dataset's `_FillValue` attribute, if it has one, come back
+  /// as NaN (missing), so a reader sees what the writer was given.
   std::vector<double> read_double(const std::string& path) const;
   std::vector<std::int32_t> read_int(const std::string& path) const;
   std::vector<std::uint64_t> read_uint64(const std::string& path) const;

@@ -49,6 +49,9 @@ struct Entry {
   std::string_view units;  ///< SI, "1" dimensionless, "" for text
   std::string_view description;
   Presence presence = Presence::always;
+  /// Idle samples or slots have no value here: written as h5.hpp's kMissingValue with a
+  /// `_FillValue` attribute (NaN in memory and from skyrelay's readers).
+  bool missing_when_idle = false;
 
   bool is_attribute() const { return !name.empty(); }
   /// The dataset's path, or the path of the object an attribute is on.
@@ -170,7 +173,7 @@ inline constexpr Entry slot_snr_db{"plan.slot_snr_db",
                                    Type::f64,
                                    "N",
                                    "dB",
-                                   "served GN's planned SNR, NaN = idle"};
+                                   "served GN's planned SNR; missing when idle", Presence::always, true};
 inline constexpr Entry gn_bits{"plan.gn_bits",
                                "/plan/gn_bits",
                                "",
@@ -432,7 +435,7 @@ inline constexpr Entry served_gn{
     "1",
     "GN served at the sample (0-based row of gn_position_m), -1 = idle"};
 inline constexpr Entry snr_db{
-    "radio.snr_db", "/radio/snr_db", "", Type::f64, "T", "dB", "served GN's SNR, NaN = idle"};
+    "radio.snr_db", "/radio/snr_db", "", Type::f64, "T", "dB", "served GN's SNR; missing when idle", Presence::always, true};
 inline constexpr Entry rate_bps{"radio.rate_bps",
                                 "/radio/rate_bps",
                                 "",
@@ -461,8 +464,8 @@ inline constexpr Entry theta_in_rad{
     Type::f64,
     "T",
     "rad",
-    "GN seen from the panel normal (RIS, panel frame) or the antenna boresight (FDR), NaN = idle",
-    Presence::radio_v2};
+    "GN seen from the panel normal (RIS, panel frame) or the antenna boresight (FDR); missing when idle",
+    Presence::radio_v2, true};
 inline constexpr Entry theta_out_rad{
     "radio.theta_out_rad",
     "/radio/theta_out_rad",
@@ -470,16 +473,16 @@ inline constexpr Entry theta_out_rad{
     Type::f64,
     "T",
     "rad",
-    "BS seen from the panel normal (RIS, panel frame) or the antenna boresight (FDR), NaN = idle",
-    Presence::radio_v2};
+    "BS seen from the panel normal (RIS, panel frame) or the antenna boresight (FDR); missing when idle",
+    Presence::radio_v2, true};
 inline constexpr Entry gain_in{"radio.gain_in",
                                "/radio/gain_in",
                                "",
                                Type::f64,
                                "T",
                                "1",
-                               "pattern gain towards the GN: RIS cos^q(theta_in), FDR antenna gain",
-                               Presence::radio_v2};
+                               "pattern gain towards the GN: RIS cos^q(theta_in), FDR antenna gain; missing when idle",
+                               Presence::radio_v2, true};
 inline constexpr Entry gain_out{"radio.gain_out",
                                 "/radio/gain_out",
                                 "",
@@ -487,8 +490,8 @@ inline constexpr Entry gain_out{"radio.gain_out",
                                 "T",
                                 "1",
                                 "pattern gain towards the BS: RIS cos^q(theta_out), FDR antenna "
-                                "gain",
-                                Presence::radio_v2};
+                                "gain; missing when idle",
+                                Presence::radio_v2, true};
 inline constexpr Entry array_factor{"radio.array_factor",
                                     "/radio/array_factor",
                                     "",
@@ -496,22 +499,22 @@ inline constexpr Entry array_factor{"radio.array_factor",
                                     "T",
                                     "1",
                                     "RIS |AF|^2 / M^2 of the phases aligned for the slot (1 = "
-                                    "aligned; 1 for an FDR)",
-                                    Presence::radio_v2};
+                                    "aligned; 1 for an FDR); missing when idle",
+                                    Presence::radio_v2, true};
 inline constexpr Entry hop1_gain{
-    "radio.hop1_gain", "/radio/hop1_gain", "", Type::f64, "T", "1", "GN -> UAV channel power gain",
-    Presence::radio_v2};
+    "radio.hop1_gain", "/radio/hop1_gain", "", Type::f64, "T", "1", "GN -> UAV channel power gain; missing when idle",
+    Presence::radio_v2, true};
 inline constexpr Entry hop2_gain{
-    "radio.hop2_gain", "/radio/hop2_gain", "", Type::f64, "T", "1", "UAV -> BS channel power gain",
-    Presence::radio_v2};
+    "radio.hop2_gain", "/radio/hop2_gain", "", Type::f64, "T", "1", "UAV -> BS channel power gain; missing when idle",
+    Presence::radio_v2, true};
 inline constexpr Entry slot_snr_planned_db{"radio.slot_snr_planned_db",
                                            "/radio/slot_snr_planned_db",
                                            "",
                                            Type::f64,
                                            "N",
                                            "dB",
-                                           "served GN's SNR the plan priced, NaN = idle",
-                                           Presence::radio_v2};
+                                           "served GN's SNR the plan priced; missing when idle",
+                                           Presence::radio_v2, true};
 inline constexpr Entry slot_snr_flown_db{
     "radio.slot_snr_flown_db",
     "/radio/slot_snr_flown_db",
@@ -519,8 +522,8 @@ inline constexpr Entry slot_snr_flown_db{
     Type::f64,
     "N",
     "dB",
-    "served GN's SNR averaged (linear) over the slot's flown steps, NaN = idle",
-    Presence::radio_v2};
+    "served GN's SNR averaged (linear) over the slot's flown steps; missing when idle",
+    Presence::radio_v2, true};
 inline constexpr Entry slot_bits_planned{
     "radio.slot_bits_planned",         "/radio/slot_bits_planned", "", Type::f64, "N", "bit",
     "bits the plan expects in slot n", Presence::radio_v2};

@@ -32,6 +32,7 @@
 #include <string_view>
 #include <utility>
 
+#include "skyrelay/common/names.hpp"
 #include "skyrelay/common/rng.hpp"
 #include "skyrelay/radio/link.hpp"
 
@@ -49,26 +50,20 @@ enum class AntennaPattern { isotropic, cos_q };
 enum class A2gEnvironment { suburban, urban, dense_urban, highrise_urban };
 
 /// The one name table of each choice (scenario keys, logs, messages).
-inline constexpr std::array<std::pair<std::string_view, PhaseTracking>, 2> kPhaseTrackingNames{
+inline constexpr NameTable<PhaseTracking, 2> kPhaseTrackingNames{
     {{"slot", PhaseTracking::slot}, {"step", PhaseTracking::step}}};
-inline constexpr std::array<std::pair<std::string_view, Channel>, 2> kChannelNames{
+inline constexpr NameTable<Channel, 2> kChannelNames{
     {{"free_space", Channel::free_space}, {"air_to_ground", Channel::air_to_ground}}};
-inline constexpr std::array<std::pair<std::string_view, AntennaPattern>, 2> kAntennaPatternNames{
+inline constexpr NameTable<AntennaPattern, 2> kAntennaPatternNames{
     {{"isotropic", AntennaPattern::isotropic}, {"cos_q", AntennaPattern::cos_q}}};
-inline constexpr std::array<std::pair<std::string_view, A2gEnvironment>, 4> kA2gEnvironmentNames{
+inline constexpr NameTable<A2gEnvironment, 4> kA2gEnvironmentNames{
     {{"suburban", A2gEnvironment::suburban},
      {"urban", A2gEnvironment::urban},
      {"dense_urban", A2gEnvironment::dense_urban},
      {"highrise_urban", A2gEnvironment::highrise_urban}}};
 
-/// Name of a choice from its table; throws std::invalid_argument for a value not in it.
-template <class E, std::size_t N>
-std::string_view name_of(const std::array<std::pair<std::string_view, E>, N>& table, E value) {
-  for (const auto& [name, v] : table) {
-    if (v == value) return name;
-  }
-  throw std::invalid_argument("radio: value missing from its name table");
-}
+using skyrelay::name_of;  // the tables' look-ups (common/names.hpp)
+using skyrelay::value_of;
 
 /// Where the UAV is and how it is turned.
 struct Pose {
@@ -77,13 +72,14 @@ struct Pose {
 };
 
 /// The RIS as a planar array: rows * columns must equal RisParams::elements (M of eq. (6));
-/// element (c, r) sits at ((c - (columns - 1) / 2) d, (r - (rows - 1) / 2) d, 0) in the panel frame.
+/// element (c, r) sits at ((c - (columns - 1) / 2) d, (r - (rows - 1) / 2) d, 0) in the panel
+/// frame.
 struct RisArray {
-  int rows = 35;               ///< along panel y
-  int columns = 40;            ///< along panel x
-  double spacing_m = 0.0125;   ///< element pitch (lambda/10 of Table I)
-  double pattern_q = 3.0;      ///< q of the element power pattern cos^q (Tang et al.: 3)
-  double element_gain = 8.0;   ///< G_e, linear (lossless: 2 (q + 1))
+  int rows = 35;              ///< along panel y
+  int columns = 40;           ///< along panel x
+  double spacing_m = 0.0125;  ///< element pitch (lambda/10 of Table I)
+  double pattern_q = 3.0;     ///< q of the element power pattern cos^q (Tang et al.: 3)
+  double element_gain = 8.0;  ///< G_e, linear (lossless: 2 (q + 1))
   /// Panel in the body frame; default: rotated by pi about body x, so the panel faces down.
   Eigen::Matrix3d R_body_panel = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
   PhaseTracking phase_tracking = PhaseTracking::slot;
@@ -115,9 +111,9 @@ struct OrientedModel {
 
 /// Al-Hourani et al. 2014 parameters of one environment.
 struct A2gParams {
-  double a = 0.0, b = 0.0;    ///< sigmoid fit, with the elevation in degrees
-  double eta_los_db = 0.0;    ///< mean excess loss in line of sight, dB
-  double eta_nlos_db = 0.0;   ///< mean excess loss out of it, dB
+  double a = 0.0, b = 0.0;   ///< sigmoid fit, with the elevation in degrees
+  double eta_los_db = 0.0;   ///< mean excess loss in line of sight, dB
+  double eta_nlos_db = 0.0;  ///< mean excess loss out of it, dB
 };
 A2gParams a2g_params(A2gEnvironment e);
 /// P_LoS at an elevation angle (rad, 0 = horizon, pi/2 = overhead).
