@@ -1,8 +1,13 @@
 // skyrelay run | scenario show | info
 
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <string>
 
 #include "commands.hpp"
 #include "render_job.hpp"
@@ -20,6 +25,49 @@ namespace sc = skyrelay::scenarios;
 sc::Scenario load(const std::string& file, const std::vector<std::string>& sets) {
   return file.empty() ? sc::load_default_scenario(sets) : sc::load_scenario_file(file, sets);
 }
+
+/// Progress of a long run on stderr: nothing for work under 3 s (most runs), then a line
+/// every 5 s (a terminal: one line redrawn twice a second). finish() ends a redrawn line.
+class RunProgress {
+ public:
+  explicit RunProgress(bool terminal) : terminal_(terminal), start_(Clock::now()), last_(start_) {}
+
+  ProgressReport report() {
+    return [this](const Progress& p) { print(p); };
+  }
+  void finish() {
+    if (terminal_ && printed_) std::fputs("\n", stderr);
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  void print(const Progress& p) {
+    const auto now = Clock::now();
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double since = std::chrono::duration<double>(now - last_).count();
+    if (elapsed < 3.0 || (printed_ && since < (terminal_ ? 0.5 : 5.0))) return;
+    last_ = now;
+    printed_ = true;
+    std::string stage(p.stage);
+    char line[256];
+    if (p.total > 0) {
+      std::snprintf(line, sizeof line, "skyrelay: %s: %.0f of %.0f %.*s (%.0f %%), %.0f s elapsed",
+                    stage.c_str(), p.done, p.total, static_cast<int>(p.unit.size()), p.unit.data(),
+                    100.0 * p.done / p.total, elapsed);
+    } else {
+      std::snprintf(line, sizeof line, "skyrelay: %s: %.0f %.*s so far, %.0f s elapsed",
+                    stage.c_str(), p.done, static_cast<int>(p.unit.size()), p.unit.data(), elapsed);
+    }
+    std::fputs(terminal_ ? "\r" : "", stderr);
+    std::fputs(line, stderr);
+    std::fputs(terminal_ ? "\033[K" : "\n", stderr);
+    std::fflush(stderr);
+  }
+
+  bool terminal_;
+  Clock::time_point start_, last_;
+  bool printed_ = false;
+};
 
 }  // namespace
 
@@ -65,7 +113,11 @@ Command add_run_command(CLI::App& app) {
                     << (o->file.empty() ? "the embedded default scenario" : o->file) << " -> "
                     << log_path.string() << "\n";
         }
-        const cosim::RunRecord record = cosim::run(scenario);
+        // Long work (a big battery, a fine step) shows progress; the work is bounded at load.
+        RunProgress progress(::isatty(STDERR_FILENO) == 1);
+        const cosim::RunRecord record =
+            cosim::run(scenario, {}, o->quiet || o->json ? ProgressReport{} : progress.report());
+        progress.finish();
         cosim::write_run_log(log_path, record);
         if (o->json) {
           std::cout << cosim::summary_json(record, log_path) << "\n";

@@ -6,11 +6,10 @@
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
-
-#include "skyrelay/common/json_text.hpp"
 #include <sstream>
 
 #include "run_loop.hpp"
+#include "skyrelay/common/json_text.hpp"
 #include "skyrelay/common/rng.hpp"
 #include "skyrelay/common/units.hpp"
 #include "skyrelay/cosim/flight.hpp"
@@ -217,20 +216,23 @@ void RunLoop::end(bool reached_end) {
 
 }  // namespace detail
 
-RunRecord run(const scenarios::Scenario& s, const CancelCheck& cancel) {
+RunRecord run(const scenarios::Scenario& s, const CancelCheck& cancel,
+              const ProgressReport& progress) {
   detail::check_steps_divide_slot(s);  // before planning: validate inputs before any work
   const planner::Problem problem = scenarios::planner_problem(s);
   const auto t_plan = Clock::now();
   planner::PlannerOptions options = scenarios::planner_options(s);
   options.cancel = cancel;
+  options.progress = progress;
   planner::Plan plan = planner::make_plan(problem, options);
   const double wall_plan_s = seconds_since(t_plan);
-  RunRecord r = fly_plan(s, std::move(plan), cancel);
+  RunRecord r = fly_plan(s, std::move(plan), cancel, progress);
   r.wall_time_plan_s = wall_plan_s;
   return r;
 }
 
-RunRecord fly_plan(const scenarios::Scenario& s, planner::Plan plan, const CancelCheck& cancel) {
+RunRecord fly_plan(const scenarios::Scenario& s, planner::Plan plan, const CancelCheck& cancel,
+                   const ProgressReport& progress) {
   detail::check_steps_divide_slot(s);
   const planner::Problem problem = scenarios::planner_problem(s);
   RunRecord r = detail::begin_record(s, problem, std::move(plan));
@@ -245,7 +247,11 @@ RunRecord fly_plan(const scenarios::Scenario& s, planner::Plan plan, const Cance
   detail::RunLoop loop(s, problem, r, *engine);
   long i = 0;
   for (; i < total_steps; ++i) {
-    if (i % cancel_every == 0) throw_if_cancelled(cancel);
+    if (i % cancel_every == 0) {
+      throw_if_cancelled(cancel);
+      report_progress(progress,
+                      {"flying", double(i) * s.physics.step_s, engine->duration_s(), "s"});
+    }
     if (!loop.step()) break;
   }
   loop.end(i == total_steps);

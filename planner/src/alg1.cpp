@@ -134,6 +134,8 @@ Alg1Outcome alg1_for_slots(const Problem& problem, const PlannerOptions& options
   int sca_steps = 0;
   for (int i = 0; i < options.outer_iterations; ++i) {
     throw_if_cancelled(options.cancel);
+    report_progress(options.progress, {"planning: Algorithm 1 at one N", double(i),
+                                       double(options.outer_iterations), "outer iterations"});
     const double before = plan.summary.r_min_bits;
     // Steps 6-9: SCA on Q for the schedule A^i.
     const ScaResult sca = sca_trajectory(problem, plan.position_m, plan.served_gn,
@@ -268,6 +270,10 @@ Plan plan_benchmark(const Problem& problem, const PlannerOptions& options, int s
       n_lo, n_hi, options.n_search,
       [&](int n) {
         throw_if_cancelled(options.cancel);
+        report_progress(options.progress,
+                        {"planning", double(plans.size()),
+                         options.n_search == NSearch::exhaustive ? double(n_hi - n_lo + 1) : 0.0,
+                         "slot counts"});
         Plan p = benchmark_plan(problem, shape, n, options.schedule, options.milp);
         const double r = p.summary.r_min_bits;
         plans.emplace(n, std::move(p));
@@ -296,6 +302,10 @@ Plan plan_alg1(const Problem& problem, const PlannerOptions& options) {
       n_lo, n_hi, options.n_search,
       [&](int n) {
         throw_if_cancelled(options.cancel);
+        report_progress(options.progress,
+                        {"planning", double(runs.size()),
+                         options.n_search == NSearch::exhaustive ? double(n_hi - n_lo + 1) : 0.0,
+                         "slot counts"});
         Alg1Outcome o = alg1_for_slots(problem, options, n, with_tour ? &tour : nullptr);
         const double r = o.plan.summary.r_min_bits;
         // Keep only what can still win: plans are large.

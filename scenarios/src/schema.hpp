@@ -648,6 +648,47 @@ inline const std::vector<CrossCheck>& cross_checks() {
         }
         return out;
       }},
+      {[](const Scenario& s) {
+        // Work that grows with the input is bounded before any of it starts.
+        F out;
+        using W = WorkLimits;
+        const int n_max = planner::max_slots(power_params(s), 0.0);
+        const std::string n_text =
+            "N_max = uav.battery_wh / (hover power x planner.slot_s) = " + std::to_string(n_max);
+        if (n_max > W::kMaxSlots) {
+          out.push_back({{"planner.slot_s", "uav.battery_wh"},
+                         "expected at most " + std::to_string(W::kMaxSlots) + " slots, got " +
+                             n_text + "; lengthen planner.slot_s or shrink uav.battery_wh"});
+          return out;
+        }
+        const double links = double(s.ground_nodes.count) * n_max;
+        if (links > W::kMaxLinkEvaluations) {
+          out.push_back({{"ground_nodes.count", "planner.slot_s", "uav.battery_wh"},
+                         "expected ground_nodes.count x N_max <= " +
+                             format_double(W::kMaxLinkEvaluations) + " links per table, got " +
+                             std::to_string(s.ground_nodes.count) + " GNs x " + n_text});
+        }
+        const double climb_s =
+            s.mission.takeoff_landing ? 2.0 * s.uav.altitude_m / s.mission.climb_speed_mps : 0.0;
+        const double flight_s = n_max * s.planner.slot_s + climb_s;
+        const double steps = flight_s / s.physics.step_s;
+        if (steps > W::kMaxPhysicsSteps) {
+          out.push_back({{"physics.step_s", "uav.battery_wh"},
+                         "expected a flight of at most " + format_double(W::kMaxPhysicsSteps) +
+                             " physics steps, got up to " + format_double(flight_s) + " s / " +
+                             format_double(s.physics.step_s) + " s = " + format_double(steps) +
+                             " steps; lengthen physics.step_s or shrink uav.battery_wh"});
+        }
+        const double samples = flight_s * s.physics.log_rate_hz;
+        if (samples > W::kMaxLoggedSamples) {
+          out.push_back({{"physics.log_rate_hz", "uav.battery_wh"},
+                         "expected at most " + format_double(W::kMaxLoggedSamples) +
+                             " logged samples, got up to " + format_double(flight_s) + " s x " +
+                             format_double(s.physics.log_rate_hz) +
+                             " Hz = " + format_double(samples) + "; lower physics.log_rate_hz"});
+        }
+        return out;
+      }},
   };
   return checks;
 }

@@ -4,6 +4,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "skyrelay/cosim/flight.hpp"
 #include "skyrelay/cosim/h5.hpp"
@@ -31,6 +34,39 @@ fs::path temp_dir(const std::string& name) {
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
+}
+
+// Long work reports how far it is where it polls for cancellation: the planner its slot
+// counts and outer iterations, the flight its simulated seconds, in order, up to the end.
+TEST(Run, ProgressIsReportedForPlanningAndFlightInOrder) {
+  const scenarios::Scenario s = scenarios::load_default_scenario(
+      {"physics.engine=kinematic", "physics.step_s=0.01", "physics.log_rate_hz=10",
+       "planner.algorithm=alg1", "ground_nodes.count=3", "area.side_m=300",
+       "planner.outer_iterations=2", "planner.n_search=exhaustive", "uav.battery_wh=10"});
+  std::vector<std::pair<std::string, Progress>> seen;
+  const RunRecord r = run(s, {}, [&](const Progress& p) { seen.emplace_back(p.stage, p); });
+  ASSERT_FALSE(seen.empty());
+  bool planned = false, outer = false;
+  double flown_s = -1.0;
+  for (const auto& [stage, p] : seen) {
+    if (stage == "planning") {
+      planned = true;
+      EXPECT_GT(p.total, 0.0);  // exhaustive: every N in [N_min, N_max] is known in advance
+      EXPECT_LT(p.done, p.total);
+    } else if (stage.rfind("planning: Algorithm 1", 0) == 0) {
+      outer = true;
+      EXPECT_EQ(p.total, 2.0);
+    } else {
+      ASSERT_EQ(stage, "flying");
+      EXPECT_GT(p.done, flown_s);  // simulated time only moves forward
+      flown_s = p.done;
+      EXPECT_NEAR(p.total, r.plan.summary.slots * s.planner.slot_s, 1e-9);
+      EXPECT_EQ(p.unit, "s");
+    }
+  }
+  EXPECT_TRUE(planned && outer);
+  EXPECT_GT(flown_s, r.plan.summary.slots * s.planner.slot_s - 1.5);  // polled every second
+  EXPECT_EQ(seen.back().first, "flying");
 }
 
 TEST(Run, HoverFlightDeliversExactlyThePlannedBits) {

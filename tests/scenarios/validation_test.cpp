@@ -78,6 +78,24 @@ INSTANTIATE_TEST_SUITE_P(
       return name;
     });
 
+// Work that grows with the input is bounded at load, before any of it, and the message states
+// the bound (scenario.hpp WorkLimits); the paper's settings are far inside every bound.
+TEST(ScenarioValidation, WorkThatWouldRunForHoursIsRefusedAtLoadStatingTheLimit) {
+  const auto refused = [](const std::vector<std::string>& sets, const std::string& key,
+                          const std::string& limit) {
+    const std::string e = error_of("", sets);
+    EXPECT_NE(e.find(key), std::string::npos) << e;
+    EXPECT_NE(e.find(limit), std::string::npos) << e;
+  };
+  refused({"planner.slot_s=0.001"}, "planner.slot_s", "at most 100000 slots");
+  refused({"ground_nodes.count=100000"}, "ground_nodes.count", "<= 2e+07 links");
+  refused({"uav.battery_wh=10000", "physics.step_s=1e-5"}, "physics.step_s",
+          "at most 1e+08 physics steps");
+  refused({"uav.battery_wh=10000", "physics.log_rate_hz=1000"}, "physics.log_rate_hz",
+          "at most 5e+06 logged samples");
+  EXPECT_TRUE(loads("", {"uav.battery_wh=10000"}));  // long, but within every bound
+}
+
 TEST(ScenarioValidation, RejectsTooManyRisElements) {
   EXPECT_TRUE(loads("payload: {type: ris, elements: 1600}\n"));
   EXPECT_EQ(error_of("payload:\n  type: ris\n  elements: 1601\n"),

@@ -6,6 +6,7 @@
 
 #include <functional>
 #include <stdexcept>
+#include <string_view>
 
 namespace skyrelay {
 
@@ -20,6 +21,21 @@ class Cancelled : public std::runtime_error {
 
 inline void throw_if_cancelled(const CancelCheck& cancel) {
   if (cancel && cancel()) throw Cancelled();
+}
+
+/// How far a long computation is, reported where it polls for cancellation: `done` of
+/// `total` `unit`s of `stage` (total 0: not known in advance, e.g. a search over N).
+struct Progress {
+  std::string_view stage;  ///< "planning", "flying"
+  double done = 0.0;
+  double total = 0.0;
+  std::string_view unit;  ///< "s" of simulated flight, "slot counts", "iterations"
+};
+/// Called from the thread doing the work; an empty report is never called.
+using ProgressReport = std::function<void(const Progress&)>;
+
+inline void report_progress(const ProgressReport& report, const Progress& p) {
+  if (report) report(p);
 }
 
 }  // namespace skyrelay

@@ -31,10 +31,11 @@ struct Trace {
   std::vector<std::array<double, 4>> rotor_speed_radps;
   std::vector<double> shaft_power_w, battery_voltage_v, battery_current_a, state_of_charge;
   // Radio v2 only (radio.attitude_aware or a channel other than free space); NaN when idle.
-  std::vector<double> theta_in_rad, theta_out_rad;  ///< GN / BS from the panel normal (FDR: boresight)
-  std::vector<double> gain_in, gain_out;            ///< pattern gains towards GN / BS, linear
-  std::vector<double> array_factor;                 ///< RIS |AF|^2 / M^2 (phase misalignment)
-  std::vector<double> hop1_gain, hop2_gain;         ///< channel power gains of the two hops
+  std::vector<double> theta_in_rad,
+      theta_out_rad;                         ///< GN / BS from the panel normal (FDR: boresight)
+  std::vector<double> gain_in, gain_out;     ///< pattern gains towards GN / BS, linear
+  std::vector<double> array_factor;          ///< RIS |AF|^2 / M^2 (phase misalignment)
+  std::vector<double> hop1_gain, hop2_gain;  ///< channel power gains of the two hops
 };
 
 /// Everything one run produced; what the log holds.
@@ -73,20 +74,21 @@ struct RunRecord {
   bool radio_v2 = false;
   bool attitude_aware = false;
   std::string channel, phase_tracking;
-  std::uint64_t channel_seed = 0;                ///< derive_seed(seed, 2), air_to_ground draws
-  std::vector<double> slot_snr_flown;            ///< mean flown SNR of each slot, linear (N)
-  std::vector<double> slot_bits_flown;           ///< bits delivered while flying slot n (N)
+  std::uint64_t channel_seed = 0;       ///< derive_seed(seed, 2), air_to_ground draws
+  std::vector<double> slot_snr_flown;   ///< mean flown SNR of each slot, linear (N)
+  std::vector<double> slot_bits_flown;  ///< bits delivered while flying slot n (N)
 };
 
 /// Runs a scenario end to end. Throws planner::PlanError if it cannot be planned, Cancelled
 /// when `cancel` returns true (polled by the planner and every simulated second of flight).
-RunRecord run(const scenarios::Scenario& scenario, const CancelCheck& cancel = {});
+RunRecord run(const scenarios::Scenario& scenario, const CancelCheck& cancel = {},
+              const ProgressReport& progress = {});
 
 /// Flies a given plan (its positions, schedule and slot powers filled, e.g. by
 /// planner::evaluate_plan) with the scenario's engine, radio every step. run() is
 /// make_plan followed by this.
 RunRecord fly_plan(const scenarios::Scenario& scenario, planner::Plan plan,
-                   const CancelCheck& cancel = {});
+                   const CancelCheck& cancel = {}, const ProgressReport& progress = {});
 
 /// Process exit code of a run's outcome: 0 completed or battery depleted (reported), 3 crashed.
 int exit_code(const RunRecord& r);

@@ -139,6 +139,7 @@ struct PlannerOptions {
   /// Polled before each slot count N is planned and each outer iteration of Algorithm 1;
   /// make_plan throws skyrelay::Cancelled when it returns true.
   CancelCheck cancel;
+  ProgressReport progress;  ///< slot counts tried, Algorithm 1's outer iterations
 };
 
 /// Numerical outcome of planning, stored in the log and printed by the CLI.

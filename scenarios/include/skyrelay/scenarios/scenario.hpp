@@ -248,6 +248,20 @@ Scenario load_scenario(const std::string& yaml_text, const std::string& source_n
 Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides = {},
                             KeyOrigins* origins = nullptr);
 
+/// Bounds on the work one scenario can ask for, checked at load (exit 2, the message states
+/// the bound) so that no input runs for hours or exhausts memory unannounced. At the paper's
+/// settings a run is far inside them (N = 223 slots, 2.2e5 physics steps, 2.2e4 samples).
+struct WorkLimits {
+  static constexpr int kMaxSlots = 100'000;  ///< N_max = B_c / (P_hover delta_t)
+  /// K x N_max: the link tables every planner fills (Algorithm 1 many times over).
+  static constexpr double kMaxLinkEvaluations = 2e7;
+  /// Physics steps of the longest flight the plan may ask for (N_max delta_t / step_s plus
+  /// take-off and landing): about 10 minutes at 6 us per rigid-body step.
+  static constexpr double kMaxPhysicsSteps = 1e8;
+  /// Logged samples (flight time x physics.log_rate_hz): about 0.4 kB each in memory.
+  static constexpr double kMaxLoggedSamples = 5e6;
+};
+
 /// Largest scenario or sweep file read (10^4 pinned GNs take about 0.5 MiB).
 inline constexpr std::uintmax_t kMaxInputFileBytes = std::uintmax_t{4} << 20;
 
