@@ -1,5 +1,7 @@
 #include "render_job.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
@@ -16,6 +18,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "skyrelay/common/stale.hpp"
 #include "skyrelay/cosim/h5.hpp"
 
 #ifdef SKYRELAY_HAVE_RENDER
@@ -131,7 +134,8 @@ namespace fs = std::filesystem;
 class Staging {
  public:
   explicit Staging(const fs::path& out_dir) {
-    std::string t = (out_dir / ".skyrelay-render-XXXXXX").string();
+    remove_stale(out_dir);
+    std::string t = (out_dir / (kPrefix + std::to_string(::getpid()) + "-XXXXXX")).string();
     if (::mkdtemp(t.data()) == nullptr) {
       throw fs::filesystem_error("cannot create a temporary folder", fs::path(t),
                                  std::error_code(errno, std::generic_category()));
@@ -175,6 +179,22 @@ class Staging {
   }
 
  private:
+  static constexpr const char* kPrefix = ".skyrelay-render-";
+
+  /// Removes the staging folders of killed renders into `out_dir` (.skyrelay-render-PID-*
+  /// real folders whose process is gone); links and live renders' folders are left alone.
+  static void remove_stale(const fs::path& out_dir) {
+    std::error_code ec;
+    for (fs::directory_iterator it(out_dir, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::optional<long> pid =
+          pid_after_prefix(it->path().filename().string(), kPrefix, '-');
+      if (!pid || *pid == ::getpid() || !process_gone(*pid)) continue;
+      std::error_code type_ec;
+      if (!fs::is_directory(fs::symlink_status(it->path(), type_ec))) continue;
+      fs::remove_all(it->path(), type_ec);  // best effort, as the rest of a run is
+    }
+  }
+
   fs::path dir_;
 };
 

@@ -15,21 +15,25 @@
 
 #include "skyrelay/cosim/h5.hpp"
 
+#include <fcntl.h>
 #include <hdf5.h>
 #include <hdf5_hl.h>  // dimension scales (H5DS)
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
-#include <cmath>
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <string_view>
 #include <system_error>
 #include <utility>
+
+#include "skyrelay/common/stale.hpp"
 
 namespace skyrelay::cosim {
 namespace {
@@ -336,16 +340,11 @@ void remove_stale_temps(const fs::path& final_path) {
   std::error_code ec;
   for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
-    if (name.rfind(prefix, 0) != 0) continue;
-    const std::string rest = name.substr(prefix.size());
-    const auto dot = rest.find('.');
-    if (dot == 0 || dot == std::string::npos ||
-        rest.find_first_not_of("0123456789.") != std::string::npos) {
-      continue;
+    const std::optional<long> pid = pid_after_prefix(name, prefix, '.');
+    if (!pid || name.find_first_not_of("0123456789.", prefix.size()) != std::string::npos) {
+      continue;  // not .NAME.tmp.PID.N
     }
-    const long pid = std::strtol(rest.substr(0, dot).c_str(), nullptr, 10);
-    if (pid <= 0 || pid == ::getpid()) continue;
-    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive or unknown
+    if (*pid == ::getpid() || !process_gone(*pid)) continue;  // alive or unknown
     std::error_code type_ec;
     if (!fs::is_regular_file(fs::symlink_status(it->path(), type_ec))) continue;
     fs::remove(it->path(), type_ec);
@@ -363,12 +362,43 @@ struct H5Writer::Impl {
   bool committed = false;
 
   ~Impl() {
-    // Also runs when the H5Writer constructor throws, so it cleans up there too.
+    // Also runs when the H5Writer constructor throws, so it cleans up there too. The file is
+    // in memory, so closing it cannot fail on the disk.
     QuietErrors quiet;
     (void)file.close();
     if (created && !committed) {
       std::error_code ec;
       fs::remove(temp_path, ec);  // best effort: a destructor must not throw
+    }
+  }
+
+  /// Writes the in-memory file's image to temp_path (created exclusively, never through a
+  /// link), synced; on any failure the partial temp file is removed and Where::fail names
+  /// the errno (a full disk: "No space left on device").
+  void write_image(const std::vector<unsigned char>& image) {
+    const int fd =
+        ::open(temp_path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd < 0) where.fail("", "cannot create " + temp_path.string() + ": " + std::strerror(errno));
+    created = true;
+    std::size_t done = 0;
+    int err = 0;
+    while (done < image.size()) {
+      const ssize_t n = ::write(fd, image.data() + done, image.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        err = n < 0 ? errno : EIO;
+        break;
+      }
+      done += static_cast<std::size_t>(n);
+    }
+    if (err == 0 && ::fsync(fd) != 0) err = errno;
+    if (::close(fd) != 0 && err == 0) err = errno;
+    if (err != 0) {
+      std::error_code ec;
+      fs::remove(temp_path, ec);
+      created = false;
+      where.fail("", "cannot write " + std::to_string(image.size()) + " bytes to " +
+                         temp_path.string() + ": " + std::strerror(err));
     }
   }
 
@@ -423,15 +453,18 @@ H5Writer::H5Writer(const fs::path& final_path) : impl_(std::make_unique<Impl>())
                           std::to_string(::getpid()) + "." + std::to_string(counter++));
 
   PlistHandle fapl(m.where.check(H5Pcreate(H5P_FILE_ACCESS), "", "cannot create property list"));
-  m.where.check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V18), "",
+  m.where.check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_EARLIEST, H5F_LIBVER_V18), "",
                 "cannot set file format");
-  // EXCL: never clobber a file we did not create (and so must not delete).
+  // The file is built in memory and written to disk by commit() with plain write(): HDF5
+  // never meets a full disk, whose failed flush leaves a handle that crashes the library at
+  // exit. Logs are bounded at load (scenario WorkLimits), so memory is too.
+  m.where.check(H5Pset_fapl_core(fapl.get(), std::size_t{1} << 20, /*backing_store=*/0), "",
+                "cannot set the in-memory driver");
   m.file =
       FileHandle(H5Fcreate(m.temp_path.string().c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl.get()));
   if (!m.file.valid()) {
-    m.where.fail_h5("", "cannot create temporary file " + m.temp_path.string());
+    m.where.fail_h5("", "cannot create the file in memory");
   }
-  m.created = true;
 }
 
 H5Writer::~H5Writer() = default;
@@ -586,9 +619,14 @@ void H5Writer::commit() {
   Impl& m = *impl_;
   m.require_open("");
   m.where.check(H5Fflush(m.file.get(), H5F_SCOPE_LOCAL), "", "cannot flush");
-  // Every other handle is scoped to the call that opened it, so only the file is left;
-  // closing it writes the last metadata, and a failure here means a broken file.
+  // Every other handle is scoped to the call that opened it, so only the file is left.
+  const ssize_t size =
+      m.where.check(H5Fget_file_image(m.file.get(), nullptr, 0), "", "cannot size the file image");
+  std::vector<unsigned char> image(static_cast<std::size_t>(size));
+  m.where.check(H5Fget_file_image(m.file.get(), image.data(), image.size()), "",
+                "cannot copy the file image");
   m.where.check(m.file.close(), "", "cannot close");
+  m.write_image(image);
   std::error_code ec;
   fs::rename(m.temp_path, m.final_path, ec);  // atomic replace on POSIX
   if (ec) {

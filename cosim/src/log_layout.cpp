@@ -2,11 +2,10 @@
 
 #include <array>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "skyrelay/common/json_text.hpp"
-
 #include "skyrelay/cosim/h5.hpp"
-#include <stdexcept>
 
 namespace skyrelay::cosim::run_log {
 

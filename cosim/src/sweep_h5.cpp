@@ -282,11 +282,13 @@ void write_sweep_h5(const fs::path& file, const SweepSpec& spec, const SweepAggr
             result_spec({I64}, "1", "(flown - planned) / planned energy"));
   }
   if (!c.gn_bits.empty()) {
-    w.write("/instances/gn_bits", c.gn_bits, result_spec({I64, a.k_max}, "bit", "planned bits per GN"));
+    w.write("/instances/gn_bits", c.gn_bits,
+            result_spec({I64, a.k_max}, "bit", "planned bits per GN"));
   }
   if (!c.gn_position_m.empty()) {
-    w.write("/instances/gn_position_m", c.gn_position_m,
-            result_spec({I64, a.k_max, 2}, "m", "GN positions (x, y), missing past the instance's K"));
+    w.write(
+        "/instances/gn_position_m", c.gn_position_m,
+        result_spec({I64, a.k_max, 2}, "m", "GN positions (x, y), missing past the instance's K"));
   }
   if (spec.record_trajectory) {
     const auto rows = static_cast<std::uint64_t>(c.trajectory_served_gn.size());
@@ -307,8 +309,9 @@ void write_sweep_h5(const fs::path& file, const SweepSpec& spec, const SweepAggr
     v.reserve(G);
     for (const GridPointStats& p : a.points) v.push_back(field(p));
     const std::string path = "/stats/" + name;
-    w.write(path, v, std::is_same_v<T, double> ? result_spec(grid_dims, units, desc)
-                                                : spec_of(grid_dims, units, desc));
+    w.write(path, v,
+            std::is_same_v<T, double> ? result_spec(grid_dims, units, desc)
+                                      : spec_of(grid_dims, units, desc));
     stats_paths.push_back(path);
   };
   const auto i32 = [](std::size_t n) { return static_cast<std::int32_t>(n); };

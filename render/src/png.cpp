@@ -49,8 +49,13 @@ void write_png(const std::string& path, const Image& image) {
   // FAST: no filter, zlib level 3. On 1280x720 frames it writes about as fast as the level 1
   // + Sub filter used before, with files 10-20 % smaller (at 30 frames/s speed matters).
   png.image.flags = PNG_IMAGE_FLAG_FAST;
+  errno = 0;
   if (png_image_write_to_stdio(&png.image, file.get(), 0, image.rgb.data(), 0, nullptr) == 0) {
-    throw RenderError("libpng: " + std::string(png.image.message) + " writing " + path);
+    // libpng says "Write Error"; the failed fwrite's errno says why (a full disk).
+    const int err = errno;
+    std::string why = png.image.message;
+    if (std::ferror(file.get()) != 0 && err != 0) why += std::string(": ") + std::strerror(err);
+    throw RenderError("libpng: " + why + " writing " + path);
   }
   std::FILE* f = file.release();
   if (std::fflush(f) != 0 || std::ferror(f) != 0) {

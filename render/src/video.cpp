@@ -11,9 +11,11 @@
 
 #include <cerrno>
 #include <csignal>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <fstream>
 #include <sstream>
 #include <vector>
 
@@ -157,13 +159,54 @@ void VideoEncoder::add(const Image& frame) {
   }
   if (error != 0) {
     const std::string why = std::strerror(error);
-    finish();  // reports ffmpeg's exit status if that is why
+    reap();  // reports ffmpeg's exit status if that is why
     throw RenderError("ffmpeg stopped reading frames (" + why + ") writing " + path_);
   }
   ++frames_;
 }
 
+bool mp4_complete(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return false;
+  const auto file_size = static_cast<std::uint64_t>(in.tellg());
+  bool ftyp = false, moov = false, mdat = false;
+  std::uint64_t at = 0;
+  while (at < file_size) {
+    unsigned char h[16];
+    if (file_size - at < 8) return false;
+    in.seekg(static_cast<std::streamoff>(at));
+    if (!in.read(reinterpret_cast<char*>(h), 8)) return false;
+    std::uint64_t size = (std::uint64_t{h[0]} << 24) | (std::uint64_t{h[1]} << 16) |
+                         (std::uint64_t{h[2]} << 8) | h[3];
+    const std::string type(reinterpret_cast<const char*>(h + 4), 4);
+    if (size == 1) {  // 64-bit largesize follows the type
+      if (file_size - at < 16 || !in.read(reinterpret_cast<char*>(h + 8), 8)) return false;
+      size = 0;
+      for (int i = 8; i < 16; ++i) size = (size << 8) | h[i];
+      if (size < 16) return false;
+    } else if (size == 0) {
+      size = file_size - at;  // the last box runs to the end of the file
+    } else if (size < 8) {
+      return false;
+    }
+    if (size > file_size - at) return false;  // claims bytes the file does not have
+    ftyp = ftyp || type == "ftyp";
+    moov = moov || type == "moov";
+    mdat = mdat || type == "mdat";
+    at += size;
+  }
+  return ftyp && moov && mdat;
+}
+
 void VideoEncoder::finish() {
+  reap();
+  if (!mp4_complete(path_)) {
+    throw RenderError("ffmpeg wrote an incomplete " + path_ +
+                      " (the disk full or the file size limit reached?)");
+  }
+}
+
+void VideoEncoder::reap() {
   if (fd_ >= 0) {
     ::close(fd_);
     fd_ = -1;

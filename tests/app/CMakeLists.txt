@@ -1,4 +1,4 @@
-skyrelay_add_test(test_app SOURCES cli_test.cpp sweep_cli_test.cpp malformed_test.cpp LIBS skyrelay::cosim nlohmann_json::nlohmann_json)
+skyrelay_add_test(test_app SOURCES cli_test.cpp full_disk_test.cpp sweep_cli_test.cpp malformed_test.cpp LIBS skyrelay::cosim nlohmann_json::nlohmann_json)
 target_compile_definitions(test_app PRIVATE SKYRELAY_BIN="$<TARGET_FILE:skyrelay>")
 add_dependencies(test_app skyrelay)
 

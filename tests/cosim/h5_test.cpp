@@ -251,11 +251,8 @@ TEST_F(H5Layer, UncommittedWriterLeavesNoFile) {
     H5Writer w(file);
     w.write("/x", x, spec({3}, "m", true));
     w.attr("/", "seed", std::int64_t{7});
-    // Data goes to a hidden temp file beside the target; the target does not exist yet.
-    const auto names = entries(folder);
-    ASSERT_EQ(names.size(), 1u);
-    EXPECT_EQ(names[0].rfind(".run.h5.tmp.", 0), 0u) << names[0];
-    EXPECT_FALSE(fs::exists(file));
+    // The file is built in memory: nothing is on the disk before commit().
+    EXPECT_TRUE(entries(folder).empty());
   }
   EXPECT_TRUE(entries(folder).empty());
 

@@ -229,6 +229,32 @@ TEST(Png, FailuresAreRenderErrors) {
   fs::remove_all(dir);
 }
 
+TEST(VideoEncoder, AnMp4IsCompleteOnlyWhenItsBoxesTileTheFile) {
+  const fs::path dir = temp_dir("mp4_boxes");
+  const auto box = [](const std::string& type, std::uint32_t size) {
+    std::string b(size, '\0');
+    b[0] = static_cast<char>(size >> 24);
+    b[1] = static_cast<char>(size >> 16);
+    b[2] = static_cast<char>(size >> 8);
+    b[3] = static_cast<char>(size);
+    b.replace(4, 4, type);
+    return b;
+  };
+  const auto file = [&](const std::string& name, const std::string& bytes) {
+    std::ofstream(dir / name, std::ios::binary) << bytes;
+    return (dir / name).string();
+  };
+  const std::string whole = box("ftyp", 24) + box("mdat", 4000) + box("moov", 300);
+  EXPECT_TRUE(mp4_complete(file("whole.mp4", whole)));
+  // Cut short where a full disk stops ffmpeg: inside mdat, or before the moov it writes last.
+  EXPECT_FALSE(mp4_complete(file("cut.mp4", whole.substr(0, 4096))));
+  EXPECT_FALSE(mp4_complete(file("no_moov.mp4", box("ftyp", 24) + box("mdat", 4000))));
+  EXPECT_FALSE(mp4_complete(file("tail.mp4", whole + "abc")));
+  EXPECT_FALSE(mp4_complete(file("empty.mp4", "")));
+  EXPECT_FALSE(mp4_complete((dir / "missing.mp4").string()));
+  fs::remove_all(dir);
+}
+
 TEST(VideoEncoder, EncoderThatExitsEarlyIsAnErrorNotASignal) {
   // A "ffmpeg" that exits at once: writing frames to it fails with EPIPE. With SIGPIPE at its
   // default action (as in any program that did not change it) the process must survive and
@@ -554,6 +580,33 @@ TEST(RenderCommand, StillAndBadInput) {
   EXPECT_EQ(
       run(bin + " render " + log.string() + " --out " + dir.string() + " --still 1e6 2>/dev/null"),
       2);
+  fs::remove_all(dir);
+}
+
+TEST(RenderCommand, StagingFoldersOfAKilledRenderAreRemovedByTheNext) {
+  const fs::path dir = temp_dir("stale_staging");
+  const fs::path log = small_run(dir);
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ::waitpid(child, nullptr, 0);  // a pid that no longer runs: a killed render
+  const fs::path stale = dir / (".skyrelay-render-" + std::to_string(child) + "-a1b2c3");
+  const fs::path live = dir / (".skyrelay-render-" + std::to_string(::getppid()) + "-d4e5f6");
+  const fs::path link = dir / (".skyrelay-render-" + std::to_string(child) + "-linked");
+  const fs::path elsewhere = dir / "elsewhere";
+  fs::create_directories(stale / "frames");
+  std::ofstream(stale / "frames" / "frame_000000.png") << "partial";
+  fs::create_directories(live);
+  fs::create_directories(elsewhere);
+  std::ofstream(elsewhere / "keep.txt") << "not ours";
+  fs::create_directory_symlink(elsewhere, link);
+  const std::string bin = SKYRELAY_BIN;
+  ASSERT_EQ(run(bin + " render " + log.string() + " --out " + dir.string() +
+                " --size 320x180 --still 5 -q"),
+            0);
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(live)) << "a running render's folder";
+  EXPECT_TRUE(fs::is_symlink(link)) << "a link is never followed or removed";
+  EXPECT_TRUE(fs::exists(elsewhere / "keep.txt"));
   fs::remove_all(dir);
 }
 

@@ -173,7 +173,9 @@ inline constexpr Entry slot_snr_db{"plan.slot_snr_db",
                                    Type::f64,
                                    "N",
                                    "dB",
-                                   "served GN's planned SNR; missing when idle", Presence::always, true};
+                                   "served GN's planned SNR; missing when idle",
+                                   Presence::always,
+                                   true};
 inline constexpr Entry gn_bits{"plan.gn_bits",
                                "/plan/gn_bits",
                                "",
@@ -434,8 +436,15 @@ inline constexpr Entry served_gn{
     "T",
     "1",
     "GN served at the sample (0-based row of gn_position_m), -1 = idle"};
-inline constexpr Entry snr_db{
-    "radio.snr_db", "/radio/snr_db", "", Type::f64, "T", "dB", "served GN's SNR; missing when idle", Presence::always, true};
+inline constexpr Entry snr_db{"radio.snr_db",
+                              "/radio/snr_db",
+                              "",
+                              Type::f64,
+                              "T",
+                              "dB",
+                              "served GN's SNR; missing when idle",
+                              Presence::always,
+                              true};
 inline constexpr Entry rate_bps{"radio.rate_bps",
                                 "/radio/rate_bps",
                                 "",
@@ -457,32 +466,36 @@ inline constexpr Entry gn_bits{"radio.gn_bits",
                                "K",
                                "bit",
                                "bits delivered in the flight, integrated every physics step"};
-inline constexpr Entry theta_in_rad{
-    "radio.theta_in_rad",
-    "/radio/theta_in_rad",
+inline constexpr Entry theta_in_rad{"radio.theta_in_rad",
+                                    "/radio/theta_in_rad",
+                                    "",
+                                    Type::f64,
+                                    "T",
+                                    "rad",
+                                    "GN seen from the panel normal (RIS, panel frame) or the "
+                                    "antenna boresight (FDR); missing when idle",
+                                    Presence::radio_v2,
+                                    true};
+inline constexpr Entry theta_out_rad{"radio.theta_out_rad",
+                                     "/radio/theta_out_rad",
+                                     "",
+                                     Type::f64,
+                                     "T",
+                                     "rad",
+                                     "BS seen from the panel normal (RIS, panel frame) or the "
+                                     "antenna boresight (FDR); missing when idle",
+                                     Presence::radio_v2,
+                                     true};
+inline constexpr Entry gain_in{
+    "radio.gain_in",
+    "/radio/gain_in",
     "",
     Type::f64,
     "T",
-    "rad",
-    "GN seen from the panel normal (RIS, panel frame) or the antenna boresight (FDR); missing when idle",
-    Presence::radio_v2, true};
-inline constexpr Entry theta_out_rad{
-    "radio.theta_out_rad",
-    "/radio/theta_out_rad",
-    "",
-    Type::f64,
-    "T",
-    "rad",
-    "BS seen from the panel normal (RIS, panel frame) or the antenna boresight (FDR); missing when idle",
-    Presence::radio_v2, true};
-inline constexpr Entry gain_in{"radio.gain_in",
-                               "/radio/gain_in",
-                               "",
-                               Type::f64,
-                               "T",
-                               "1",
-                               "pattern gain towards the GN: RIS cos^q(theta_in), FDR antenna gain; missing when idle",
-                               Presence::radio_v2, true};
+    "1",
+    "pattern gain towards the GN: RIS cos^q(theta_in), FDR antenna gain; missing when idle",
+    Presence::radio_v2,
+    true};
 inline constexpr Entry gain_out{"radio.gain_out",
                                 "/radio/gain_out",
                                 "",
@@ -491,7 +504,8 @@ inline constexpr Entry gain_out{"radio.gain_out",
                                 "1",
                                 "pattern gain towards the BS: RIS cos^q(theta_out), FDR antenna "
                                 "gain; missing when idle",
-                                Presence::radio_v2, true};
+                                Presence::radio_v2,
+                                true};
 inline constexpr Entry array_factor{"radio.array_factor",
                                     "/radio/array_factor",
                                     "",
@@ -500,13 +514,26 @@ inline constexpr Entry array_factor{"radio.array_factor",
                                     "1",
                                     "RIS |AF|^2 / M^2 of the phases aligned for the slot (1 = "
                                     "aligned; 1 for an FDR); missing when idle",
-                                    Presence::radio_v2, true};
-inline constexpr Entry hop1_gain{
-    "radio.hop1_gain", "/radio/hop1_gain", "", Type::f64, "T", "1", "GN -> UAV channel power gain; missing when idle",
-    Presence::radio_v2, true};
-inline constexpr Entry hop2_gain{
-    "radio.hop2_gain", "/radio/hop2_gain", "", Type::f64, "T", "1", "UAV -> BS channel power gain; missing when idle",
-    Presence::radio_v2, true};
+                                    Presence::radio_v2,
+                                    true};
+inline constexpr Entry hop1_gain{"radio.hop1_gain",
+                                 "/radio/hop1_gain",
+                                 "",
+                                 Type::f64,
+                                 "T",
+                                 "1",
+                                 "GN -> UAV channel power gain; missing when idle",
+                                 Presence::radio_v2,
+                                 true};
+inline constexpr Entry hop2_gain{"radio.hop2_gain",
+                                 "/radio/hop2_gain",
+                                 "",
+                                 Type::f64,
+                                 "T",
+                                 "1",
+                                 "UAV -> BS channel power gain; missing when idle",
+                                 Presence::radio_v2,
+                                 true};
 inline constexpr Entry slot_snr_planned_db{"radio.slot_snr_planned_db",
                                            "/radio/slot_snr_planned_db",
                                            "",
@@ -514,7 +541,8 @@ inline constexpr Entry slot_snr_planned_db{"radio.slot_snr_planned_db",
                                            "N",
                                            "dB",
                                            "served GN's SNR the plan priced; missing when idle",
-                                           Presence::radio_v2, true};
+                                           Presence::radio_v2,
+                                           true};
 inline constexpr Entry slot_snr_flown_db{
     "radio.slot_snr_flown_db",
     "/radio/slot_snr_flown_db",
@@ -523,7 +551,8 @@ inline constexpr Entry slot_snr_flown_db{
     "N",
     "dB",
     "served GN's SNR averaged (linear) over the slot's flown steps; missing when idle",
-    Presence::radio_v2, true};
+    Presence::radio_v2,
+    true};
 inline constexpr Entry slot_bits_planned{
     "radio.slot_bits_planned",         "/radio/slot_bits_planned", "", Type::f64, "N", "bit",
     "bits the plan expects in slot n", Presence::radio_v2};

@@ -100,8 +100,13 @@ void write_png(const std::string& path, const Image& image);
 /// Reads a PNG as 8-bit RGB (tests, tools); an alpha channel is dropped. Throws RenderError.
 Image read_png(const std::string& path);
 
+/// True if the file at `path` is a whole MP4 (ISO base media): top-level boxes (32-bit size,
+/// or 64-bit largesize) that tile the file exactly, among them ftyp, moov and mdat. A file cut
+/// short (a full disk: ffmpeg may still exit 0 after "Error writing trailer") is not.
+bool mp4_complete(const std::string& path);
+
 /// Encodes frames to H.264 MP4 with the `ffmpeg` program: raw RGB frames are piped to its
-/// stdin. finish() waits for it and checks its exit status.
+/// stdin. finish() waits for it and checks its exit status and that the file is complete.
 class VideoEncoder {
  public:
   /// Full path of `ffmpeg` found on PATH, or empty.
@@ -119,11 +124,15 @@ class VideoEncoder {
   /// fails with EPIPE (SIGPIPE is blocked in the calling thread meanwhile, so this needs no
   /// process-wide signal setting and changes none).
   void add(const Image& frame);
-  /// Closes the pipe and waits; throws RenderError if ffmpeg failed.
+  /// Closes the pipe and waits; throws RenderError if ffmpeg failed or the file is not a
+  /// complete MP4 (mp4_complete).
   void finish();
   long frames() const { return frames_; }
 
  private:
+  /// Closes the pipe, waits for ffmpeg; throws RenderError if it failed.
+  void reap();
+
   int pid_ = -1;
   int fd_ = -1;
   int width_px_, height_px_;
