@@ -92,21 +92,14 @@ VideoEncoder::VideoEncoder(const std::string& ffmpeg, const std::string& path, i
   rate.precision(10);
   rate << fps;
   // yuv420p for players; the pad keeps odd sizes legal for 4:2:0 subsampling.
-  std::vector<std::string> args = {ffmpeg,      "-hide_banner",
-                                   "-loglevel", "error",
-                                   "-nostdin",  "-y",
-                                   "-f",        "rawvideo",
-                                   "-pix_fmt",  "rgb24",
-                                   "-s",        size.str(),
-                                   "-r",        rate.str(),
-                                   "-i",        "pipe:0",
-                                   "-vf",       "pad=ceil(iw/2)*2:ceil(ih/2)*2",
-                                   "-c:v",      "libx264",
-                                   "-preset",   "veryfast",
-                                   "-crf",      "20",
-                                   "-pix_fmt",  "yuv420p",
-                                   "-movflags", "+faststart",
-                                   path};
+  std::vector<std::string> args = {
+      ffmpeg, "-hide_banner", "-loglevel", "error", "-nostdin", "-y", "-f", "rawvideo", "-pix_fmt",
+      "rgb24", "-s", size.str(), "-r", rate.str(), "-i", "pipe:0", "-vf",
+      "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-preset", "veryfast", "-crf", "20",
+      "-pix_fmt", "yuv420p", "-movflags", "+faststart",
+      // file: so that no path is read as an option ("-x.mp4")
+      // or another protocol ("rtmp:x.mp4").
+      "file:" + path};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

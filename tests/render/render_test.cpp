@@ -255,6 +255,26 @@ TEST(VideoEncoder, AnMp4IsCompleteOnlyWhenItsBoxesTileTheFile) {
   fs::remove_all(dir);
 }
 
+TEST(VideoEncoder, AnOutputPathThatLooksLikeAnOptionOrAProtocolIsAFile) {
+  const std::string ffmpeg = VideoEncoder::find_ffmpeg();
+  if (ffmpeg.empty()) GTEST_SKIP() << "ffmpeg not on PATH";
+  const fs::path dir = temp_dir("ffmpeg_args");
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir);  // relative names, as a user's --out gives them
+  Image frame;
+  frame.width = 64;
+  frame.height = 48;
+  frame.rgb.assign(3 * 64 * 48, 128);
+  for (const std::string name : {"-y.mp4", "rtmp:x.mp4"}) {
+    VideoEncoder video(ffmpeg, name, 64, 48, 10.0);
+    for (int i = 0; i < 5; ++i) video.add(frame);
+    EXPECT_NO_THROW(video.finish()) << name;
+    EXPECT_TRUE(mp4_complete((dir / name).string())) << name;
+  }
+  fs::current_path(cwd);
+  fs::remove_all(dir);
+}
+
 TEST(VideoEncoder, EncoderThatExitsEarlyIsAnErrorNotASignal) {
   // A "ffmpeg" that exits at once: writing frames to it fails with EPIPE. With SIGPIPE at its
   // default action (as in any program that did not change it) the process must survive and
