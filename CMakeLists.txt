@@ -39,3 +39,5 @@ endif()
 if(SKYRELAY_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+# Fuzz harnesses: corpus-replay tests always; libFuzzer programs with SKYRELAY_FUZZ.
+add_subdirectory(fuzz)

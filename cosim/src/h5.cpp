@@ -175,17 +175,36 @@ std::string normalize(const std::string& path) {
   return join_path(parts, parts.size());
 }
 
-/// True if `path` names an existing object. Walks the path one link at a time because
-/// H5Lexists fails (rather than answering false) when a parent is missing or not a group.
+/// Link access that refuses to follow external links. skyrelay writes none, and following one
+/// opens whatever file it names: a crafted log could point `info` at a FIFO, which blocks
+/// for ever, or at any other file.
+hid_t no_external_links() {
+  static const hid_t lapl = [] {
+    const hid_t p = H5Pcreate(H5P_LINK_ACCESS);
+    const auto refuse = [](const char*, const char*, const char*, const char*, unsigned*, hid_t,
+                           void*) noexcept -> herr_t { return -1; };
+    if (p >= 0 && H5Pset_elink_cb(p, refuse, nullptr) < 0) {
+      (void)H5Pclose(p);
+      return hid_t{H5I_INVALID_HID};
+    }
+    return p;
+  }();
+  return lapl >= 0 ? lapl : H5P_DEFAULT;
+}
+
+/// True if `path` names an existing object, reached without an external link. Walks the path
+/// one link at a time because H5Lexists fails (rather than answering false) when a parent is
+/// missing or not a group. Every reader and writer access by path checks this first.
 bool object_exists(hid_t file, const std::string& path) {
+  const hid_t lapl = no_external_links();
   const auto parts = split_path(path);
   for (std::size_t i = 1; i <= parts.size(); ++i) {
     const std::string prefix = join_path(parts, i);
-    if (H5Lexists(file, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
-    // A dangling soft or external link exists as a link but names no object.
-    if (H5Oexists_by_name(file, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (H5Lexists(file, prefix.c_str(), lapl) <= 0) return false;
+    // A dangling soft link, or an external one, exists as a link but names no object here.
+    if (H5Oexists_by_name(file, prefix.c_str(), lapl) <= 0) return false;
     if (i < parts.size()) {
-      ObjectHandle parent(H5Oopen(file, prefix.c_str(), H5P_DEFAULT));
+      ObjectHandle parent(H5Oopen(file, prefix.c_str(), lapl));
       if (!parent.valid() || H5Iget_type(parent.get()) != H5I_GROUP) return false;
     }
   }
@@ -904,6 +923,27 @@ std::vector<std::string> H5Reader::list(const std::string& raw_path) const {
   }
   std::sort(names.begin(), names.end());
   return names;
+}
+
+std::string H5Reader::object_id(const std::string& raw_path) const {
+  QuietErrors quiet;
+  const Where& where = impl_->where;
+  const std::string path = normalize(raw_path);
+  if (!object_exists(impl_->file.get(), path)) where.fail(path, "no such object");
+#if H5_VERSION_GE(1, 12, 0)
+  H5O_info2_t info{};
+  where.check(
+      H5Oget_info_by_name3(impl_->file.get(), path.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT),
+      path, "cannot get object info");
+  return std::to_string(info.fileno) + ":" +
+         std::string(reinterpret_cast<const char*>(&info.token), sizeof info.token);
+#else
+  H5O_info_t info{};
+  where.check(
+      H5Oget_info_by_name2(impl_->file.get(), path.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT),
+      path, "cannot get object info");
+  return std::to_string(info.fileno) + ":" + std::to_string(info.addr);
+#endif
 }
 
 std::vector<std::string> H5Reader::attr_names(const std::string& raw_path) const {

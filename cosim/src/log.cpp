@@ -4,13 +4,13 @@
 #include <functional>
 #include <iomanip>
 #include <nlohmann/json.hpp>
-
-#include "skyrelay/common/json_text.hpp"
+#include <set>
 #include <span>
 #include <sstream>
 #include <stdexcept>
 
 #include "log_read.hpp"
+#include "skyrelay/common/json_text.hpp"
 #include "skyrelay/common/units.hpp"
 #include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/log_layout.hpp"
@@ -334,18 +334,36 @@ using detail::attr_double;
 using detail::attr_int;
 using detail::attr_string;
 
-/// Every dataset of the file, depth first in name order.
-void walk_datasets(const H5Reader& rd, const std::string& group,
-                   const std::function<void(const std::string&)>& visit) {
+/// Groups nested deeper than this are refused (a run log nests two).
+constexpr int kMaxGroupDepth = 32;
+
+void walk_group(const H5Reader& rd, const std::string& file, const std::string& group, int depth,
+                std::set<std::string>& groups_seen,
+                const std::function<void(const std::string&)>& visit) {
+  if (depth > kMaxGroupDepth) {
+    throw H5Error(file + ": " + group + ": groups nested deeper than " +
+                  std::to_string(kMaxGroupDepth));
+  }
   for (const std::string& name : rd.list(group)) {
     std::string path = group == "/" ? "/" : group + "/";
     path += name;
     if (rd.is_group(path)) {
-      walk_datasets(rd, path, visit);
+      // A group met again (linked into itself or an ancestor, or a member named "."):
+      // its contents are listed once, so a cycle of hard links ends.
+      if (groups_seen.insert(rd.object_id(path)).second) {
+        walk_group(rd, file, path, depth + 1, groups_seen, visit);
+      }
     } else {
       visit(path);
     }
   }
+}
+
+/// Every dataset of the file, depth first in name order; every group once.
+void walk_datasets(const H5Reader& rd, const std::string& file,
+                   const std::function<void(const std::string&)>& visit) {
+  std::set<std::string> groups_seen = {rd.object_id("/")};
+  walk_group(rd, file, "/", 0, groups_seen, visit);
 }
 
 std::string optional_attr(const H5Reader& rd, const std::string& path, const char* name) {
@@ -375,7 +393,7 @@ std::string describe_log(const std::filesystem::path& file) {
       << attr_double(rd, L::sim_attr::battery_j) / 1e3 << " kJ; flight "
       << attr_double(rd, L::sim_attr::flight_time_s) << " s\n";
   }
-  walk_datasets(rd, "/", [&](const std::string& path) {
+  walk_datasets(rd, file.string(), [&](const std::string& path) {
     o << "  " << std::left << std::setw(34) << path << " (";
     const auto d = rd.dims(path);
     for (std::size_t i = 0; i < d.size(); ++i) o << (i ? ", " : "") << d[i];
@@ -422,7 +440,7 @@ std::string describe_log_json(const std::filesystem::path& file) {
     j["attributes"] = attrs;
   }
   nlohmann::ordered_json datasets = nlohmann::ordered_json::array();
-  walk_datasets(rd, "/", [&](const std::string& path) {
+  walk_datasets(rd, file.string(), [&](const std::string& path) {
     nlohmann::ordered_json d;
     d["path"] = path;
     d["shape"] = rd.dims(path);
@@ -431,6 +449,8 @@ std::string describe_log_json(const std::filesystem::path& file) {
     datasets.push_back(d);
   });
   j["datasets"] = datasets;
+  // Names and strings of a file not written by skyrelay need not be UTF-8: json_text replaces
+  // them by U+FFFD rather than failing.
   return json_text(j, 2);
 }
 

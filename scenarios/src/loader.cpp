@@ -2,6 +2,7 @@
 // Errors are collected per phase (reading, each key's check, relations between keys)
 // and thrown together, one line each, so a user fixes a file in one pass.
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -47,7 +49,8 @@ std::string leaf_of(const std::string& key) {
 struct Index {
   std::map<std::string, const Row*> rows;
   std::set<std::string> sections;
-  std::vector<std::string> names;  ///< keys and sections, in schema order
+  std::vector<std::string> names;                      ///< keys and sections, in schema order
+  std::vector<std::string> name_leaves, name_parents;  ///< leaf_of, parent_of of each name
 
   Index() {
     for (const auto& row : detail::schema()) {
@@ -57,13 +60,17 @@ struct Index {
       rows[row.key] = &row;
       names.push_back(row.key);
     }
+    for (const auto& n : names) {
+      name_leaves.push_back(leaf_of(n));
+      name_parents.push_back(parent_of(n));
+    }
   }
 
   /// Keys and sections directly under `section` ("" = top level).
   std::vector<std::string> children(const std::string& section) const {
     std::vector<std::string> out;
-    for (const auto& n : names) {
-      if (parent_of(n) == section) out.push_back(leaf_of(n));
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (name_parents[i] == section) out.push_back(name_leaves[i]);
     }
     return out;
   }
@@ -73,21 +80,25 @@ struct Index {
   std::optional<std::string> suggest(const std::string& full) const {
     const std::string leaf = leaf_of(full);
     const std::string parent = parent_of(full);
+    const std::size_t limit = std::max<std::size_t>(2, leaf.size() / 3);
     std::optional<std::string> best;
     std::size_t best_score = 0;
-    for (const auto& n : names) {
-      std::size_t score = detail::edit_distance(full, n);
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      // Only a score within the limit and below the best so far matters (the first of equal
+      // scores wins), so every distance is computed only up to that cap: a key of a million
+      // characters, or a file of 10^5 unknown keys, would otherwise cost seconds.
+      if (best && best_score == 0) break;
+      const std::size_t cap = best ? std::min(limit, best_score - 1) : limit;
       // One extra for moving sections, so a same-section typo wins a tie.
-      const std::size_t moved =
-          detail::edit_distance(leaf, leaf_of(n)) + (parent_of(n) == parent ? 0 : 1);
-      score = std::min(score, moved);
-      if (!best || score < best_score) {
-        best = n;
+      const std::size_t move_cost = name_parents[i] == parent ? 0 : 1;
+      const std::size_t score =
+          std::min(detail::edit_distance(full, names[i], cap),
+                   detail::edit_distance(leaf, name_leaves[i], cap) + move_cost);
+      if (score <= cap) {
+        best = names[i];
         best_score = score;
       }
     }
-    const std::size_t limit = std::max<std::size_t>(2, leaf.size() / 3);
-    if (!best || best_score > limit) return std::nullopt;
     return best;
   }
 };
@@ -95,6 +106,43 @@ struct Index {
 const Index& index() {
   static const Index idx;
   return idx;
+}
+
+/// Throws YAML::ParserException where yaml-cpp's document loop would stop making progress.
+/// yaml-cpp 0.7's LoadAll loops for ever, appending null documents until memory runs out, on
+/// a token no document rule consumes (a file holding only ",": yaml-cpp issue 1040, fixed
+/// upstream after 0.8.0). Each document is parsed here with an event handler that keeps
+/// nothing; a document that starts where the previous one started means no token was
+/// consumed, so LoadAll would never end.
+void check_parser_progress(const std::string& yaml_text) {
+  struct DocumentStarts final : YAML::EventHandler {
+    std::optional<YAML::Mark> previous, current;
+    void OnDocumentStart(const YAML::Mark& mark) override {
+      previous = current;
+      current = mark;
+    }
+    void OnDocumentEnd() override {}
+    void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  const std::string&) override {}
+    void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                         YAML::EmitterStyle::value) override {}
+    void OnSequenceEnd() override {}
+    void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                    YAML::EmitterStyle::value) override {}
+    void OnMapEnd() override {}
+  };
+  std::istringstream in(yaml_text);
+  YAML::Parser parser(in);
+  DocumentStarts starts;
+  while (parser.HandleNextDocument(starts)) {
+    if (starts.previous && starts.previous->pos == starts.current->pos) {
+      const std::size_t at = static_cast<std::size_t>(std::max(starts.current->pos, 0));
+      const std::string token = at < yaml_text.size() ? yaml_text.substr(at, 1) : "";
+      throw YAML::ParserException(*starts.current, "unexpected '" + token + "'");
+    }
+  }
 }
 
 class Loader {
@@ -133,6 +181,7 @@ class Loader {
   void read_file(const std::string& yaml_text) {
     std::vector<YAML::Node> docs;
     try {
+      check_parser_progress(yaml_text);
       docs = YAML::LoadAll(yaml_text);
     } catch (const YAML::ParserException& e) {
       throw ScenarioError({{file_, e.mark.line + 1, false, "",

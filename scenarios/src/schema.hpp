@@ -180,8 +180,10 @@ inline const std::vector<Row>& schema() {
     t.push_back(real(SKYRELAY_FIELD(area.side_m), above_up_to(0.0, 1e5),
                      "L: side of the square area [-L/2, L/2]^2 centred on the BS, m (Sec. V)"));
 
+    // At most 10^4 GNs: the resolved scenario (to_yaml, with every position written out, as
+    // in a run log) then stays about 0.5 MiB, well inside the file limit kMaxInputFileBytes.
     t.push_back(
-        integer(SKYRELAY_FIELD(ground_nodes.count), integer_in(1, 100'000),
+        integer(SKYRELAY_FIELD(ground_nodes.count), integer_in(1, 10'000),
                 "K: number of GNs (Table II); follows positions_m when only that is given"));
     t.push_back(positions_row());
     t.push_back(real(SKYRELAY_FIELD(ground_nodes.height_m), in_range(0.0, 1e4),

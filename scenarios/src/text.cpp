@@ -1,6 +1,7 @@
 #include "text.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <charconv>
 #include <numeric>
@@ -45,17 +46,46 @@ std::optional<std::uint64_t> parse_uint64(std::string_view text) {
   return parse_whole<std::uint64_t>(text);
 }
 
-std::size_t edit_distance(std::string_view a, std::string_view b) {
+std::size_t edit_distance(std::string_view a, std::string_view b, std::size_t cap) {
+  // The length difference is a lower bound.
+  if ((a.size() > b.size() ? a.size() - b.size() : b.size() - a.size()) > cap) return cap + 1;
+  if (cap < std::max(a.size(), b.size())) {
+    // So is the bag distance: an edit changes the count of at most one character a has in
+    // excess of b, and of one that b has in excess of a. Cheap, and it rejects most names.
+    std::array<std::ptrdiff_t, 256> excess{};  // count in a minus count in b
+    for (const char c : a) ++excess[static_cast<unsigned char>(c)];
+    for (const char c : b) --excess[static_cast<unsigned char>(c)];
+    std::size_t only_a = 0, only_b = 0;
+    for (const char c : a) {
+      std::ptrdiff_t& e = excess[static_cast<unsigned char>(c)];
+      if (e > 0) {
+        only_a += static_cast<std::size_t>(e);
+        e = 0;  // counted once per character
+      }
+    }
+    for (const char c : b) {
+      std::ptrdiff_t& e = excess[static_cast<unsigned char>(c)];
+      if (e < 0) {
+        only_b += static_cast<std::size_t>(-e);
+        e = 0;
+      }
+    }
+    if (std::max(only_a, only_b) > cap) return cap + 1;
+  }
   std::vector<std::size_t> row(b.size() + 1);
   std::iota(row.begin(), row.end(), std::size_t{0});
   for (std::size_t i = 1; i <= a.size(); ++i) {
     std::size_t diagonal = row[0];
     row[0] = i;
+    std::size_t row_min = row[0];
     for (std::size_t j = 1; j <= b.size(); ++j) {
       const std::size_t above = row[j];
       row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
       diagonal = above;
+      row_min = std::min(row_min, row[j]);
     }
+    // No later row goes below the smallest entry of this one.
+    if (row_min > cap) return cap + 1;
   }
   return row[b.size()];
 }

@@ -19,8 +19,10 @@ std::optional<double> parse_double(std::string_view text);
 std::optional<std::int64_t> parse_int64(std::string_view text);
 std::optional<std::uint64_t> parse_uint64(std::string_view text);
 
-/// Levenshtein distance.
-std::size_t edit_distance(std::string_view a, std::string_view b);
+/// Levenshtein distance. With `cap`: exact when it is at most cap, else some value above cap
+/// (the computation stops as soon as the distance is known to exceed it).
+std::size_t edit_distance(std::string_view a, std::string_view b,
+                          std::size_t cap = static_cast<std::size_t>(-1));
 
 /// The candidate nearest to `word`, if it is near enough to be a plausible typo.
 std::optional<std::string> nearest(std::string_view word,

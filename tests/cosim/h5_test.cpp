@@ -1,6 +1,7 @@
 #include "skyrelay/cosim/h5.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -10,9 +11,12 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
 #include <vector>
+
+#include "skyrelay/cosim/log.hpp"
 
 namespace skyrelay::cosim {
 namespace {
@@ -559,6 +563,58 @@ f.create_dataset("i64", data=np.array([-3, 5], dtype="<i8"), chunks=(1,), compre
   EXPECT_EQ(r.attr_double("/grp/m", "scale"), 0.5);
   EXPECT_EQ(r.attr_int("/grp/m", "count"), 200);
   EXPECT_EQ(r.attr_int("/grp/m", "one"), 7);
+}
+
+// Found by fuzzing the log readers (fuzz/regressions/log/): a group hard-linked into itself
+// made `skyrelay info` recurse for ever, and a name or string that is not UTF-8 made
+// `info --json` fail with a JSON library error instead of printing.
+TEST_F(H5Layer, DescribeLogListsEachGroupOnceAndAnyStringAsJson) {
+  if (python_with_h5py().empty()) GTEST_SKIP() << "no python3 with h5py";
+  const fs::path file = dir_ / "foreign.h5";
+  ASSERT_TRUE(run_h5py(R"(
+f = h5py.File(sys.argv[1], "w")
+f.create_group("a")
+f["a/up"] = f["/"]
+f["a/b/x"] = np.arange(3.0)
+f["a/b/x"].attrs["units"] = np.bytes_(b"\xff\xfe m")
+)",
+                       file));
+  H5Reader r(file);
+  EXPECT_EQ(r.object_id("/a/up"), r.object_id("/"));
+  EXPECT_NE(r.object_id("/a"), r.object_id("/"));
+  const std::string text = describe_log(file);
+  EXPECT_NE(text.find("/a/b/x"), std::string::npos) << text;
+  EXPECT_EQ(text.find("/a/up/"), std::string::npos) << text;
+  const std::string json = describe_log_json(file);
+  ASSERT_TRUE(nlohmann::json::accept(json)) << json;
+  EXPECT_EQ(nlohmann::json::parse(json)["datasets"][0]["units"], "\ufffd\ufffd m") << json;
+}
+
+// A run log has no external links, and following one opens whatever file it names: a FIFO
+// blocked `skyrelay info` for ever. The reader refuses them, naming the link.
+TEST_F(H5Layer, ExternalLinksAreNotFollowed) {
+  if (python_with_h5py().empty()) GTEST_SKIP() << "no python3 with h5py";
+  const fs::path fifo = dir_ / "fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const fs::path file = dir_ / "external.h5";
+  ASSERT_TRUE(
+      run_h5py("f = h5py.File(sys.argv[1], 'w')\n"
+               "f['ext'] = h5py.ExternalLink('" +
+                   fifo.string() +
+                   "', '/x')\n"
+                   "f['soft'] = h5py.SoftLink('/ext/y')\n"
+                   "f['data'] = np.arange(3.0)\n",
+               file));
+  H5Reader r(file);
+  EXPECT_FALSE(r.exists("/ext"));
+  EXPECT_FALSE(r.exists("/soft"));
+  EXPECT_TRUE(r.exists("/data"));
+  try {
+    (void)describe_log(file);
+    ADD_FAILURE() << "no H5Error";
+  } catch (const H5Error& e) {
+    EXPECT_NE(std::string(e.what()).find(file.string() + ": /ext"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -209,7 +210,7 @@ TEST(ScenarioLoader, RejectsWrongTypes) {
   EXPECT_EQ(error_of("payload:\n  antennas: 12.5\n"),
             "test.yaml:2: payload.antennas: expected an integer in [0, 10000], got 12.5");
   EXPECT_EQ(error_of("ground_nodes:\n  count: 1e1\n"),
-            "test.yaml:2: ground_nodes.count: expected an integer in [1, 100000], got 1e1");
+            "test.yaml:2: ground_nodes.count: expected an integer in [1, 10000], got 1e1");
   EXPECT_EQ(error_of("seed: -1\n"),
             "test.yaml:1: seed: expected an integer in [0, 2^64 - 1], got -1");
   EXPECT_EQ(error_of("base_station:\n  position_m: [0, 15]\n"),
@@ -257,6 +258,29 @@ TEST(ScenarioLoader, SyntaxErrorNamesFileAndLine) {
   EXPECT_NE(e.find("YAML syntax error"), std::string::npos) << e;
   EXPECT_NE(error_of("seed: 1\n---\nseed: 2\n").find("expected one YAML document, got 2"),
             std::string::npos);
+}
+
+// Found by fuzzing: on a token that no YAML document consumes, yaml-cpp 0.7's LoadAll loops
+// for ever and exhausts memory (yaml-cpp issue 1040). The loader refuses it first.
+TEST(ScenarioLoader, ATokenNoDocumentConsumesIsASyntaxErrorNotAHang) {
+  EXPECT_EQ(error_of(","), "test.yaml:1: YAML syntax error: unexpected ',' (column 1)");
+  EXPECT_EQ(error_of(",seed: 7\nuav: {mass_kg: 3}\n"),
+            "test.yaml:1: YAML syntax error: unexpected ',' (column 1)");
+  // Empty documents still make progress: not mistaken for the loop.
+  EXPECT_NO_THROW(load_scenario("---\n", "test.yaml"));
+}
+
+// Found by fuzzing: the did-you-mean search cost the key's length times every known name's,
+// so one unknown key of a million characters took seconds; it is now bounded by the limit.
+TEST(ScenarioLoader, AHugeUnknownKeyIsRefusedQuickly) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::string e = error_of("? " + std::string(1'000'000, 'x') + "\n: 1\n");
+  EXPECT_NE(e.find(": unknown key; known at the top level: seed, area"), std::string::npos)
+      << e.substr(0, 200);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(2));
+  // Suggestions are unchanged.
+  EXPECT_EQ(error_of("uav:\n  batery_wh: 2\n"),
+            "test.yaml:2: uav.batery_wh: unknown key; did you mean `uav.battery_wh`?");
 }
 
 TEST(ScenarioLoader, DuplicateKeyIsAnError) {

@@ -279,6 +279,17 @@ TEST(ScenarioRoundTrip, RoundTripReproducesScenario) {
   }
 }
 
+// Found by fuzzing: ground_nodes.count allowed 10^6 GNs, whose resolved YAML (49 MB) could
+// not be loaded again from a file (nor, in practice, from a run log's scenario attribute).
+TEST(ScenarioRoundTrip, TheLargestScenarioStillLoadsFromAFile) {
+  Scenario s = load_scenario("ground_nodes: {count: 10000}\n", "t.yaml");
+  s.ground_nodes.positions_explicit = true;  // every position written out, as pinned
+  const std::string text = to_yaml(s);
+  EXPECT_LT(text.size(), kMaxInputFileBytes / 4);
+  expect_round_trip(s);
+  EXPECT_THROW(load_scenario("ground_nodes: {count: 10001}\n", "t.yaml"), ScenarioError);
+}
+
 TEST(ScenarioRoundTrip, PlacedPositionsStayDerivedFromSeed) {
   const Scenario s = load_scenario("seed: 5\n", "t.yaml");
   const std::string text = to_yaml(s);

@@ -69,7 +69,7 @@ INSTANTIATE_TEST_SUITE_P(
                     BadValue{"radio.wavelength_m", "0", "a number in [1e-04, 1000]"},
                     BadValue{"payload.pa_inverse_efficiency", "0.5", "a number in [1, 1000]"},
                     BadValue{"payload.sic_db", "3", "a number in [-300, 0]"},
-                    BadValue{"ground_nodes.count", "0", "an integer in [1, 100000]"},
+                    BadValue{"ground_nodes.count", "0", "an integer in [1, 10000]"},
                     BadValue{"ground_nodes.height_m", "-1", "a number in [0, 10000]"},
                     BadValue{"planner.outer_iterations", "0", "an integer in [1, 10000]"}),
     [](const testing::TestParamInfo<BadValue>& param_info) {
@@ -88,7 +88,8 @@ TEST(ScenarioValidation, WorkThatWouldRunForHoursIsRefusedAtLoadStatingTheLimit)
     EXPECT_NE(e.find(limit), std::string::npos) << e;
   };
   refused({"planner.slot_s=0.001"}, "planner.slot_s", "at most 100000 slots");
-  refused({"ground_nodes.count=100000"}, "ground_nodes.count", "<= 2e+07 links");
+  refused({"ground_nodes.count=10000", "uav.battery_wh=1000"}, "ground_nodes.count",
+          "<= 2e+07 links");
   refused({"uav.battery_wh=10000", "physics.step_s=1e-5"}, "physics.step_s",
           "at most 1e+08 physics steps");
   refused({"uav.battery_wh=10000", "physics.log_rate_hz=1000"}, "physics.log_rate_hz",

@@ -98,6 +98,9 @@ class H5Reader {
   std::string attr_string(const std::string& object_path, const std::string& name) const;
   /// Names of the members of a group, sorted.
   std::vector<std::string> list(const std::string& group_path) const;
+  /// The identity of the object `path` names, the same through every hard link to it (a
+  /// group linked into itself is met again under a longer path: a cycle).
+  std::string object_id(const std::string& path) const;
   /// Names of the attributes of a group or dataset, sorted.
   std::vector<std::string> attr_names(const std::string& object_path) const;
 

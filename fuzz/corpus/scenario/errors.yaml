@@ -1,0 +1,6 @@
+uav:
+  mas_kg: 3
+seed: 1
+seed: 2
+---
+seed: 3

@@ -1,0 +1,3 @@
+monte_carlo: 2
+grid:
+  payload.antennas: [2, 4]

@@ -1,0 +1,1 @@
+ground_nodes: {count: 10001}
