@@ -2,6 +2,7 @@
 // Drives the skyrelay binary as a user would (tests only).
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -40,10 +41,14 @@ inline std::string quote(const std::filesystem::path& p) {
   return s;
 }
 
-/// A fresh, empty folder under the temp directory.
+/// A fresh, empty folder under the temp directory, private to this process: ctest runs each
+/// test of a suite as its own process, in parallel, and each runs the suite's set-up.
 inline std::filesystem::path temp_dir(const std::string& name) {
-  const std::filesystem::path d =
-      std::filesystem::temp_directory_path() / ("skyrelay_cli_test_" + name);
+  std::string leaf = "skyrelay_cli_test_";
+  leaf += name;
+  leaf += '_';
+  leaf += std::to_string(::getpid());
+  const std::filesystem::path d = std::filesystem::temp_directory_path() / leaf;
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
