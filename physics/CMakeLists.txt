@@ -12,6 +12,7 @@ add_library(skyrelay_physics
   src/rotor.cpp
   src/rigid_body.cpp
   src/simulator.cpp
+  src/trim.cpp
   src/vehicle.cpp
   src/vehicle_file.cpp)
 add_library(skyrelay::physics ALIAS skyrelay_physics)

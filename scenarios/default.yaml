@@ -10,9 +10,9 @@
 # scenario file inherits exactly what `skyrelay scenario show` prints for it, and
 # `skyrelay scenario show FILE --diff` prints only what FILE (and --set) changed.
 #
-# Fig. 5 compares Algorithm 1 with the circle, rhombus and spiral benchmarks; pick one with
-# e.g. --set planner.algorithm=alg1 (the default is hover: on this layout two GNs are out of
-# the hovering relay's reach, so hover's r_min is 0; Algorithm 1 flies to them).
+# The default plans with Algorithm 1 (planner.algorithm: alg1): on this layout two GNs are out
+# of a hovering relay's reach, so hovering would serve no one's minimum (r_min = 0). Fig. 5
+# compares it with the circle, rhombus and spiral benchmarks: --set planner.algorithm=circle.
 #
 # The run ends with a sped-up video of the flight (render.enabled: true, 960 x 540, 10 flight
 # seconds per video second): OUT/flight.mp4. --set render.enabled=false skips it.

@@ -100,7 +100,7 @@ RunRecord begin_record(const scenarios::Scenario& s, const planner::Problem& pro
   r.altitude_m = s.uav.altitude_m;
   r.payload_size =
       s.payload.type == scenarios::PayloadType::ris ? s.payload.elements : s.payload.antennas;
-  r.battery_j = problem.power.battery_j;
+  r.battery_j = problem.power.battery_nominal_j;
   r.plan = std::move(plan);
   return r;
 }

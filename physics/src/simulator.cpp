@@ -128,6 +128,18 @@ bool finite(const Eigen::Vector3d& v) {
 
 }  // namespace
 
+std::shared_ptr<const RotorTable> flight_rotor_table(const VehicleModel& m) {
+  if (m.power != PowerSource::bemt) return nullptr;
+  const RotorcraftModel& rc = m.rotorcraft;
+  // The table spans the speeds and inflows of flight (15 % to 110 % of the no-load speed at
+  // the full pack's voltage, climbs and descents to 15 m/s, edgewise air to 30 m/s): a tight
+  // range keeps the non-dimensional grid fine where it is used (1 % of the exact loads, rotor
+  // tests). Anything outside falls back to the exact BEMT.
+  const double omega_free = rc.motor.kv_rpm_per_v * kPi / 30.0 * nominal_bus_v(rc.battery);
+  return shared_rotor_table(rc.rotor, m.air_density_kgpm3, 0.15 * omega_free, 1.1 * omega_free,
+                            15.0, 30.0);
+}
+
 double hover_rotor_time_constant_s(const VehicleModel& m) {
   if (m.power == PowerSource::table_fit) return m.motor_time_constant_s;
   return static_operating_point(m.rotorcraft, hover_thrust_per_rotor_n(m), m.air_density_kgpm3,
@@ -150,7 +162,6 @@ struct Simulator::Impl {
   Eigen::Vector3d mean_wind_world_mps;
   bool turbulence_on;
   int control_every;
-  double disc_area_m2;
   Mixer mixer;
   std::array<MotorLag, 4> motors;  // table_fit
   GeometricController controller;
@@ -180,7 +191,6 @@ struct Simulator::Impl {
         mean_wind_world_mps(wind.mean_world_mps()),
         turbulence_on(wind.turbulence),
         control_every(controller_divider(m, gains)),
-        disc_area_m2(kPi * m.rotor_radius_m * m.rotor_radius_m),
         mixer(m.arm_length_m(), yaw_coefficient_m(m), max_thrust_per_rotor_n(m)),
         motors{make_motor(m), make_motor(m), make_motor(m), make_motor(m)},
         controller(gains, m.mass_kg(), m.inertia_kgm2(), m.gravity_mps2),
@@ -210,13 +220,7 @@ struct Simulator::Impl {
     const double v_nom = nominal_bus_v(rc.battery);
     const RotorOperatingPoint op =
         static_operating_point(rc, hover_t, model.air_density_kgpm3, v_nom);
-    // The table spans the speeds and inflows of flight (15 % to 110 % of the no-load speed at
-    // the full pack's voltage, climbs and descents to 15 m/s, edgewise air to 30 m/s): a tight
-    // range keeps the non-dimensional grid fine where it is used (1 % of the exact loads, rotor
-    // tests). Anything outside falls back to the exact BEMT.
-    const double omega_free = rc.motor.kv_rpm_per_v * kPi / 30.0 * v_nom;
-    table = shared_rotor_table(rc.rotor, model.air_density_kgpm3, 0.15 * omega_free,
-                               1.1 * omega_free, 15.0, 30.0);
+    table = flight_rotor_table(model);
     static_thrust_per_omega2 = hover_t / (op.omega_radps * op.omega_radps);
     battery = battery_initial_state(rc.battery, 1.0);
     for (int i = 0; i < 4; ++i) {
@@ -269,23 +273,12 @@ struct Simulator::Impl {
     state.battery_current_a = battery.current_a;
   }
 
-  double motor_power(double thrust_n, const Eigen::Vector3d& v_rel_body) const {
-    double p = model.motor.power_w(thrust_n);
-    if (model.inflow_model && thrust_n > 0.0) {
-      const MomentumInflow in =
-          momentum_inflow(thrust_n, disc_area_m2, model.air_density_kgpm3, v_rel_body.z(),
-                          std::hypot(v_rel_body.x(), v_rel_body.y()));
-      p = std::max(0.0, p - (in.ideal_hover_power_w - in.ideal_power_w) / model.inflow_efficiency);
-    }
-    return p;
-  }
-
   // table_fit: fills thrusts and powers in state; returns the motors' total electrical power.
   double update_power(const Eigen::Vector3d& v_rel_body) {
     double motors_w = 0.0;
     for (int i = 0; i < 4; ++i) {
       state.motor_thrust_n[i] = motors[i].thrust_n();
-      state.motor_power_w[i] = motor_power(state.motor_thrust_n[i], v_rel_body);
+      state.motor_power_w[i] = table_fit_motor_power_w(model, state.motor_thrust_n[i], v_rel_body);
       motors_w += state.motor_power_w[i];
     }
     motors_power_w = motors_w;
@@ -304,18 +297,6 @@ struct Simulator::Impl {
   }
 
   bool ended() const { return state.outcome != FlightOutcome::flying; }
-
-  Eigen::Vector3d drag_world_n(const Eigen::Matrix3d& R, const Eigen::Vector3d& v_rel_world) const {
-    if (!bemt) {
-      return body_drag_n(v_rel_world, model.air_density_kgpm3, model.drag_coefficient,
-                         model.frame_area_m2);
-    }
-    // Per body axis: F_b = -1/2 rho |v| (C_D A)_b v_b.
-    const Eigen::Vector3d v_b = R.transpose() * v_rel_world;
-    const Eigen::Vector3d f_b = -0.5 * model.air_density_kgpm3 * v_b.norm() *
-                                model.rotorcraft.drag_area_body_m2.cwiseProduct(v_b);
-    return R * f_b;
-  }
 
   void step() {
     if (ended()) return;
@@ -337,7 +318,7 @@ struct Simulator::Impl {
     }
     const Eigen::Vector3d v_rel_world = v - wind;
 
-    Eigen::Vector3d force_world = drag_world_n(R, v_rel_world);
+    Eigen::Vector3d force_world = drag_world_n(model, R, v_rel_world);
     Eigen::Vector3d torque_body = Eigen::Vector3d::Zero();
     if (bemt) {
       step_rotors(R, v_rel_world, dt, force_world, torque_body);
@@ -513,7 +494,7 @@ const VehicleModel& Simulator::model() const {
 }
 
 double Simulator::motor_power_w(double thrust_n, const Eigen::Vector3d& v_rel_body_mps) const {
-  return impl_->motor_power(thrust_n, v_rel_body_mps);
+  return table_fit_motor_power_w(impl_->model, thrust_n, v_rel_body_mps);
 }
 
 }  // namespace skyrelay::physics

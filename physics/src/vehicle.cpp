@@ -1,8 +1,12 @@
 #include "skyrelay/physics/vehicle.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include "skyrelay/common/units.hpp"
+#include "skyrelay/physics/aero.hpp"
 
 namespace skyrelay::physics {
 
@@ -68,6 +72,29 @@ void VehicleModel::validate() const {
     require(rotorcraft.drag_area_body_m2.minCoeff() >= 0.0, "drag areas must be >= 0");
   }
   require(physics_step_s > 0.0, "physics_step_s must be > 0");
+}
+
+Eigen::Vector3d drag_world_n(const VehicleModel& m, const Eigen::Matrix3d& R_world_body,
+                             const Eigen::Vector3d& v_rel_world_mps) {
+  if (m.power != PowerSource::bemt) {
+    return body_drag_n(v_rel_world_mps, m.air_density_kgpm3, m.drag_coefficient, m.frame_area_m2);
+  }
+  const Eigen::Vector3d v_b = R_world_body.transpose() * v_rel_world_mps;
+  const Eigen::Vector3d f_b =
+      -0.5 * m.air_density_kgpm3 * v_b.norm() * m.rotorcraft.drag_area_body_m2.cwiseProduct(v_b);
+  return R_world_body * f_b;
+}
+
+double table_fit_motor_power_w(const VehicleModel& m, double thrust_n,
+                               const Eigen::Vector3d& v_rel_body_mps) {
+  double p = m.motor.power_w(thrust_n);
+  if (m.inflow_model && thrust_n > 0.0) {
+    const MomentumInflow in =
+        momentum_inflow(thrust_n, kPi * m.rotor_radius_m * m.rotor_radius_m, m.air_density_kgpm3,
+                        v_rel_body_mps.z(), std::hypot(v_rel_body_mps.x(), v_rel_body_mps.y()));
+    p = std::max(0.0, p - (in.ideal_hover_power_w - in.ideal_power_w) / m.inflow_efficiency);
+  }
+  return p;
 }
 
 }  // namespace skyrelay::physics

@@ -85,8 +85,9 @@ std::vector<Candidate> initial_trajectories(const Problem& problem, Init init, i
   for (Shape s : shapes) {
     const double size_m = battery_exact_size_m(problem, s, slots);
     if (size_m < 0.0) continue;
-    out.push_back(
-        {to_string(s), size_m, benchmark_trajectory(s, slots, size_m, bs, problem.altitude_m)});
+    out.push_back({to_string(s), size_m,
+                   benchmark_trajectory(s, slots, size_m, bs, problem.altitude_m,
+                                        flight_limits(problem.power))});
   }
   if (with_tour && tour) {
     TourTrajectory t = tour_trajectory(problem, *tour, slots);

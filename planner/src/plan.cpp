@@ -95,12 +95,13 @@ void evaluate_plan(const Problem& problem, Plan& plan) {
   const std::size_t n_count = plan.position_m.size();
   const auto k_count = static_cast<Eigen::Index>(problem.gn_world_m.size());
   plan.slot_speed_mps = slot_speeds_mps(plan.position_m, plan.slot_s);
-  // The kinematic thrust needs each slot's acceleration; the other models price a slot at
-  // its average speed, over plan.slot_s.
+  // The kinematic and physics thrust need each slot's acceleration; the other models price a
+  // slot at its average speed, over plan.slot_s.
+  const bool per_slot = problem.power.model == PowerModelKind::kinematic ||
+                        problem.power.model == PowerModelKind::physics;
   const std::vector<double> kinematic_thrust_w =
-      problem.power.model == PowerModelKind::kinematic
-          ? slot_thrust_powers_w(problem.power, PowerModelKind::kinematic, plan.position_m)
-          : std::vector<double>{};
+      per_slot ? slot_thrust_powers_w(problem.power, problem.power.model, plan.position_m)
+               : std::vector<double>{};
   plan.slot_relay_power_w.assign(n_count, 0.0);
   plan.slot_snr.assign(n_count, 0.0);
   plan.slot_rate_bps.assign(n_count, 0.0);
@@ -124,9 +125,8 @@ void evaluate_plan(const Problem& problem, Plan& plan) {
     }
     last_k = k;
     const double thrust_w =
-        problem.power.model == PowerModelKind::kinematic
-            ? kinematic_thrust_w[n]
-            : propulsion_power_w(problem.power, problem.power.model, plan.slot_speed_mps[n]);
+        per_slot ? kinematic_thrust_w[n]
+                 : propulsion_power_w(problem.power, problem.power.model, plan.slot_speed_mps[n]);
     plan.slot_power_w[n] =
         slot_power_from_thrust_w(problem.power, thrust_w, plan.slot_relay_power_w[n]);
     energy_j += plan.slot_power_w[n] * plan.slot_s;

@@ -32,8 +32,24 @@ double thrust_power_w(const PowerParams& p, double speed_mps) {
 }
 
 double propulsion_power_w(const PowerParams& p, PowerModelKind kind, double speed_mps) {
-  return kind == PowerModelKind::zeng ? zeng_power_w(p.zeng, speed_mps)
-                                      : thrust_power_w(p, speed_mps);
+  switch (kind) {
+    case PowerModelKind::zeng:
+      return zeng_power_w(p.zeng, speed_mps);
+    case PowerModelKind::physics: {
+      // Only a speed is known: the dearest heading against the wind.
+      double worst = 0.0;
+      for (int h = 0; h < 16; ++h) {
+        const double psi = 2.0 * 3.14159265358979323846 * h / 16.0;
+        const Eigen::Vector3d v(speed_mps * std::cos(psi), speed_mps * std::sin(psi), 0.0);
+        worst = std::max(worst, physics_thrust_power_w(p, v, Eigen::Vector3d::Zero().eval()));
+      }
+      return worst;
+    }
+    case PowerModelKind::paper:
+    case PowerModelKind::kinematic:
+      break;
+  }
+  return thrust_power_w(p, speed_mps);
 }
 
 double slot_power_w(const PowerParams& p, double speed_mps, double relay_power_w) {
@@ -82,7 +98,7 @@ std::vector<double> slot_thrust_powers_w(const PowerParams& p, PowerModelKind ki
                                          const std::vector<Eigen::Vector3d>& q_world_m) {
   const std::size_t n = q_world_m.size();
   std::vector<double> out(n, 0.0);
-  if (kind != PowerModelKind::kinematic) {
+  if (kind != PowerModelKind::kinematic && kind != PowerModelKind::physics) {
     const std::vector<double> v = slot_speeds_mps(q_world_m, p.slot_s);
     for (std::size_t i = 0; i < n; ++i) out[i] = propulsion_power_w(p, kind, v[i]);
     return out;
@@ -93,7 +109,8 @@ std::vector<double> slot_thrust_powers_w(const PowerParams& p, PowerModelKind ki
     const Eigen::Vector3d& next = q_world_m[(i + 1) % n];
     const Eigen::Vector3d v = (q_world_m[i] - prev) / dt;
     const Eigen::Vector3d a = (next - 2.0 * q_world_m[i] + prev) / (dt * dt);
-    out[i] = p.motor.power_w(kinematic_weight_kg(p, a, v));
+    out[i] = kind == PowerModelKind::physics ? physics_thrust_power_w(p, v, a)
+                                             : p.motor.power_w(kinematic_weight_kg(p, a, v));
   }
   return out;
 }

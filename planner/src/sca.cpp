@@ -11,6 +11,7 @@
 #include <memory>
 #include <sstream>
 #include <type_traits>
+#include <unsupported/Eigen/AutoDiff>
 
 #include "sca_model.hpp"
 
@@ -206,7 +207,28 @@ ScaSubproblem::ScaSubproblem(const Problem& problem, const std::vector<Eigen::Ve
         (q0_[static_cast<std::size_t>(n)] - q0_[static_cast<std::size_t>(n - 1)]).head<2>().norm();
     if (d0 + weight_change * reach_m >= vstep_m * (1.0 - 1e-6)) speed_rows_.push_back(n);
   }
-  n_con_ = k_count_ + 1 + static_cast<int>(speed_rows_.size()) + static_cast<int>(thresh_.size()) +
+  // Acceleration rows: |q[n+1] - 2 q[n] + q[n-1]| <= a_max delta_t^2 (cyclic: the flight
+  // starts and ends at rest above the BS), kept where the trust region can make them bind.
+  const PowerParams& pwr = problem.power;
+  if (pwr.max_accel_mps2 < 1e300) {
+    const double astep_m = pwr.max_accel_mps2 * pwr.slot_s * pwr.slot_s;
+    for (int n = 0; n < n_slots_; ++n) {
+      const int prev = (n + n_slots_ - 1) % n_slots_, next = (n + 1) % n_slots_;
+      double weight_change = 0.0;
+      for (int c = 1; c + 1 < n_ctrl_; ++c) {
+        weight_change += std::abs(control_weight(next, c) - 2.0 * control_weight(n, c) +
+                                  control_weight(prev, c));
+      }
+      const double d0 =
+          (q0_[static_cast<std::size_t>(next)] - 2.0 * q0_[static_cast<std::size_t>(n)] +
+           q0_[static_cast<std::size_t>(prev)])
+              .head<2>()
+              .norm();
+      if (d0 + weight_change * reach_m >= astep_m * (1.0 - 1e-6)) accel_rows_.push_back(n);
+    }
+  }
+  n_con_ = k_count_ + 1 + static_cast<int>(speed_rows_.size()) +
+           static_cast<int>(accel_rows_.size()) + static_cast<int>(thresh_.size()) +
            tracking_rows_ + static_cast<int>(box_.size());
 }
 
@@ -313,6 +335,7 @@ double ScaSubproblem::flight_energy_j(const std::vector<Eigen::Vector2d>& q,
   const int count = n_slots_;
   if (grad) grad->assign(static_cast<std::size_t>(count), Eigen::Vector2d::Zero());
   double e_j = 0.0;
+  if (pw.model == PowerModelKind::physics) return physics_flight_energy_j(q, grad);
   if (pw.model != PowerModelKind::kinematic) {
     // Eq. (14) at the slot's average speed, with eq. (20) (paper) or Zeng's eq. (12) (zeng);
     // |d| smoothed to sqrt(d^2 + eps^2) (differentiable at hover). Zeng's P(V) is not
@@ -371,6 +394,40 @@ double ScaSubproblem::flight_energy_j(const std::vector<Eigen::Vector2d>& q,
       (*grad)[static_cast<std::size_t>(n)] += (gv - 2.0 * ga).head<2>();
       (*grad)[static_cast<std::size_t>(prev)] += (-gv + ga).head<2>();
       (*grad)[static_cast<std::size_t>(next)] += ga.head<2>();
+    }
+  }
+  return e_j;
+}
+
+// Physics model: physics_thrust_power_w (power.hpp) of each slot's cyclic-difference velocity
+// and acceleration, differentiated by forward-mode AutoDiff in the six coordinates of
+// q[n-1], q[n], q[n+1] (the one definition of the slot power, no hand-written Jacobian).
+double ScaSubproblem::physics_flight_energy_j(const std::vector<Eigen::Vector2d>& q,
+                                              std::vector<Eigen::Vector2d>* grad) const {
+  using Dual = Eigen::AutoDiffScalar<Eigen::Matrix<double, 6, 1>>;
+  using Vec3 = Eigen::Matrix<Dual, 3, 1>;
+  const PowerParams& pw = problem_->power;
+  const double dt = pw.slot_s;
+  const int count = n_slots_;
+  double e_j = 0.0;
+  for (int n = 0; n < count; ++n) {
+    const int idx[3] = {(n + count - 1) % count, n, (n + 1) % count};
+    Vec3 p[3];
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Vector2d& xy = q[static_cast<std::size_t>(idx[i])];
+      p[i] = Vec3(Dual(xy.x(), 6, 2 * i), Dual(xy.y(), 6, 2 * i + 1),
+                  Dual(q0_[static_cast<std::size_t>(idx[i])].z()));
+      p[i].z().derivatives() = Eigen::Matrix<double, 6, 1>::Zero();
+    }
+    const Vec3 v = (p[1] - p[0]) / dt;
+    const Vec3 a = (p[2] - 2.0 * p[1] + p[0]) / (dt * dt);
+    const Dual thrust_w = physics_thrust_power_w(pw, v, a, options_.speed_smoothing_m / dt);
+    e_j += slot_power_from_thrust_w(pw, thrust_w.value(), 0.0) * dt;
+    if (grad) {
+      const Eigen::Matrix<double, 6, 1> d = thrust_w.derivatives() * dt;
+      for (int i = 0; i < 3; ++i) {
+        (*grad)[static_cast<std::size_t>(idx[i])] += d.segment<2>(2 * i);
+      }
     }
   }
   return e_j;
@@ -460,6 +517,25 @@ void ScaSubproblem::constraints(const double* x, double* c, double* jac) const {
       add_slot_grad(r, n - 1, -gd);
     }
     ++row;
+  }
+  // Acceleration rows: |q[n+1] - 2 q[n] + q[n-1]|^2 / (a_max delta_t^2)^2 - 1 <= 0 (convex).
+  if (!accel_rows_.empty()) {
+    const double astep = pw.max_accel_mps2 * pw.slot_s * pw.slot_s;
+    for (int n : accel_rows_) {
+      const int prev = (n + n_slots_ - 1) % n_slots_, next = (n + 1) % n_slots_;
+      const Eigen::Vector2d d = q[static_cast<std::size_t>(next)] -
+                                2.0 * q[static_cast<std::size_t>(n)] +
+                                q[static_cast<std::size_t>(prev)];
+      c[row] = d.squaredNorm() / (astep * astep) - 1.0 + margin_;
+      if (jac) {
+        double* r = jac + static_cast<std::size_t>(row) * nv;
+        const Eigen::Vector2d gd = 2.0 * d / (astep * astep);
+        add_slot_grad(r, next, gd);
+        add_slot_grad(r, n, -2.0 * gd);
+        add_slot_grad(r, prev, gd);
+      }
+      ++row;
+    }
   }
   // C7 rows (threshold), convex with P_u fixed.
   for (const LinearInU& th : thresh_) {

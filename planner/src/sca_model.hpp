@@ -8,7 +8,7 @@
 // C1). The move is thus piecewise linear in the slot index with M knots, which keeps
 // the dense solver's dimension at 2(M-2)+1 whatever N. Constraints, all <= 0:
 //   [K rate rows: t - sum of the slot bounds of GN k]
-//   [N-1 speed rows, C2] [1 energy row, C3/C4]
+//   [1 energy row, C3/C4] [speed rows, C2] [acceleration rows, |second difference| <= a dt^2]
 //   [C7 threshold rows and C6 box rows of the slots that the trust region lets reach them]
 
 #include <Eigen/Core>
@@ -39,7 +39,10 @@ class ScaSubproblem {
   std::vector<Eigen::Vector3d> positions(const double* x, double fraction = 1.0) const;
   /// Rows [begin, begin + count) of constraints() are those under which the surrogate
   /// bounds the true bits from below: C7 (threshold) and the tracked relay power's P_max.
-  int threshold_row_begin() const { return k_count_ + 1 + static_cast<int>(speed_rows_.size()); }
+  int threshold_row_begin() const {
+    return k_count_ + 1 + static_cast<int>(speed_rows_.size()) +
+           static_cast<int>(accel_rows_.size());
+  }
   int threshold_row_count() const { return static_cast<int>(thresh_.size()) + tracking_rows_; }
   /// Slots n whose C2 row (q[n] - q[n-1]) is kept; the others cannot bind inside the
   /// trust region.
@@ -83,10 +86,12 @@ class ScaSubproblem {
                       Eigen::Vector2d dz[2]) const;
 
   // Energy of the trajectory q (N xy positions) in J, and its gradient in q (J/m) if
-  // grad is not null: eq. (14) with eq. (20) (paper), the kinematic thrust model or Zeng's
-  // eq. (12) (zeng).
+  // grad is not null: eq. (14) with eq. (20) (paper), the kinematic thrust model, Zeng's
+  // eq. (12) (zeng) or the vehicle's steady-flight power (physics).
   double flight_energy_j(const std::vector<Eigen::Vector2d>& q,
                          std::vector<Eigen::Vector2d>* grad) const;
+  double physics_flight_energy_j(const std::vector<Eigen::Vector2d>& q,
+                                 std::vector<Eigen::Vector2d>* grad) const;
 
   Eigen::Vector2d move_m(const double* x, int n) const;
   double control_weight(int n, int c) const;  // weight of control point c in slot n's move
@@ -105,6 +110,7 @@ class ScaSubproblem {
   std::vector<LinearInU> thresh_;
   std::vector<BoxRow> box_;
   std::vector<int> speed_rows_;  // slots n whose C2 row (q[n] - q[n-1]) can bind
+  std::vector<int> accel_rows_;  // slots n whose acceleration row can bind
   std::vector<TrackingSlot> tracking_;
   int tracking_rows_ = 0;
   double mbit_per_unit_rate_ = 1.0;  // B delta_t / 1e6

@@ -48,7 +48,126 @@ std::vector<Eigen::Vector2d> path_polyline(Shape shape, double size_m,
   return pts;
 }
 
+// The path resampled so that no segment is longer than kResampleM (vertices kept).
+constexpr double kResampleM = 1.0;
+std::vector<Eigen::Vector2d> resampled(const std::vector<Eigen::Vector2d>& path) {
+  std::vector<Eigen::Vector2d> out{path.front()};
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const double len = (path[i] - path[i - 1]).norm();
+    if (len <= 1e-12) continue;
+    const int pieces = std::max(1, static_cast<int>(std::ceil(len / kResampleM)));
+    for (int j = 1; j < pieces; ++j) {
+      out.push_back(path[i - 1] + (path[i] - path[i - 1]) * (static_cast<double>(j) / pieces));
+    }
+    out.push_back(path[i]);  // the vertex itself, exactly
+  }
+  return out;
+}
+
+// Speed profile of a resampled path: the largest speeds at the vertices under the limits and a
+// cap, rest at both ends, and the time of each segment (constant acceleration on it).
+struct Profile {
+  std::vector<double> s_m, v_mps, t_s;
+};
+Profile speed_profile(const std::vector<Eigen::Vector2d>& p, const std::vector<double>& v_corner,
+                      double v_cap, double a_tan) {
+  const std::size_t m = p.size();
+  Profile out;
+  out.s_m.assign(m, 0.0);
+  out.v_mps.assign(m, 0.0);
+  out.t_s.assign(m, 0.0);
+  for (std::size_t i = 1; i < m; ++i) out.s_m[i] = out.s_m[i - 1] + (p[i] - p[i - 1]).norm();
+  for (std::size_t i = 1; i + 1 < m; ++i) out.v_mps[i] = std::min(v_cap, v_corner[i]);
+  for (std::size_t i = 1; i < m; ++i) {
+    const double ds = out.s_m[i] - out.s_m[i - 1];
+    out.v_mps[i] =
+        std::min(out.v_mps[i], std::sqrt(out.v_mps[i - 1] * out.v_mps[i - 1] + 2.0 * a_tan * ds));
+  }
+  for (std::size_t i = m - 1; i-- > 0;) {
+    const double ds = out.s_m[i + 1] - out.s_m[i];
+    out.v_mps[i] =
+        std::min(out.v_mps[i], std::sqrt(out.v_mps[i + 1] * out.v_mps[i + 1] + 2.0 * a_tan * ds));
+  }
+  for (std::size_t i = 1; i < m; ++i) {
+    const double ds = out.s_m[i] - out.s_m[i - 1];
+    const double v_sum = out.v_mps[i - 1] + out.v_mps[i];
+    out.t_s[i] = out.t_s[i - 1] + (v_sum > 0.0 ? 2.0 * ds / v_sum : 0.0);
+  }
+  return out;
+}
+
+// Corner speed limits sqrt(a_n r) with r the shorter adjacent segment over the turning angle.
+std::vector<double> corner_speeds(const std::vector<Eigen::Vector2d>& p, double a_n) {
+  std::vector<double> v(p.size(), 1e300);
+  for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+    const Eigen::Vector2d d0 = p[i] - p[i - 1], d1 = p[i + 1] - p[i];
+    const double turn = std::atan2(std::abs(d0.x() * d1.y() - d0.y() * d1.x()), d0.dot(d1));
+    if (turn > 1e-12) v[i] = std::sqrt(a_n * std::min(d0.norm(), d1.norm()) / turn);
+  }
+  return v;
+}
+
 }  // namespace
+
+FlightLimits flight_limits(const PowerParams& power) {
+  return {power.max_speed_mps, power.max_accel_mps2, power.slot_s};
+}
+
+double min_flight_time_s(const std::vector<Eigen::Vector2d>& path_xy_m,
+                         const FlightLimits& limits) {
+  if (path_xy_m.empty()) return 0.0;
+  const std::vector<Eigen::Vector2d> p = resampled(path_xy_m);
+  if (p.size() < 2) return 0.0;
+  const double a = limits.max_accel_mps2 / std::sqrt(2.0);
+  return speed_profile(p, corner_speeds(p, a), limits.max_speed_mps, a).t_s.back();
+}
+
+std::vector<Eigen::Vector2d> retime_path(const std::vector<Eigen::Vector2d>& path_xy_m, int moves,
+                                         double slot_s, const FlightLimits& limits) {
+  if (path_xy_m.empty() || moves < 0) return {};
+  const std::vector<Eigen::Vector2d> p = resampled(path_xy_m);
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(static_cast<std::size_t>(moves) + 1);
+  if (p.size() < 2) {  // no length: every waypoint at the start
+    out.assign(static_cast<std::size_t>(moves) + 1, p.front());
+    return out;
+  }
+  if (moves == 0) return {};
+  const double a = limits.max_accel_mps2 / std::sqrt(2.0);
+  const std::vector<double> v_corner = corner_speeds(p, a);
+  const double duration_s = moves * slot_s;
+  Profile prof = speed_profile(p, v_corner, limits.max_speed_mps, a);
+  if (prof.t_s.back() > duration_s * (1.0 + 1e-9)) return {};
+  // The flight time falls as the cap rises: bisect the cap for the exact duration.
+  double lo = 0.0, hi = limits.max_speed_mps;
+  if (prof.t_s.back() < duration_s) {
+    hi =
+        std::min(hi, 2.0 * prof.s_m.back() / duration_s + 1e-9);  // a cap above 2 L / T is too fast
+    for (int it = 0; it < 100 && hi - lo > 1e-12 * limits.max_speed_mps; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (speed_profile(p, v_corner, mid, a).t_s.back() > duration_s ? lo : hi) = mid;
+    }
+    prof = speed_profile(p, v_corner, hi, a);
+  }
+  // Sample at t_n = n slot_s, scaled onto the profile's own duration (equal to within 1e-12).
+  const double scale = prof.t_s.back() / duration_s;
+  std::size_t seg = 1;
+  out.push_back(p.front());
+  for (int n = 1; n < moves; ++n) {
+    const double t = n * slot_s * scale;
+    while (seg + 1 < p.size() && prof.t_s[seg] < t) ++seg;
+    const double ds = prof.s_m[seg] - prof.s_m[seg - 1];
+    const double v0 = prof.v_mps[seg - 1], v1 = prof.v_mps[seg];
+    const double dt = prof.t_s[seg] - prof.t_s[seg - 1];
+    const double tau = std::clamp(t - prof.t_s[seg - 1], 0.0, dt);
+    const double acc = dt > 0.0 ? (v1 - v0) / dt : 0.0;
+    const double along =
+        ds > 0.0 ? std::clamp((v0 * tau + 0.5 * acc * tau * tau) / ds, 0.0, 1.0) : 0.0;
+    out.push_back(p[seg - 1] + along * (p[seg] - p[seg - 1]));
+  }
+  out.push_back(p.back());
+  return out;
+}
 
 std::string to_string(Shape s) {
   switch (s) {
@@ -73,10 +192,19 @@ double benchmark_path_length_m(Shape shape, double size_m, const Eigen::Vector2d
 
 std::vector<Eigen::Vector3d> benchmark_trajectory(Shape shape, int slots, double size_m,
                                                   const Eigen::Vector2d& start_xy_m,
-                                                  double altitude_m) {
+                                                  double altitude_m, const FlightLimits& limits) {
   std::vector<Eigen::Vector3d> q;
   if (slots <= 0) return q;
   const auto pts = path_polyline(shape, size_m, start_xy_m);
+  if (limits.max_accel_mps2 < 1e300) {
+    // Flown from rest to rest under the limits.
+    if (slots == 1) return {Eigen::Vector3d(start_xy_m.x(), start_xy_m.y(), altitude_m)};
+    for (const Eigen::Vector2d& p : retime_path(pts, slots - 1, limits.slot_s, limits)) {
+      q.emplace_back(p.x(), p.y(), altitude_m);
+    }
+    if (!q.empty()) q.back() = q.front();  // C1 exactly
+    return q;
+  }
   std::vector<double> cum(pts.size(), 0.0);
   for (std::size_t i = 1; i < pts.size(); ++i) cum[i] = cum[i - 1] + (pts[i] - pts[i - 1]).norm();
   const double total = cum.back();
@@ -119,7 +247,9 @@ double battery_exact_size_m(const Problem& problem, Shape shape, int slots) {
   const PowerParams& pw = problem.power;
   const Eigen::Vector2d start = problem.bs_world_m.head<2>();
   auto fits = [&](double size_m) {
-    const auto q = benchmark_trajectory(shape, slots, size_m, start, problem.altitude_m);
+    const auto q =
+        benchmark_trajectory(shape, slots, size_m, start, problem.altitude_m, flight_limits(pw));
+    if (q.empty()) return false;  // not flyable in N - 1 moves under the limits
     for (double vn : slot_speeds_mps(q, pw.slot_s)) {
       if (vn > pw.max_speed_mps * (1.0 + 1e-12)) return false;
     }
@@ -151,8 +281,8 @@ Plan benchmark_plan(const Problem& problem, Shape shape, int slots, ScheduleKind
   }
   Plan plan;
   plan.slot_s = problem.power.slot_s;
-  plan.position_m =
-      benchmark_trajectory(shape, slots, size_m, problem.bs_world_m.head<2>(), problem.altitude_m);
+  plan.position_m = benchmark_trajectory(shape, slots, size_m, problem.bs_world_m.head<2>(),
+                                         problem.altitude_m, flight_limits(problem.power));
   detail::schedule_plan(problem, plan, schedule, milp);
   plan.summary.size_m = size_m;
   plan.summary.init = to_string(shape);
@@ -238,15 +368,20 @@ std::vector<Eigen::Vector2d> leg_ends(const Problem& problem, const TourBuild& b
 bool fly_stops(const Problem& problem, const TourBuild& b, double speed_mps, int slots,
                std::vector<Eigen::Vector3d>& q, std::vector<int>& hover_slots) {
   const Eigen::Vector2d bs = problem.bs_world_m.head<2>();
-  const double step_m = speed_mps * problem.power.slot_s;
+  // Each leg is flown from rest to rest (the UAV hovers at every stop) under the limits,
+  // with cruise speed at most speed_mps.
+  FlightLimits limits = flight_limits(problem.power);
+  limits.max_speed_mps = speed_mps;
+  const double slot_s = problem.power.slot_s;
   const std::vector<Eigen::Vector2d> ends = leg_ends(problem, b);
   std::vector<int> steps(ends.size() - 1, 0);
   long moves = 0;
   for (std::size_t j = 0; j + 1 < ends.size(); ++j) {
     const double len = (ends[j + 1] - ends[j]).norm();
     if (len <= 1e-9) continue;  // coincident: no move
-    if (!(step_m > 0.0)) return false;
-    const double need = std::ceil(len / step_m);
+    if (!(speed_mps > 0.0)) return false;
+    const double need =
+        std::ceil(min_flight_time_s({ends[j], ends[j + 1]}, limits) / slot_s * (1.0 - 1e-12));
     if (need > static_cast<double>(slots)) return false;
     steps[j] = static_cast<int>(need);
     moves += steps[j];
@@ -276,10 +411,14 @@ bool fly_stops(const Problem& problem, const TourBuild& b, double speed_mps, int
   q.reserve(static_cast<std::size_t>(slots));
   q.emplace_back(bs.x(), bs.y(), z);
   for (std::size_t j = 0; j + 1 < ends.size(); ++j) {
-    for (int i = 1; i <= steps[j]; ++i) {
-      const double w = static_cast<double>(i) / steps[j];
-      const Eigen::Vector2d p = (1.0 - w) * ends[j] + w * ends[j + 1];
-      q.emplace_back(p.x(), p.y(), z);
+    if (steps[j] > 0) {
+      const std::vector<Eigen::Vector2d> leg =
+          retime_path({ends[j], ends[j + 1]}, steps[j], slot_s, limits);
+      if (leg.empty()) return false;
+      for (int i = 1; i <= steps[j]; ++i) {
+        const Eigen::Vector2d& p = leg[static_cast<std::size_t>(i)];
+        q.emplace_back(p.x(), p.y(), z);
+      }
     }
     if (j + 1 == ends.size() - 1) break;  // back at the BS
     const Stop& st = b.stops[j];

@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "skyrelay/common/units.hpp"
+#include "skyrelay/physics/simulator.hpp"
+#include "skyrelay/physics/trim.hpp"
 #include "skyrelay/scenarios/physics_model.hpp"
 
 namespace skyrelay::scenarios {
@@ -78,12 +80,32 @@ planner::ZengParams zeng_params(const Scenario& s) {
   return z;
 }
 
-planner::PowerParams power_params(const Scenario& s) {
+planner::SteadyPowerTable steady_power_table(const Scenario& s) {
+  const physics::VehicleModel vm = vehicle_model(s);
+  const std::shared_ptr<const physics::RotorTable> rotor = physics::flight_rotor_table(vm);
+  planner::SteadyPowerTable t;
+  t.speed_step_mps = 1.0;
+  // Airspeeds up to v_max plus the mean wind and a margin for the SCA's trial steps.
+  t.speeds =
+      static_cast<int>(std::ceil(kmh_to_mps(s.uav.max_speed_kmh) + s.environment.wind_speed_mps)) +
+      5;
+  t.load_min = 0.5;
+  t.load_step = 0.125;
+  t.loads = 13;  // n in [0.5, 2]
+  std::vector<double> speeds, loads;
+  for (int i = 0; i < t.speeds; ++i) speeds.push_back(i * t.speed_step_mps);
+  for (int j = 0; j < t.loads; ++j) loads.push_back(t.load_min + j * t.load_step);
+  t.power_w = physics::steady_flight_power_table_w(vm, speeds, loads, rotor.get());
+  return t;
+}
+
+planner::PowerParams nominal_power_params(const Scenario& s) {
   planner::PowerParams p;
   p.motor = s.uav.motor;
   p.frame_weight_kg = s.uav.mass_kg;
   p.max_thrust_kg = s.uav.max_thrust_kg;
   p.max_speed_mps = kmh_to_mps(s.uav.max_speed_kmh);
+  p.max_accel_mps2 = s.uav.max_accel_mps2;
   p.air_density_kgpm3 = s.environment.air_density_kgpm3;
   p.wind_speed_mps = s.environment.wind_speed_mps;
   p.drag_coefficient = s.uav.drag_coefficient;
@@ -104,6 +126,25 @@ planner::PowerParams power_params(const Scenario& s) {
     p.payload_fixed_power_w = s.payload.antennas * s.payload.transceiver_power_w;  // eq. (16)
     p.relay_power_factor = 1.0 + s.payload.pa_inverse_efficiency;
   }
+  p.battery_nominal_j = p.battery_j;
+  return p;
+}
+
+planner::PowerParams power_params(const Scenario& s) {
+  planner::PowerParams p = nominal_power_params(s);
+  double usable_j = p.battery_j;
+  if (p.model == planner::PowerModelKind::physics) {
+    p.steady = steady_power_table(s);
+    // The pack delivers less than its nominal energy before the cut-off: R_0, R_1 losses and
+    // the charge below the cut-off voltage, more under a heavier load. Priced at the hover
+    // load with the relay at full power, the plan's typical draw.
+    const double relay_w =
+        s.payload.type == PayloadType::fdr ? dbm_to_w(s.payload.relay_max_power_dbm) : 0.0;
+    const double hover_w = planner::slot_power_w(p, 0.0, relay_w);
+    usable_j =
+        std::min(p.battery_j, physics::usable_battery_energy_j(vehicle_model(s), hover_w, 0.1));
+  }
+  p.battery_j = usable_j * (1.0 - s.planner.energy_reserve_fraction);
   return p;
 }
 

@@ -199,6 +199,9 @@ inline const std::vector<Row>& schema() {
     t.push_back(real(SKYRELAY_FIELD(uav.battery_weight_kg), in_range(0.0, 1e3),
                      "B_w: battery, kg; informational, already part of mass_kg"));
     t.push_back(real(SKYRELAY_FIELD(uav.max_speed_kmh), above_up_to(0.0, 1e3), "v_max, km/h"));
+    t.push_back(real(SKYRELAY_FIELD(uav.max_accel_mps2), above_up_to(0.0, 100.0),
+                     "acceleration limit of the planned waypoints, m/s^2 (at most "
+                     "physics.max_reference_accel_mps2, so the flight follows the plan's timeline)"));
     t.push_back(real(SKYRELAY_FIELD(uav.max_thrust_kg), above_up_to(0.0, 1e4), "T_max, kg"));
     // Up to 10 kWh: far beyond any multirotor's pack, small enough that no energy overflows.
     t.push_back(
@@ -317,10 +320,14 @@ inline const std::vector<Row>& schema() {
     t.push_back(choice<planner::PowerModelKind>(
         SKYRELAY_FIELD(planner.power_model), options_of(planner::kPowerModelNames),
         "power model the planner budgets with: paper (eqs. (17)-(20)), kinematic "
-        "(thrust from each slot's acceleration) or zeng (Zeng et al.'s "
-        "rotary-wing P(V))"));
+        "(thrust from each slot's acceleration), zeng (Zeng et al.'s "
+        "rotary-wing P(V)) or physics (the vehicle's own steady-flight power, from its "
+        "rotors, motors and drag)"));
     t.push_back(
         real(SKYRELAY_FIELD(planner.slot_s), above_up_to(0.0, 3600.0), "delta_t: slot length, s"));
+    t.push_back(real(SKYRELAY_FIELD(planner.energy_reserve_fraction), in_range(0.0, 0.9),
+                     "share of the battery kept unplanned: every plan fits "
+                     "(1 - fraction) of uav.battery_wh"));
     t.push_back(integer(SKYRELAY_FIELD(planner.outer_iterations), integer_in(1, 10'000),
                         "iter_1 of Algorithm 1"));
     t.push_back(integer(SKYRELAY_FIELD(planner.inner_iterations), integer_in(1, 10'000),
@@ -608,6 +615,13 @@ inline const std::vector<CrossCheck>& cross_checks() {
       }},
       {[](const Scenario& s) {
         F out;
+        if (s.uav.max_accel_mps2 > s.physics.max_reference_accel_mps2) {
+          out.push_back({{"uav.max_accel_mps2", "physics.max_reference_accel_mps2"},
+                         "expected the planned acceleration limit no larger than the flight "
+                         "reference's " +
+                             format_double(s.physics.max_reference_accel_mps2) + " m/s^2, got " +
+                             format_double(s.uav.max_accel_mps2) + " m/s^2"});
+        }
         if (s.physics.step_s > s.planner.slot_s) {
           out.push_back({{"physics.step_s", "planner.slot_s"},
                          "expected a step no longer than planner.slot_s = " +

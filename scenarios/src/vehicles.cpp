@@ -90,7 +90,7 @@ physics::VehicleFile vehicle_file(const Scenario& s) {
 }
 
 physics::VehicleModel vehicle_model(const Scenario& s) {
-  const planner::PowerParams pw = power_params(s);
+  const planner::PowerParams pw = nominal_power_params(s);
   physics::VehicleModel m;
   m.frame_mass_kg = s.uav.mass_kg;
   m.payload_mass_kg = pw.payload_weight_kg;

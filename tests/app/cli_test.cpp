@@ -29,7 +29,7 @@ using skyrelay::testing::temp_dir;
 
 const char* kFast =
     "--set physics.engine=kinematic --set physics.step_s=0.01 --set physics.log_rate_hz=5 "
-    "--set render.enabled=false";
+    "--set render.enabled=false --set planner.algorithm=hover";
 
 TEST(Cli, HelpDocumentsEveryCommandAndExitsZero) {
   const Result r = sh("--help");

@@ -41,7 +41,7 @@ std::string read_all(const fs::path& p) {
 
 const char* kShortRun =
     " --set render.enabled=false --set physics.engine=kinematic --set physics.step_s=0.01"
-    " --set physics.log_rate_hz=20";
+    " --set physics.log_rate_hz=20 --set planner.algorithm=hover";
 
 class FullDisk : public ::testing::Test {
  protected:

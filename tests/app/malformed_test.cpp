@@ -42,7 +42,7 @@ const fs::path& good_log() {
     const Result r = skyrelay::testing::sh(
         "run -q --out " + dir.string() +
         " --set physics.engine=kinematic --set physics.step_s=0.01 --set physics.log_rate_hz=5"
-        " --set render.enabled=false");
+        " --set render.enabled=false --set planner.algorithm=hover");
     EXPECT_EQ(r.code, 0) << r.out;
     return dir / "run.h5";
   }();

@@ -51,7 +51,8 @@ std::vector<std::uint64_t> dims_of(std::string_view shape, std::uint64_t t, std:
 // I = 3.
 RunRecord full_record() {
   RunRecord r;
-  r.scenario_yaml = scenarios::to_yaml(scenarios::load_default_scenario({}));
+  r.scenario_yaml =
+      scenarios::to_yaml(scenarios::load_default_scenario({"planner.algorithm=hover"}));
   r.seed = 7;
   r.gn_world_m = {{1, 2, 0}, {3, 4, 0}, {5, 6, 0}};
   r.bs_world_m = {0, 0, 15};
@@ -227,8 +228,9 @@ TEST(LogLayout, FullLogHoldsExactlyTheLayoutsEntriesWithTheirShapesAndUnits) {
 
 TEST(LogLayout, EveryRunLogHoldsTheAlwaysEntriesAndOnlyLayoutEntries) {
   const fs::path dir = temp_dir("run");
-  const RunRecord r = run(scenarios::load_default_scenario(
-      {"physics.engine=kinematic", "physics.step_s=0.01", "physics.log_rate_hz=10"}));
+  const RunRecord r =
+      run(scenarios::load_default_scenario({"planner.algorithm=hover", "physics.engine=kinematic",
+                                            "physics.step_s=0.01", "physics.log_rate_hz=10"}));
   write_run_log(dir / "run.h5", r);
   const H5Reader rd(dir / "run.h5");
   for (const L::Entry* e : L::entries()) {

@@ -27,16 +27,16 @@ std::vector<std::string> with(std::vector<std::string> base, const std::vector<s
 }
 
 // A short kinematic FDR flight (about 20 slots) on the default layout.
-const std::vector<std::string> kShortKinematic = {"physics.engine=kinematic", "physics.step_s=0.01",
-                                                  "physics.log_rate_hz=10", "uav.battery_wh=4",
-                                                  "render.enabled=false"};
+const std::vector<std::string> kShortKinematic = {
+    "planner.algorithm=hover", "physics.engine=kinematic", "physics.step_s=0.01",
+    "physics.log_rate_hz=10",  "uav.battery_wh=4",         "render.enabled=false"};
 
 // A short Bullet hover of a 1000-element RIS on a small area, drag of the vehicle frame.
 const std::vector<std::string> kShortRisHover = {
-    "payload.type=ris",           "payload.elements=1000",   "area.side_m=250",
-    "radio.noise_power_dbm=-114", "physics.power=table_fit", "uav.drag_coefficient=0.24",
-    "uav.battery_wh=3",           "render.enabled=false",    "physics.log_rate_hz=50",
-    "radio.attitude_aware=true"};
+    "planner.algorithm=hover",   "payload.type=ris",           "payload.elements=1000",
+    "area.side_m=250",           "radio.noise_power_dbm=-114", "physics.power=table_fit",
+    "uav.drag_coefficient=0.24", "uav.battery_wh=3",           "render.enabled=false",
+    "physics.log_rate_hz=50",    "radio.attitude_aware=true"};
 
 TEST(OrientedRun, FlownPosePathWithIdealAntennasReproducesTheIdealLinkBitForBit) {
   // attitude_aware with isotropic FDR antennas and free space goes through the pose-aware

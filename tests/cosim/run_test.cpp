@@ -25,8 +25,8 @@ namespace L = run_log;
 
 scenarios::Scenario small_scenario() {
   // Coarse steps keep the test fast; they divide the slot as the loop requires.
-  return scenarios::load_default_scenario(
-      {"physics.engine=kinematic", "physics.step_s=0.01", "physics.log_rate_hz=10"});
+  return scenarios::load_default_scenario({"planner.algorithm=hover", "physics.engine=kinematic",
+                                           "physics.step_s=0.01", "physics.log_rate_hz=10"});
 }
 
 fs::path temp_dir(const std::string& name) {
@@ -80,19 +80,24 @@ TEST(Run, HoverFlightDeliversExactlyThePlannedBits) {
   EXPECT_LE(r.flown_energy_j, r.battery_j);
 }
 
-TEST(Run, DefaultScenarioIsFig5SettingWith223Slots) {
-  const RunRecord r = run(small_scenario());
+TEST(Run, DefaultScenarioIsFig5SettingWith223SlotsOr212AfterTheReserve) {
+  scenarios::Scenario s = small_scenario();
+  const RunRecord r = run(s);
   EXPECT_EQ(r.payload, "fdr");
   EXPECT_EQ(r.gn_world_m.size(), 10u);
-  EXPECT_EQ(r.plan.summary.slots, 223);  // 162 kJ / 725.65 W, Table I
+  EXPECT_EQ(r.plan.summary.slots, 212);  // 0.95 x 162 kJ / 725.65 W
+  s.planner.energy_reserve_fraction = 0.0;
+  EXPECT_EQ(run(s).plan.summary.slots, 223);  // 162 kJ / 725.65 W, Table I
 }
 
 TEST(Run, StepThatDoesNotDivideTheSlotIsRejected) {
-  EXPECT_THROW(run(scenarios::load_default_scenario({"physics.step_s=0.3"})),
-               scenarios::ScenarioError);
+  EXPECT_THROW(
+      run(scenarios::load_default_scenario({"planner.algorithm=hover", "physics.step_s=0.3"})),
+      scenarios::ScenarioError);
   // The controller must update on whole steps too.
-  EXPECT_THROW(run(scenarios::load_default_scenario({"physics.step_s=0.01"})),
-               scenarios::ScenarioError);
+  EXPECT_THROW(
+      run(scenarios::load_default_scenario({"planner.algorithm=hover", "physics.step_s=0.01"})),
+      scenarios::ScenarioError);
 }
 
 TEST(Run, KinematicPlaybackMovesInStraightLinesBetweenWaypoints) {
@@ -152,7 +157,7 @@ TEST(Run, Alg1PlanReadBackFromTheLogMeetsEveryConstraint) {
   const fs::path dir = temp_dir("alg1");
   const scenarios::Scenario sc = scenarios::load_default_scenario(
       {"physics.engine=kinematic", "physics.step_s=0.01", "physics.log_rate_hz=10",
-       "planner.algorithm=alg1", "uav.battery_wh=25", "planner.outer_iterations=4",
+       "planner.algorithm=alg1", "uav.battery_wh=40", "planner.outer_iterations=4",
        "planner.inner_iterations=8"});
   const RunRecord r = run(sc);
   write_run_log(dir / "run.h5", r);
@@ -197,8 +202,9 @@ TEST(Run, SameScenarioSameBits) {
 
 TEST(Run, RisScenarioOfTheIssueRuns) {
   const RunRecord r = run(scenarios::load_default_scenario(
-      {"payload.type=ris", "payload.elements=1400", "radio.noise_power_dbm=-114",
-       "physics.engine=kinematic", "physics.step_s=0.01", "physics.log_rate_hz=10"}));
+      {"planner.algorithm=hover", "payload.type=ris", "payload.elements=1400",
+       "radio.noise_power_dbm=-114", "physics.engine=kinematic", "physics.step_s=0.01",
+       "physics.log_rate_hz=10", "planner.energy_reserve_fraction=0"}));
   EXPECT_EQ(r.payload, "ris");
   EXPECT_EQ(r.plan.summary.slots, 174);  // 162 kJ / 930.74 W, Table I
   EXPECT_GT(r.flown_r_min_bits, 0.0);

@@ -15,7 +15,8 @@ namespace {
 
 // A 10 Wh battery keeps the hover flight to about 50 slots; -100 dBm puts every GN in reach.
 scenarios::Scenario scenario(std::vector<std::string> extra = {}) {
-  std::vector<std::string> sets{"uav.battery_wh=10", "radio.noise_power_dbm=-100"};
+  std::vector<std::string> sets{"planner.algorithm=hover", "uav.battery_wh=10",
+                                "radio.noise_power_dbm=-100"};
   sets.insert(sets.end(), extra.begin(), extra.end());
   return scenarios::load_default_scenario(sets);
 }

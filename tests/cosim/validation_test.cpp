@@ -40,7 +40,7 @@ class Validation : public ::testing::Test {
   };
   static void SetUpTestSuite() {
     cache_ = new Cache;
-    const scenarios::Scenario base = scenarios::load_default_scenario();
+    const scenarios::Scenario base = scenarios::load_default_scenario({"planner.algorithm=hover"});
     cache_->manoeuvres = validate(canonical_manoeuvres(base));
     std::cout << validation_table(cache_->manoeuvres);
     for (const char* v : kVehicles) {
@@ -90,7 +90,7 @@ TEST_F(Validation, MoreDragAreaNeverLowersLevelFlightPower) {
   // A larger parasite drag area is a purely dissipative force. (Wind is not: a rotor in
   // edgewise flow needs less induced power, so hovering in 5-10 m/s wind costs less than in
   // still air, see hover_wind_*.)
-  const scenarios::Scenario base = scenarios::load_default_scenario();
+  const scenarios::Scenario base = scenarios::load_default_scenario({"planner.algorithm=hover"});
   for (std::size_t k = 0; k < std::size(kVehicles); ++k) {
     SpeedSweepOptions o = short_sweep(2.0);
     // Not 20 m/s: with twice the drag, the wind stepping from 0 to 20 m/s at t = 0 tips
@@ -185,8 +185,8 @@ TEST(ValidationTableFit, HoverMatchesThePaperModelWithinOnePercent) {
   // Like for like: with physics.power = table_fit the motors are the paper's Table I fit, so
   // hovering must draw what eq. (17) predicts (the paper adds the wind-drag weight D_w, the
   // physics balances the same drag sideways: a 1e-5 difference).
-  const auto set =
-      canonical_manoeuvres(scenarios::load_default_scenario({"physics.power=table_fit"}));
+  const auto set = canonical_manoeuvres(
+      scenarios::load_default_scenario({"planner.algorithm=hover", "physics.power=table_fit"}));
   int hovers = 0;
   for (Manoeuvre m : set) {
     if (m.name != "hover_ris_m1000" && m.name != "hover_fdr_an12") continue;
@@ -203,7 +203,7 @@ TEST(ValidationStaticPower, PaperVehiclesAgainstTheirTableIFit) {
   // Not a match: the first-principles rotor, motor and ESC against the paper's measured fit,
   // reported. Bounded only against nonsense: finite, positive, not above the fit by more than
   // half where the motor is within its limits.
-  const scenarios::Scenario base = scenarios::load_default_scenario();
+  const scenarios::Scenario base = scenarios::load_default_scenario({"planner.algorithm=hover"});
   for (const char* v : {"at4130", "mn505s"}) {
     const StaticPowerComparison c =
         static_power_comparison(sweep_scenario(base, v), {2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0});
@@ -252,7 +252,8 @@ TEST(BulletRun, TableFitPlannedHoverDrawsWhatThePaperModelPlanned) {
   // 1 %. Short battery so the flight is short.
   for (const char* payload : {"payload.type=fdr", "payload.type=ris"}) {
     const RunRecord r = run(scenarios::load_default_scenario(
-        {payload, "physics.power=table_fit", "uav.battery_wh=3", "physics.log_rate_hz=10"}));
+        {"planner.algorithm=hover", payload, "physics.power=table_fit", "uav.battery_wh=3",
+         "physics.log_rate_hz=10"}));
     EXPECT_EQ(r.engine, "bullet");
     EXPECT_TRUE(r.rigid_body);
     EXPECT_LT(r.battery_depleted_at_s, 0.0) << payload;
@@ -269,8 +270,9 @@ TEST(BulletRun, BemtPlannedFdrHoverCompletesWithinItsBattery) {
   // flown to the end by the bemt physics. (The RIS M = 1400 default is not: its 6S 2 Ah pack
   // reaches the cut-off voltage under ~40 A long before its energy is drawn; see
   // docs/VALIDATION.md (section 2).)
-  const RunRecord r = run(scenarios::load_default_scenario(
-      {"payload.type=fdr", "uav.battery_wh=5", "physics.log_rate_hz=10"}));
+  const RunRecord r =
+      run(scenarios::load_default_scenario({"planner.algorithm=hover", "payload.type=fdr",
+                                            "uav.battery_wh=5", "physics.log_rate_hz=10"}));
   EXPECT_EQ(r.power_source, "bemt");
   EXPECT_EQ(r.outcome, physics::FlightOutcome::completed);
   EXPECT_LE(r.flown_energy_j, r.battery_j);
@@ -278,8 +280,9 @@ TEST(BulletRun, BemtPlannedFdrHoverCompletesWithinItsBattery) {
 }
 
 TEST(BulletRun, SameScenarioSameBits) {
-  const auto s = scenarios::load_default_scenario(
-      {"environment.turbulence=true", "physics.log_rate_hz=10", "uav.battery_wh=5"});
+  const auto s =
+      scenarios::load_default_scenario({"planner.algorithm=hover", "environment.turbulence=true",
+                                        "physics.log_rate_hz=10", "uav.battery_wh=5"});
   const RunRecord a = run(s), b = run(s);
   EXPECT_EQ(a.trace.position_m, b.trace.position_m);
   EXPECT_EQ(a.trace.motor_power_w, b.trace.motor_power_w);

@@ -16,8 +16,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 
-#: The default scenario renders a video after `skyrelay run`; tests compare logs only.
-NO_RENDER = {"render.enabled": "false"}
+#: The default scenario plans with Algorithm 1 and renders a video after `skyrelay run`; tests
+#: compare logs only and pin the instant hover plan unless they set planner.algorithm.
+QUICK = {"render.enabled": "false", "planner.algorithm": "hover"}
 
 
 def cli_path() -> Path:

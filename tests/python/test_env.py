@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 import skyrelay
-from conftest import NO_RENDER, assert_arrays_identical, run_cli, set_args
+from conftest import QUICK, assert_arrays_identical, run_cli, set_args
 from skyrelay.env import RelayEnv
 
 # A small battery so that random episodes end by depletion within a few dozen slots.
-SMALL_BATTERY = {**NO_RENDER, "uav.battery_wh": 2}
+SMALL_BATTERY = {**QUICK, "uav.battery_wh": 2}
 
 
 def random_episode(env: RelayEnv, seed: int, max_steps: int = 200):
@@ -60,14 +60,14 @@ def test_the_same_seed_gives_the_same_episode():
 
 
 def test_the_episode_truncates_at_max_slots():
-    env = RelayEnv(overrides={**NO_RENDER, "physics.engine": "kinematic"}, max_slots=3)
+    env = RelayEnv(overrides={**QUICK, "physics.engine": "kinematic"}, max_slots=3)
     env.reset(seed=0)
     flags = [env.step({"offset_m": np.zeros(2), "gn": 0})[2:4] for _ in range(3)]
     assert flags == [(False, False), (False, False), (False, True)]
 
 
 def test_bad_actions_are_refused():
-    env = RelayEnv(overrides={**NO_RENDER, "physics.engine": "kinematic"})
+    env = RelayEnv(overrides={**QUICK, "physics.engine": "kinematic"})
     env.reset()
     with pytest.raises(ValueError):
         env.step({"offset_m": np.zeros(2), "gn": env.gn_count})
@@ -88,7 +88,7 @@ def replay(env: RelayEnv, plan) -> tuple[float, bool]:
 
 
 def test_replaying_the_hover_plan_flies_the_cli_run_bit_for_bit(tmp_path):
-    overrides = {**NO_RENDER, "radio.noise_power_dbm": "-100"}  # every GN in reach
+    overrides = {**QUICK, "radio.noise_power_dbm": "-100"}  # every GN in reach
     run_cli("run", "--quiet", "--out", str(tmp_path), *set_args(overrides))
     logged = skyrelay.read_run(tmp_path / "run.h5")
     assert logged.flight.r_min_bits > 0
@@ -105,7 +105,7 @@ def test_replaying_the_hover_plan_flies_the_cli_run_bit_for_bit(tmp_path):
 
 
 def test_replaying_a_moving_plan_played_back_gives_the_cli_r_min(tmp_path):
-    overrides = {**NO_RENDER, "planner.algorithm": "alg1", "ground_nodes.count": "4",
+    overrides = {**QUICK, "planner.algorithm": "alg1", "ground_nodes.count": "4",
                  "area.side_m": "400", "physics.engine": "kinematic"}
     run_cli("run", "--quiet", "--out", str(tmp_path), *set_args(overrides))
     logged = skyrelay.read_run(tmp_path / "run.h5")
@@ -122,6 +122,6 @@ def test_registers_with_gymnasium_when_installed():
     gymnasium = pytest.importorskip("gymnasium")
     from skyrelay.env import ENV_ID
 
-    env = gymnasium.make(ENV_ID, overrides={**NO_RENDER, "physics.engine": "kinematic"})
+    env = gymnasium.make(ENV_ID, overrides={**QUICK, "physics.engine": "kinematic"})
     obs, _ = env.reset(seed=0)
     assert env.observation_space.contains(obs)

@@ -11,10 +11,10 @@ import time
 import pytest
 
 import skyrelay
-from conftest import NO_RENDER
+from conftest import QUICK
 
 # Algorithm 1 on a shrunk layout: plans in about 1.5 s.
-ALG1_SMALL = {**NO_RENDER, "planner.algorithm": "alg1", "ground_nodes.count": 4,
+ALG1_SMALL = {**QUICK, "planner.algorithm": "alg1", "ground_nodes.count": 4,
               "area.side_m": 400}
 
 
@@ -66,7 +66,7 @@ def test_two_threads_planning_at_once_get_the_plans_of_one():
 
 
 def test_python_runs_while_another_thread_flies():
-    s = skyrelay.Scenario.load(overrides=NO_RENDER)  # the default hover, a 1 s rigid-body flight
+    s = skyrelay.Scenario.load(overrides=QUICK)  # the default hover, a 1 s rigid-body flight
     p = skyrelay.plan(s)
     ticks, elapsed = _ticks_while(skyrelay.fly, s, p)
     # Holding the GIL, the flight would leave this loop no turn until it returned (a tick or
@@ -85,7 +85,7 @@ def sigint_raises():
 
 
 def test_ctrl_c_interrupts_planning(sigint_raises):
-    s = skyrelay.Scenario.load(overrides={**NO_RENDER, "planner.algorithm": "alg1"})  # ~3 s
+    s = skyrelay.Scenario.load(overrides={**QUICK, "planner.algorithm": "alg1"})  # ~3 s
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     t0 = time.perf_counter()
     timer.start()
@@ -97,7 +97,7 @@ def test_ctrl_c_interrupts_planning(sigint_raises):
 
 
 def test_ctrl_c_interrupts_a_flight(sigint_raises):
-    s = skyrelay.Scenario.load(overrides={**NO_RENDER, "uav.battery_wh": 200})  # ~4 s of flight
+    s = skyrelay.Scenario.load(overrides={**QUICK, "uav.battery_wh": 200})  # ~4 s of flight
     p = skyrelay.plan(s)
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     t0 = time.perf_counter()

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 import skyrelay
-from conftest import NO_RENDER, assert_arrays_identical, assert_group_matches_log, run_cli, set_args
+from conftest import QUICK, assert_arrays_identical, assert_group_matches_log, run_cli, set_args
 
 # The default hover flight (Bullet rigid body) at a noise where every GN gets bits, and a
 # small Algorithm 1 instance (its search traces) played back kinematically: both cheap.
 CASES = {
-    "hover_bullet": {**NO_RENDER, "radio.noise_power_dbm": "-100"},
-    "alg1_kinematic": {**NO_RENDER, "planner.algorithm": "alg1", "ground_nodes.count": "4",
+    "hover_bullet": {**QUICK, "radio.noise_power_dbm": "-100"},
+    "alg1_kinematic": {**QUICK, "planner.algorithm": "alg1", "ground_nodes.count": "4",
                        "area.side_m": "400", "physics.engine": "kinematic"},
 }
 
@@ -96,7 +96,7 @@ def test_the_log_file_holds_no_nan_and_marks_missing_values(case, tmp_path):
 
 
 def test_arrays_are_read_only_views_that_keep_the_run_alive():
-    s = skyrelay.Scenario.load(overrides={**NO_RENDER, "physics.engine": "kinematic"})
+    s = skyrelay.Scenario.load(overrides={**QUICK, "physics.engine": "kinematic"})
     f = skyrelay.fly(s, skyrelay.plan(s))
     position = f.position_m
     expected = position.copy()
@@ -109,7 +109,7 @@ def test_arrays_are_read_only_views_that_keep_the_run_alive():
 
 
 def test_a_battery_too_small_is_a_plan_error_with_the_cli_message(tmp_path):
-    overrides = {**NO_RENDER, "uav.battery_wh": "0.01"}
+    overrides = {**QUICK, "uav.battery_wh": "0.01"}
     proc = run_cli("run", "--quiet", "--out", str(tmp_path), *set_args(overrides), check=False)
     assert proc.returncode == 1
     with pytest.raises(skyrelay.PlanError) as e:
@@ -120,7 +120,7 @@ def test_a_battery_too_small_is_a_plan_error_with_the_cli_message(tmp_path):
 
 def test_a_run_check_outside_the_loader_names_its_key():
     with pytest.raises(skyrelay.ScenarioError) as e:
-        skyrelay.run(overrides={**NO_RENDER, "physics.step_s": 0.0003})
+        skyrelay.run(overrides={**QUICK, "physics.step_s": 0.0003})
     assert e.value.key == "physics.step_s" and e.value.file is None
 
 

@@ -329,9 +329,9 @@ TEST(Renderer, BadFontIsAClearError) {
 
 /// A small real run: kinematic hover, coarse steps, a short battery.
 fs::path small_run(const fs::path& dir) {
-  const scenarios::Scenario sc =
-      scenarios::load_default_scenario({"physics.engine=kinematic", "physics.step_s=0.01",
-                                        "physics.log_rate_hz=10", "uav.battery_wh=3"});
+  const scenarios::Scenario sc = scenarios::load_default_scenario(
+      {"planner.algorithm=hover", "physics.engine=kinematic", "physics.step_s=0.01",
+       "physics.log_rate_hz=10", "uav.battery_wh=3"});
   const fs::path log = dir / "run.h5";
   cosim::write_run_log(log, cosim::run(sc));
   return log;

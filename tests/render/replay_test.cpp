@@ -25,8 +25,8 @@ struct Fixture {
     dir = fs::temp_directory_path() / ("skyrelay_replay_test_" + std::to_string(::getpid()));
     fs::create_directories(dir);
     const auto sc = scenarios::load_default_scenario(
-        {"physics.engine=kinematic", "physics.step_s=0.01", "physics.log_rate_hz=10",
-         "uav.battery_wh=3", "planner.schedule=benchmark"});
+        {"planner.algorithm=hover", "physics.engine=kinematic", "physics.step_s=0.01",
+         "physics.log_rate_hz=10", "uav.battery_wh=3", "planner.schedule=benchmark"});
     record = run(sc);
     write_run_log(dir / "run.h5", record);
   }

@@ -228,7 +228,8 @@ TEST(ScenarioLoader, RejectsWrongTypes) {
             "test.yaml:2: uav.mass_kg: expected a number in (0, 1000], got a list of 1 item");
   EXPECT_EQ(error_of("uav: 3\n"),
             "test.yaml:1: uav: expected a map of keys (altitude_m, mass_kg, battery_weight_kg, "
-            "max_speed_kmh, max_thrust_kg, battery_wh, motor, drag_coefficient, frame_area_m2, "
+            "max_speed_kmh, max_accel_mps2, max_thrust_kg, battery_wh, motor, drag_coefficient, "
+            "frame_area_m2, "
             "navigation_power_w, vehicle), got 3");
   EXPECT_NE(error_of("- 1\n- 2\n")
                 .find("test.yaml:1: (top level): expected a map of keys (seed, "
@@ -323,7 +324,8 @@ TEST(ScenarioLoader, SetOverrideParsesYamlValue) {
 }
 
 TEST(ScenarioLoader, SetOverrideErrorsNameSetAndKey) {
-  EXPECT_EQ(error_of("", {"uav.mass_kg=-2"}), "--set: uav.mass_kg: expected a number in (0, 1000], got -2");
+  EXPECT_EQ(error_of("", {"uav.mass_kg=-2"}),
+            "--set: uav.mass_kg: expected a number in (0, 1000], got -2");
   EXPECT_EQ(error_of("", {"uav.mass_kg=abc"}),
             "--set: uav.mass_kg: expected a number in (0, 1000], got abc");
   EXPECT_EQ(error_of("", {"uav.battery_kwh=1"}),

@@ -42,8 +42,8 @@ TEST(RadioKeys, DefaultsAreTheIdealLinkOfThePaper) {
 TEST(RadioKeys, RisGridIsRowsTimesColumnsOfTheElements) {
   for (const auto& [m, rows, cols] : std::vector<std::tuple<int, int, int>>{
            {1400, 35, 40}, {1600, 40, 40}, {1000, 25, 40}, {1300, 26, 50}}) {
-    const Scenario s = load_scenario(
-        "payload: {type: ris, elements: " + std::to_string(m) + "}\n", "t.yaml");
+    const Scenario s =
+        load_scenario("payload: {type: ris, elements: " + std::to_string(m) + "}\n", "t.yaml");
     const radio::OrientedModel om = oriented_model(s);
     EXPECT_EQ(om.ris.rows, rows) << m;
     EXPECT_EQ(om.ris.columns, cols) << m;
@@ -79,8 +79,8 @@ TEST(RadioKeys, PlannerAttitudeAwareNeedsTheAttitudeAwareRadio) {
   const std::string e = error_of("planner: {attitude_aware: true}\n");
   EXPECT_NE(e.find("planner.attitude_aware"), std::string::npos) << e;
   EXPECT_NE(e.find("expected radio.attitude_aware = true"), std::string::npos) << e;
-  EXPECT_NO_THROW(load_scenario("planner: {attitude_aware: true}\nradio: {attitude_aware: true}\n",
-                                "t.yaml"));
+  EXPECT_NO_THROW(
+      load_scenario("planner: {attitude_aware: true}\nradio: {attitude_aware: true}\n", "t.yaml"));
 }
 
 TEST(RadioKeys, ModelConvertsToSi) {

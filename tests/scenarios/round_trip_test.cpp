@@ -31,6 +31,7 @@ std::vector<std::string> differing_fields(const Scenario& a, const Scenario& b) 
   SKYRELAY_COMPARE(uav.mass_kg);
   SKYRELAY_COMPARE(uav.battery_weight_kg);
   SKYRELAY_COMPARE(uav.max_speed_kmh);
+  SKYRELAY_COMPARE(uav.max_accel_mps2);
   SKYRELAY_COMPARE(uav.max_thrust_kg);
   SKYRELAY_COMPARE(uav.battery_wh);
   SKYRELAY_COMPARE(uav.motor.name);
@@ -81,6 +82,7 @@ std::vector<std::string> differing_fields(const Scenario& a, const Scenario& b) 
   SKYRELAY_COMPARE(planner.schedule);
   SKYRELAY_COMPARE(planner.power_model);
   SKYRELAY_COMPARE(planner.slot_s);
+  SKYRELAY_COMPARE(planner.energy_reserve_fraction);
   SKYRELAY_COMPARE(planner.outer_iterations);
   SKYRELAY_COMPARE(planner.inner_iterations);
   SKYRELAY_COMPARE(physics.engine);
@@ -161,6 +163,7 @@ Scenario every_field_changed() {
   s.uav.mass_kg = 3.3;
   s.uav.battery_weight_kg = 1.4;
   s.uav.max_speed_kmh = 61.9;
+  s.uav.max_accel_mps2 = 1.75;
   s.uav.max_thrust_kg = 16.5;
   s.uav.battery_wh = 44.4;
   s.uav.motor = {"custom", 4.5, -46.25, 700.125};
@@ -209,6 +212,7 @@ Scenario every_field_changed() {
   s.planner.schedule = planner::ScheduleKind::benchmark;
   s.planner.power_model = planner::PowerModelKind::kinematic;
   s.planner.slot_s = 0.5;
+  s.planner.energy_reserve_fraction = 0.125;
   s.planner.outer_iterations = 5;
   s.planner.inner_iterations = 6;
   s.physics.engine = Engine::kinematic;
@@ -317,6 +321,7 @@ TEST(ScenarioRoundTrip, ToYamlWritesEveryKeyInNestedSections) {
                                          "uav.mass_kg",
                                          "uav.battery_weight_kg",
                                          "uav.max_speed_kmh",
+                                         "uav.max_accel_mps2",
                                          "uav.max_thrust_kg",
                                          "uav.battery_wh",
                                          "uav.motor",
@@ -363,6 +368,7 @@ TEST(ScenarioRoundTrip, ToYamlWritesEveryKeyInNestedSections) {
                                          "planner.schedule",
                                          "planner.power_model",
                                          "planner.slot_s",
+                                         "planner.energy_reserve_fraction",
                                          "planner.outer_iterations",
                                          "planner.inner_iterations",
                                          "planner.attitude_aware",

@@ -10,7 +10,8 @@ namespace skyrelay::physics {
 
 /// A rigid body under uniform gravity -g z (world frame: z up), zero damping, never
 /// deactivated. The collision shape is a box of `half_extents_m`; with add_ground() a static
-/// plane z = height stops it (no restitution, friction 0.8), otherwise it touches nothing. Bullet integrates semi-implicit Euler with its implicit gyroscopic term
+/// plane z = height stops it (no restitution, friction 0.8), otherwise it touches nothing. Bullet
+/// integrates semi-implicit Euler with its implicit gyroscopic term
 /// (BT_ENABLE_GYROSCOPIC_FORCE_IMPLICIT_BODY, Bullet's default), so torque-free rotation
 /// conserves angular momentum to integration error.
 class RigidBody {

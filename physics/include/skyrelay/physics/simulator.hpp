@@ -87,6 +87,9 @@ double hover_rotor_time_constant_s(const VehicleModel& model);
 /// Largest collective thrust [N] of the four rotors in still air: T_max (table_fit) or four times
 /// max_static_thrust_n at the pack's loaded voltage at cut-off (bemt: the worst case of a flight).
 double max_collective_thrust_n(const VehicleModel& model);
+/// The rotor table a bemt flight of this model uses (null for table_fit): built once per rotor,
+/// density and range and shared by every flight and trim of the process (immutable).
+std::shared_ptr<const RotorTable> flight_rotor_table(const VehicleModel& model);
 
 class Simulator {
  public:

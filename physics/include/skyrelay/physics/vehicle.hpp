@@ -94,4 +94,17 @@ struct VehicleModel {
   void validate() const;
 };
 
+/// Body drag [N] in the world frame of a vehicle with attitude R_world_body moving through the
+/// air at v_rel_world (vehicle velocity minus wind). bemt: per body axis,
+/// F_b = -1/2 rho |v| (C_D A)_b v_b with v_b = R^T v_rel; table_fit: the isotropic
+/// body_drag_n of C_d A_UAV (aero.hpp).
+Eigen::Vector3d drag_world_n(const VehicleModel& m, const Eigen::Matrix3d& R_world_body,
+                             const Eigen::Vector3d& v_rel_world_mps);
+
+/// table_fit: electrical power [W] of one motor at thrust_n whose disc moves through the air at
+/// v_rel_body (body frame): the motor curve, less the change of ideal induced power with inflow
+/// when inflow_model is on (see VehicleModel::inflow_model).
+double table_fit_motor_power_w(const VehicleModel& m, double thrust_n,
+                               const Eigen::Vector3d& v_rel_body_mps);
+
 }  // namespace skyrelay::physics

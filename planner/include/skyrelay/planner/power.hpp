@@ -6,7 +6,9 @@
 // W; energies in J; speeds in m/s.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <unsupported/Eigen/AutoDiff>
 #include <vector>
 
 #include "skyrelay/common/names.hpp"
@@ -15,14 +17,97 @@
 
 namespace skyrelay::planner {
 
-/// Which analytic model prices a slot's thrust: the paper's eqs. (17)-(20), the
-/// physics-consistent kinematic model below, or Zeng et al.'s eq. (12).
-enum class PowerModelKind { paper, kinematic, zeng };
+/// Which model prices a slot's thrust: the paper's eqs. (17)-(20), the kinematic model below,
+/// Zeng et al.'s eq. (12), or the vehicle's own steady-flight power (physics: SteadyPowerTable,
+/// tabulated from the rotor, motor and drag models of the flight).
+enum class PowerModelKind { paper, kinematic, zeng, physics };
 /// The one name table of planner.power_model (scenario key, logs).
-inline constexpr NameTable<PowerModelKind, 3> kPowerModelNames{
+inline constexpr NameTable<PowerModelKind, 4> kPowerModelNames{
     {{"paper", PowerModelKind::paper},
      {"kinematic", PowerModelKind::kinematic},
-     {"zeng", PowerModelKind::zeng}}};
+     {"zeng", PowerModelKind::zeng},
+     {"physics", PowerModelKind::physics}}};
+
+/// The vehicle's steady-flight electrical power of its four motors [W] versus airspeed V and
+/// load factor n = |a + g e_z| / g (physics::steady_flight, computed by scenarios at load time
+/// so that the planner knows nothing of physics). Grid: V_i = i speed_step_mps (i < speeds),
+/// n_j = load_min + j load_step (j < loads); power_w[i * loads + j].
+struct SteadyPowerTable {
+  double speed_step_mps = 1.0;
+  int speeds = 0;
+  double load_min = 0.5;
+  double load_step = 0.125;
+  int loads = 0;
+  std::vector<double> power_w;
+
+  bool empty() const { return power_w.empty(); }
+};
+
+namespace detail {
+// Catmull-Rom segment through p1 (t = 0) and p2 (t = 1) with end slopes (p2 - p0) / 2 and
+// (p3 - p1) / 2: C1 across cells. Beyond [0, 1] (only at the table's edges) it continues
+// linearly with the end slope, so extrapolation never turns back.
+template <class T>
+T catmull_rom(double p0, double p1, double p2, double p3, const T& t) {
+  const double m1 = 0.5 * (p2 - p0), m2 = 0.5 * (p3 - p1);
+  if (t < 0.0) return p1 + m1 * t;
+  if (t > 1.0) return p2 + m2 * (t - 1.0);
+  const T t2 = t * t, t3 = t2 * t;
+  return (2.0 * t3 - 3.0 * t2 + 1.0) * p1 + (t3 - 2.0 * t2 + t) * m1 + (-2.0 * t3 + 3.0 * t2) * p2 +
+         (t3 - t2) * m2;
+}
+// Cell index in [0, count - 2] and the local coordinate in it (outside [0, 1] beyond the grid).
+inline double scalar_value(double x) {
+  return x;
+}
+template <class D>
+double scalar_value(const Eigen::AutoDiffScalar<D>& x) {
+  return x.value();
+}
+template <class T>
+int grid_cell(const T& u, int count, T& t) {
+  const double base = std::floor(std::max(scalar_value(u), 0.0));
+  const int i = std::clamp(static_cast<int>(base), 0, count - 2);
+  t = u - static_cast<double>(i);
+  return i;
+}
+}  // namespace detail
+
+/// Power [W] at airspeed V [m/s] and load factor n by bicubic Catmull-Rom interpolation of the
+/// table (C1, so the SCA's gradients are continuous; end points extended linearly). Templated
+/// on the scalar for automatic differentiation.
+template <class T>
+T steady_power_w(const SteadyPowerTable& tab, const T& airspeed_mps, const T& load_factor) {
+  const int ns = tab.speeds, nl = tab.loads;
+  auto at = [&](int i, int j) {  // linear ghost points beyond the grid keep the end slopes
+    auto row = [&](int ii, int jj) { return tab.power_w[static_cast<std::size_t>(ii * nl + jj)]; };
+    auto col = [&](int ii, int jj) {
+      if (jj < 0) return 2.0 * row(ii, 0) - row(ii, 1);
+      if (jj >= nl) return 2.0 * row(ii, nl - 1) - row(ii, nl - 2);
+      return row(ii, jj);
+    };
+    if (i < 0) return 2.0 * col(0, j) - col(1, j);
+    if (i >= ns) return 2.0 * col(ns - 1, j) - col(ns - 2, j);
+    return col(i, j);
+  };
+  T tv, tl;
+  const int i = detail::grid_cell(T(airspeed_mps / tab.speed_step_mps), ns, tv);
+  const int j = detail::grid_cell(T((load_factor - tab.load_min) / tab.load_step), nl, tl);
+  // Along V on the four load rows around n, then along n.
+  T r[4];
+  for (int d = 0; d < 4; ++d) {
+    const int jj = j - 1 + d;
+    r[d] = detail::catmull_rom(at(i - 1, jj), at(i, jj), at(i + 1, jj), at(i + 2, jj), tv);
+  }
+  // catmull_rom takes plain values at the knots; along n the knots carry derivatives, so the
+  // same Hermite form is written out here.
+  const T m1 = 0.5 * (r[2] - r[0]), m2 = 0.5 * (r[3] - r[1]);
+  if (tl < 0.0) return r[1] + m1 * tl;
+  if (tl > 1.0) return r[2] + m2 * (tl - 1.0);
+  const T t2 = tl * tl, t3 = t2 * tl;
+  return (2.0 * t3 - 3.0 * t2 + 1.0) * r[1] + (t3 - 2.0 * t2 + tl) * m1 +
+         (-2.0 * t3 + 3.0 * t2) * r[2] + (t3 - t2) * m2;
+}
 
 /// Rotor and airframe of Zeng et al.'s eq. (12); defaults are their Table I.
 using ZengParams = skyrelay::ZengParams;
@@ -73,8 +158,11 @@ struct PowerParams {
   double payload_weight_kg = 0.0;     ///< R_w,d: M E_w (RIS) or A_n A_w (FDR)
   double max_thrust_kg = 17.0;        ///< T_max
   double max_speed_mps = 62.0 / 3.6;  ///< v_max
-  double air_density_kgpm3 = 1.225;   ///< rho_a
-  double wind_speed_mps = 2.5;        ///< v_a (average wind)
+  /// a_max of the slot waypoints (uav.max_accel_mps2; trajectory.hpp FlightLimits). Infinite:
+  /// the paper's planner, whose velocity may jump at a slot boundary.
+  double max_accel_mps2 = 1e300;
+  double air_density_kgpm3 = 1.225;  ///< rho_a
+  double wind_speed_mps = 2.5;       ///< v_a (average wind)
   double wind_direction_rad = 0.0;  ///< direction the wind blows towards, from +x (kinematic model)
   double drag_coefficient = 0.005;  ///< C_d
   double frame_area_m2 = 0.25;      ///< A_UAV
@@ -83,11 +171,17 @@ struct PowerParams {
   double payload_fixed_power_w = 0.0;
   /// (1 + alpha) multiplying the FDR transmit power in eq. (16); 0 for the RIS.
   double relay_power_factor = 0.0;
-  double navigation_power_w = 0.0;   ///< P_tr
-  double battery_j = 45.0 * 3600.0;  ///< B_c
-  double slot_s = 1.0;               ///< delta_t
+  double navigation_power_w = 0.0;  ///< P_tr
+  /// The energy a plan may use [J]: B_c less planner.energy_reserve_fraction, and for the
+  /// physics model only the share the pack delivers until its cut-off at the hover load
+  /// (scenarios::power_params). Every C3/C4 check of the planner is against this.
+  double battery_j = 45.0 * 3600.0;
+  double battery_nominal_j = 45.0 * 3600.0;  ///< B_c as given (uav.battery_wh), for reports
+  double slot_s = 1.0;                       ///< delta_t
   /// Zeng et al.'s rotor and airframe (zeng model).
   ZengParams zeng;
+  /// The vehicle's steady-flight power (physics model; empty otherwise).
+  SteadyPowerTable steady;
   /// planner.power_model: what evaluate_plan(), the benchmark and tour sizing, N_min/N_max
   /// and the SCA's energy row price slots with.
   PowerModelKind model = PowerModelKind::paper;
@@ -103,7 +197,8 @@ double total_weight_kg(const PowerParams& p, double speed_mps);
 double thrust_power_w(const PowerParams& p, double speed_mps);
 /// Propulsion power of a slot flown at average speed v under `kind`, W: Zeng's eq. (12) for
 /// zeng, else eq. (17) (the kinematic model needs the slot's acceleration and direction, so
-/// where only a speed is known, hover and N_min/N_max, it is priced as the paper's).
+/// where only a speed is known, hover and N_min/N_max, it is priced as the paper's). physics:
+/// unaccelerated flight at ground speed v in the dearest of 16 headings against the wind.
 double propulsion_power_w(const PowerParams& p, PowerModelKind kind, double speed_mps);
 /// Power of one slot, eq. (14): P_d = P_th + P_c,d + P_tr with P_c,d the payload's power,
 /// payload_fixed_power_w + relay_power_factor P_u (eqs. (15)-(16)), for a slot whose
@@ -124,12 +219,38 @@ double slot_power_w(const PowerParams& p, double speed_mps, double relay_power_w
 double kinematic_weight_kg(const PowerParams& p, const Eigen::Vector3d& a_world_mps2,
                            const Eigen::Vector3d& v_world_mps);
 
+/// Load factor n = |a + g e_z| / g of a body accelerating at a (world frame).
+template <class T>
+T load_factor(const Eigen::Matrix<T, 3, 1>& a_world_mps2, double gravity_mps2) {
+  using std::sqrt;
+  const T az = a_world_mps2.z() + gravity_mps2;
+  return sqrt(a_world_mps2.x() * a_world_mps2.x() + a_world_mps2.y() * a_world_mps2.y() + az * az) /
+         gravity_mps2;
+}
+/// Motor power of a slot under the physics model [W]: steady_power_w at the airspeed
+/// |v - wind| (smoothed to sqrt(|v - wind|^2 + eps^2), differentiable in hover) and the load
+/// factor of the slot's acceleration. The body drag is inside the table (trimmed at that
+/// airspeed); the acceleration's direction against the airspeed is not (the table is trimmed
+/// with the effective weight n m g vertical), a second-order effect at the planner's
+/// accelerations.
+template <class T>
+T physics_thrust_power_w(const PowerParams& p, const Eigen::Matrix<T, 3, 1>& v_world_mps,
+                         const Eigen::Matrix<T, 3, 1>& a_world_mps2, double eps_mps = 1e-3) {
+  using std::sqrt;
+  const T vx = v_world_mps.x() - p.wind_speed_mps * std::cos(p.wind_direction_rad);
+  const T vy = v_world_mps.y() - p.wind_speed_mps * std::sin(p.wind_direction_rad);
+  const T vz = v_world_mps.z();
+  const T air = sqrt(vx * vx + vy * vy + vz * vz + eps_mps * eps_mps);
+  return steady_power_w(p.steady, air, load_factor(a_world_mps2, p.gravity_mps2));
+}
+
 /// Thrust power of every slot of a closed trajectory (N waypoints), W.
 /// paper: eq. (17) at the slot's average speed, eq. (20).
 /// zeng: Zeng's eq. (12) at the slot's average speed.
 /// kinematic: eq. (17)'s motor fit at W_eff = kinematic_weight_kg(a[n], v[n]) with
 /// v[n] = (q[n] - q[n-1]) / dt and a[n] = (q[n+1] - 2 q[n] + q[n-1]) / dt^2 (indices
 /// modulo N: the loop is closed).
+/// physics: physics_thrust_power_w(v[n], a[n]) with the same differences.
 std::vector<double> slot_thrust_powers_w(const PowerParams& p, PowerModelKind kind,
                                          const std::vector<Eigen::Vector3d>& q_world_m);
 

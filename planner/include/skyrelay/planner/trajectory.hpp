@@ -35,14 +35,41 @@ enum class Shape { hover, circle, rhombus, spiral };
 
 std::string to_string(Shape s);
 
+/// Speed and acceleration limits of the flown slot waypoints (C2 and its acceleration analogue):
+/// the planner keeps |q[n] - q[n-1]| <= v_max delta_t and |q[n+1] - 2 q[n] + q[n-1]| <=
+/// a_max delta_t^2, so the flight's smooth reference passes every waypoint at its planned time
+/// instead of stretching the timeline. An infinite a_max gives constant speed along the path.
+struct FlightLimits {
+  double max_speed_mps = 62.0 / 3.6;
+  double max_accel_mps2 = 2.0;
+  double slot_s = 1.0;  ///< delta_t (benchmark_trajectory)
+};
+/// The limits of a problem: v_max, uav.max_accel_mps2 and delta_t of its PowerParams.
+FlightLimits flight_limits(const PowerParams& power);
+
+/// A path (xy polyline, at least one point) flown from rest to rest in `moves` slots of slot_s:
+/// moves + 1 points, the first and last at the path's ends. The speed along the path is the
+/// time-optimal profile under |a_tangential| <= a_max / sqrt 2, v^2 kappa <= a_max / sqrt 2
+/// (kappa: the turning angle at a vertex over the shorter adjacent segment, after the path is
+/// resampled at <= 1 m, so a sharp corner is a near stop) and v <= v_cap, with v_cap <= v_max
+/// chosen by bisection so that the flight takes exactly moves * slot_s. Empty if even v_max
+/// takes longer. Tangential and normal limits of a_max / sqrt 2 keep the total <= a_max.
+std::vector<Eigen::Vector2d> retime_path(const std::vector<Eigen::Vector2d>& path_xy_m, int moves,
+                                         double slot_s, const FlightLimits& limits);
+/// Shortest rest-to-rest flight time of the path under the limits [s] (retime_path at v_max).
+double min_flight_time_s(const std::vector<Eigen::Vector2d>& path_xy_m, const FlightLimits& limits);
+
 /// Length of the closed path of `shape` with size R = size_m, from and back to start_xy_m.
 double benchmark_path_length_m(Shape shape, double size_m, const Eigen::Vector2d& start_xy_m);
 
 /// N = slots waypoints of the shape at altitude altitude_m, starting and ending above
-/// start_xy_m (the BS), equally spaced along the path.
+/// start_xy_m (the BS) at rest, flown along the path by retime_path under `limits` (the
+/// default, infinite acceleration, spaces them equally along the path). Empty if the path
+/// cannot be flown in N - 1 moves.
 std::vector<Eigen::Vector3d> benchmark_trajectory(Shape shape, int slots, double size_m,
                                                   const Eigen::Vector2d& start_xy_m,
-                                                  double altitude_m);
+                                                  double altitude_m,
+                                                  const FlightLimits& limits = {1e300, 1e300, 1.0});
 
 /// Largest size R in [0, L/2] for which the N-slot shape respects C2 (v <= v_max) and
 /// C4 (energy <= B_c). The energy is that of planner.power_model (eq. (14) for `paper`,

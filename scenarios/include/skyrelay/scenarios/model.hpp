@@ -23,6 +23,16 @@ double payload_weight_kg(const Scenario& s);
 /// Zeng et al.'s rotor and airframe for planner.power_model = zeng: the weight of frame and
 /// payload, the scenario's air density, the rest their Table I.
 planner::ZengParams zeng_params(const Scenario& s);
+/// The vehicle's steady-flight motor power (physics::steady_flight with the flight's rotor
+/// table) on the grid the planner's physics power model interpolates: airspeed 0 .. v_max +
+/// mean wind + 5 m/s in 1 m/s steps, load factor 0.5 .. 2 in steps of 0.125.
+planner::SteadyPowerTable steady_power_table(const Scenario& s);
+/// power_params without the budget: battery_j is the nominal B_c and there is no
+/// steady-flight table (what the physics vehicle takes its payload and battery from).
+planner::PowerParams nominal_power_params(const Scenario& s);
+/// The planner's power model. battery_j is the energy a plan may use: B_c times
+/// (1 - planner.energy_reserve_fraction), and for power_model physics B_c is first reduced to
+/// what the pack delivers until its cut-off at the hover load (physics::usable_battery_energy_j).
 planner::PowerParams power_params(const Scenario& s);
 /// GN positions in the world frame (K x [x, y, height]), m.
 std::vector<Eigen::Vector3d> gn_positions_world_m(const Scenario& s);

@@ -65,9 +65,15 @@ struct Scenario {
     double mass_kg = 3.25;            ///< U_w: frame *with* battery
     double battery_weight_kg = 1.35;  ///< B_w: informational, part of mass_kg
     double max_speed_kmh = 62.0;      ///< v_max
-    double max_thrust_kg = 17.0;      ///< T_max
-    double battery_wh = 45.0;         ///< B_c
-    MotorSpec motor;                  ///< resolved: `auto` picks the paper's motor for the payload
+    /// a_max of the planned slot waypoints (every plan's second differences stay within
+    /// a_max delta_t^2); at most physics.max_reference_accel_mps2. Half of the reference's
+    /// 4 m/s^2 by default: a cubic spline through waypoints whose second differences sit at
+    /// the limit overshoots it (up to 3x where they alternate), and the reference would then
+    /// stretch the timeline.
+    double max_accel_mps2 = 2.0;
+    double max_thrust_kg = 17.0;  ///< T_max
+    double battery_wh = 45.0;     ///< B_c
+    MotorSpec motor;              ///< resolved: `auto` picks the paper's motor for the payload
     bool motor_auto = true;
     double drag_coefficient = 0.005;  ///< C_d
     double frame_area_m2 = 0.25;      ///< A_UAV (0.5 m x 0.5 m)
@@ -139,10 +145,12 @@ struct Scenario {
   } radio;
 
   struct Planner {
-    planner::Algorithm algorithm = planner::Algorithm::hover;
+    planner::Algorithm algorithm = planner::Algorithm::alg1;
     planner::ScheduleKind schedule = planner::ScheduleKind::optimal;
     planner::PowerModelKind power_model = planner::PowerModelKind::paper;
-    double slot_s = 1.0;                                 ///< delta_t
+    double slot_s = 1.0;  ///< delta_t
+    /// Share of the battery no plan may use (a margin for what the plan's model misses).
+    double energy_reserve_fraction = 0.05;
     int outer_iterations = 20;                           ///< iter_1
     int inner_iterations = 20;                           ///< iter_2
     planner::Init init = planner::Init::best;            ///< Algorithm 1's start
