@@ -8,7 +8,8 @@ add_library(skyrelay_planner
   src/milp.cpp
   src/trajectory.cpp
   src/sca.cpp
-  src/alg1.cpp)
+  src/alg1.cpp
+  src/replan.cpp)
 add_library(skyrelay::planner ALIAS skyrelay_planner)
 target_include_directories(skyrelay_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(skyrelay_planner

@@ -84,11 +84,20 @@ class BulletFlight final : public FlightEngine {
     sim_.step();
     update();
   }
-  double duration_s() const override { return sim_.reference().duration_s(); }
+  double duration_s() const override {
+    return slot_start_s_.empty() ? sim_.reference().duration_s()
+                                 : sim_.reference_start_s() + sim_.reference().duration_s();
+  }
   int slot_at(double t_s) const override {
-    const std::vector<double>& t = sim_.reference().waypoint_times_s();
-    const auto it = std::upper_bound(t.begin(), t.end(), t_s);
-    const int n = static_cast<int>(it - t.begin()) - 1 - first_slot_waypoint_;
+    int n = 0;
+    if (slot_start_s_.empty()) {
+      const std::vector<double>& t = sim_.reference().waypoint_times_s();
+      const auto it = std::upper_bound(t.begin(), t.end(), t_s);
+      n = static_cast<int>(it - t.begin()) - 1 - first_slot_waypoint_;
+    } else {
+      const auto it = std::upper_bound(slot_start_s_.begin(), slot_start_s_.end(), t_s);
+      n = static_cast<int>(it - slot_start_s_.begin()) - 1;
+    }
     if (takeoff_landing_ && (n < 0 || n >= n_slots_)) return -1;
     return std::clamp(n, 0, n_slots_ - 1);
   }
@@ -97,15 +106,41 @@ class BulletFlight final : public FlightEngine {
     sim_.complete();
     update();
   }
+  // From the reference's state now (position, velocity, acceleration), so the commanded
+  // motion stays C2, through the new waypoints of slots n0..N-1 and any landing after them.
+  void replan_from(int first_slot) override {
+    if (slot_start_s_.empty()) {
+      // Slot n starts at physics waypoint first + n (the flight's reference starts at 0).
+      const std::vector<double>& t = sim_.reference().waypoint_times_s();
+      slot_start_s_.assign(t.begin() + first_slot_waypoint_,
+                           t.begin() + first_slot_waypoint_ + n_slots_ + 1);
+    }
+    const double t0 = state_.t_s;
+    const physics::ReferenceSample now = sim_.reference().sample(t0 - sim_.reference_start_s());
+    std::vector<Eigen::Vector3d> w(plan_.position_m.begin() + first_slot, plan_.position_m.end());
+    w.insert(w.end(), landing_.begin(), landing_.end());
+    physics::Reference ref =
+        physics::Reference::from_state(now, std::move(w), plan_.slot_s, max_accel_mps2_);
+    // Waypoint j of the new reference ends slot first_slot + j - 1.
+    const std::vector<double>& t = ref.waypoint_times_s();
+    for (int n = first_slot; n <= n_slots_; ++n) {
+      slot_start_s_[static_cast<std::size_t>(n)] = t0 + t[static_cast<std::size_t>(n - first_slot)];
+    }
+    sim_.set_reference(std::move(ref), t0);
+    update();
+  }
 
  private:
   BulletFlight(const scenarios::Scenario& s, const planner::Plan& plan, Waypoints w)
       : BulletFlight(s, plan, std::move(w), scenarios::vehicle_model(s)) {}
   BulletFlight(const scenarios::Scenario& s, const planner::Plan& plan, Waypoints w,
                const physics::VehicleModel& vehicle)
-      : n_slots_(static_cast<int>(plan.position_m.size())),
+      : plan_(plan),
+        n_slots_(static_cast<int>(plan.position_m.size())),
         first_slot_waypoint_(w.first_slot_waypoint),
         takeoff_landing_(s.mission.takeoff_landing),
+        max_accel_mps2_(s.physics.max_reference_accel_mps2),
+        landing_(w.p_world_m.begin() + w.first_slot_waypoint + n_slots_ + 1, w.p_world_m.end()),
         sim_(vehicle, scenarios::controller_gains(s, vehicle), scenarios::wind_model(s),
              physics::Reference(std::move(w.p_world_m), plan.slot_s,
                                 s.physics.max_reference_accel_mps2),
@@ -115,10 +150,15 @@ class BulletFlight final : public FlightEngine {
 
   void update() { sample_from(sim_.state(), state_); }
 
+  const planner::Plan& plan_;
   int n_slots_;
   int first_slot_waypoint_;
   bool takeoff_landing_;
+  double max_accel_mps2_;
+  std::vector<Eigen::Vector3d> landing_;  // physics waypoints after the plan's last
   physics::Simulator sim_;
+  // Start of each slot and the end of the last (N + 1), once the flight was re-planned.
+  std::vector<double> slot_start_s_;
   FlightSample state_;
 };
 

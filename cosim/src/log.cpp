@@ -23,7 +23,7 @@ namespace {
 
 /// The log's sizes, by the symbols of the layout's shapes.
 struct Sizes {
-  std::uint64_t t = 0, n = 0, k = 0, c = 0, i = 0;
+  std::uint64_t t = 0, n = 0, k = 0, c = 0, i = 0, r = 0;
 
   std::uint64_t of(std::string_view symbol) const {
     if (symbol == "T") return t;
@@ -31,6 +31,7 @@ struct Sizes {
     if (symbol == "K") return k;
     if (symbol == "C") return c;
     if (symbol == "I") return i;
+    if (symbol == "R") return r;
     return std::stoull(std::string(symbol));
   }
 
@@ -82,6 +83,10 @@ class Emitter {
   }
   /// Data computed for the log.
   void copy(const L::Entry& e, const std::vector<double>& data) { numbers(e, data, false); }
+  void copy_ints(const L::Entry& e, const std::vector<int>& data) {
+    check(e, L::Type::i32, false);
+    v_.dataset(e, ints(data), sizes_.dims(e.shape), false);
+  }
   void put(const L::Entry& e, double value) {
     check(e, L::Type::f64, true);
     v_.attribute(e, value);
@@ -157,6 +162,39 @@ void emit_plan(const planner::Plan& plan, Emitter& w) {
   w.put(L::plan_attr::wall_time_s, ps.wall_time_s);
 }
 
+// /plan/replans: one row per in-flight replan.
+void emit_replans(const RunRecord& r, Emitter& w) {
+  if (r.replans.empty()) return;
+  std::vector<int> first_slot, served;
+  std::vector<double> time_s, delivered, energy_left, scale, r_min, stale, remaining;
+  for (const ReplanRecord& rp : r.replans) {
+    first_slot.push_back(rp.first_slot);
+    time_s.push_back(rp.time_s);
+    delivered.insert(delivered.end(), rp.delivered_bits.data(),
+                     rp.delivered_bits.data() + rp.delivered_bits.size());
+    energy_left.push_back(rp.energy_left_j);
+    scale.push_back(rp.scale);
+    r_min.push_back(rp.r_min_bits);
+    stale.push_back(rp.stale_r_min_bits);
+    remaining.push_back(rp.remaining_energy_j);
+    served.insert(served.end(), rp.served_gn.begin(), rp.served_gn.end());
+  }
+  w.copy_ints(L::replans::first_slot, first_slot);
+  w.copy(L::replans::time_s, time_s);
+  w.copy(L::replans::delivered_bits, delivered);
+  w.copy(L::replans::energy_left_j, energy_left);
+  w.copy(L::replans::scale, scale);
+  w.copy(L::replans::r_min_bits, r_min);
+  w.copy(L::replans::stale_r_min_bits, stale);
+  w.copy(L::replans::remaining_energy_j, remaining);
+  w.copy_ints(L::replans::served_gn, served);
+  w.put(L::gn_id_attr::replans_index_base, i64(0));
+  w.put(L::gn_id_attr::replans_idle, i64(-1));
+  w.put(L::replans_attr::every_slots, i64(r.replan_every_slots));
+  w.put(L::replans_attr::initial_r_min_bits, r.initial_r_min_bits);
+  w.put(L::replans_attr::initial_energy_j, r.initial_energy_j);
+}
+
 /// The HDF5 visitor: dims, units and description from the layout; every series (shape
 /// "T,...") gets /sim/time_s as the dimension scale of dim 0.
 class H5LogVisitor final : public RunLogVisitor {
@@ -219,6 +257,7 @@ void visit_run_log(const RunRecord& r, RunLogVisitor& visitor) {
   Sizes sizes = plan_sizes(plan);
   sizes.k = r.gn_world_m.size();
   sizes.t = r.trace.time_s.size();
+  sizes.r = r.replans.size();
   const std::size_t n = sizes.n;
   Emitter w(visitor, sizes);
 
@@ -238,6 +277,7 @@ void visit_run_log(const RunRecord& r, RunLogVisitor& visitor) {
   w.put(L::scenario_attr::payload_size, i64(r.payload_size));
 
   emit_plan(plan, w);
+  emit_replans(r, w);
 
   const Trace& tr = r.trace;
   w.view(L::sim::time_s, tr.time_s);
@@ -392,6 +432,14 @@ std::string describe_log(const std::filesystem::path& file) {
       << attr_double(rd, L::sim_attr::energy_j) / 1e3 << " kJ of "
       << attr_double(rd, L::sim_attr::battery_j) / 1e3 << " kJ; flight "
       << attr_double(rd, L::sim_attr::flight_time_s) << " s\n";
+    const L::Entry& every = L::replans_attr::every_slots;
+    if (rd.has_attr(std::string(every.object), std::string(every.name))) {
+      // A damaged log may lack the rows: their count is read like any dataset (H5Error).
+      const std::vector<std::uint64_t> rows = rd.dims(L::replans::first_slot.path());
+      o << std::setprecision(3) << "  replans " << (rows.empty() ? 0 : rows.front())
+        << " in flight, every " << attr_int(rd, every) << " slots; r_min planned first "
+        << attr_double(rd, L::replans_attr::initial_r_min_bits) / 1e6 << " Mbit\n";
+    }
   }
   walk_datasets(rd, file.string(), [&](const std::string& path) {
     o << "  " << std::left << std::setw(34) << path << " (";

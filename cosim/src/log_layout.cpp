@@ -39,6 +39,8 @@ std::string_view to_string(Presence p) {
       return "outer_iterations";
     case Presence::radio_v2:
       return "radio_v2";
+    case Presence::replans:
+      return "replans";
   }
   return "?";
 }
@@ -61,6 +63,8 @@ std::string_view presence_meaning(Presence p) {
       return "the planner logged its outer iterations (Algorithm 1)";
     case Presence::radio_v2:
       return "radio.attitude_aware, or radio.channel other than free_space";
+    case Presence::replans:
+      return "planner.replan_every_slots > 0 and the flight reached a replanning slot";
   }
   return "?";
 }
@@ -107,6 +111,20 @@ constexpr std::array kEntries{
     &plan_attr::min_slots,
     &plan_attr::max_slots,
     &plan_attr::wall_time_s,
+    &replans::first_slot,
+    &replans::time_s,
+    &replans::delivered_bits,
+    &replans::energy_left_j,
+    &replans::scale,
+    &replans::r_min_bits,
+    &replans::stale_r_min_bits,
+    &replans::remaining_energy_j,
+    &replans::served_gn,
+    &gn_id_attr::replans_index_base,
+    &gn_id_attr::replans_idle,
+    &replans_attr::every_slots,
+    &replans_attr::initial_r_min_bits,
+    &replans_attr::initial_energy_j,
     &sim::time_s,
     &sim::position_m,
     &sim::velocity_mps,
@@ -224,11 +242,12 @@ std::string layout_json() {
                 {"N", "slots of the plan"},
                 {"K", "ground nodes"},
                 {"C", "candidate slot counts of the N search"},
-                {"I", "outer iterations of the planner"}};
+                {"I", "outer iterations of the planner"},
+                {"R", "in-flight replans (planner.replan_every_slots)"}};
   nlohmann::ordered_json presence = nlohmann::ordered_json::object();
   for (Presence p :
        {Presence::always, Presence::rigid_body, Presence::bemt, Presence::battery_depleted,
-        Presence::n_search, Presence::outer_iterations, Presence::radio_v2}) {
+        Presence::n_search, Presence::outer_iterations, Presence::radio_v2, Presence::replans}) {
     presence[std::string(to_string(p))] = presence_meaning(p);
   }
   j["presence"] = presence;

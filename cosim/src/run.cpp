@@ -1,5 +1,6 @@
 #include "skyrelay/cosim/run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -7,12 +8,14 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 
 #include "run_loop.hpp"
 #include "skyrelay/common/json_text.hpp"
 #include "skyrelay/common/rng.hpp"
 #include "skyrelay/common/units.hpp"
 #include "skyrelay/cosim/flight.hpp"
+#include "skyrelay/planner/replan.hpp"
 #include "skyrelay/radio/link.hpp"
 #include "skyrelay/radio/oriented.hpp"
 #include "skyrelay/scenarios/model.hpp"
@@ -59,6 +62,49 @@ void record_v2(Trace& tr, const radio::OrientedDetail* d) {
   tr.array_factor.push_back(d ? d->array_factor : nan);
   tr.hop1_gain.push_back(d ? d->hops.hop1 : nan);
   tr.hop2_gain.push_back(d ? d->hops.hop2 : nan);
+}
+
+// Re-solves the rest of r.plan as slot n0 begins (planner.replan_every_slots) from the bits
+// delivered and the energy left, and has the engine fly the new waypoints if they moved.
+void replan_in_flight(const planner::Problem& problem, RunRecord& r, FlightEngine& engine, int n0,
+                      const planner::ReplanOptions& options) {
+  const FlightSample& f = engine.state();
+  // What the plan may still use: its budget (B_c less the reserve, and for the physics model
+  // less what the pack cannot deliver) less the energy drawn. The rigid body's battery: what its
+  // charge still holds (BEMT: internal losses included), less the same unplanned share.
+  const double unplanned_j = r.battery_j - problem.power.battery_j;
+  double left_j = problem.power.battery_j - f.energy_j;
+  if (engine.rigid_body()) {
+    left_j = std::min(left_j, f.state_of_charge * r.battery_j - unplanned_j);
+  }
+  planner::FlightProgress progress;
+  progress.first_slot = n0;
+  progress.delivered_bits = r.flown_gn_bits;
+  progress.energy_left_j = left_j;
+  if (!progress.delivered_bits.allFinite() || !std::isfinite(left_j)) {
+    throw std::runtime_error("in-flight re-planning: non-finite delivered bits or energy");
+  }
+  planner::ReplanResult res = planner::replan(problem, r.plan, progress, options);
+  bool finite = std::isfinite(res.scale) && std::isfinite(res.r_min_bits) &&
+                std::isfinite(res.remaining_energy_j) && res.plan.gn_bits.allFinite();
+  for (const Eigen::Vector3d& q : res.plan.position_m) finite = finite && q.allFinite();
+  for (double p_w : res.plan.slot_power_w) finite = finite && std::isfinite(p_w);
+  if (!finite) throw std::runtime_error("in-flight re-planning: non-finite plan");
+  const bool moved = res.plan.position_m != r.plan.position_m;
+  ReplanRecord rec;
+  rec.first_slot = n0;
+  rec.time_s = f.t_s;
+  rec.delivered_bits = progress.delivered_bits;
+  rec.energy_left_j = left_j;
+  rec.scale = res.scale;
+  rec.r_min_bits = res.r_min_bits;
+  rec.stale_r_min_bits = res.stale_r_min_bits;
+  rec.remaining_energy_j = res.remaining_energy_j;
+  rec.served_gn = res.plan.served_gn;
+  // The engine flies r.plan by reference: the same object, new contents.
+  r.plan = std::move(res.plan);
+  r.replans.push_back(std::move(rec));
+  if (moved) engine.replan_from(n0);
 }
 
 }  // namespace
@@ -219,6 +265,7 @@ void RunLoop::end(bool reached_end) {
 RunRecord run(const scenarios::Scenario& s, const CancelCheck& cancel,
               const ProgressReport& progress) {
   detail::check_steps_divide_slot(s);  // before planning: validate inputs before any work
+  scenarios::check_power_model_covers_flight(s);
   const planner::Problem problem = scenarios::planner_problem(s);
   const auto t_plan = Clock::now();
   planner::PlannerOptions options = scenarios::planner_options(s);
@@ -241,16 +288,34 @@ RunRecord fly_plan(const scenarios::Scenario& s, planner::Plan plan, const Cance
   // flown position; delivered bits are integrated with the rectangle rule.
   const auto t_fly = Clock::now();
   std::unique_ptr<FlightEngine> engine = make_flight_engine(s, r.plan);
-  const auto total_steps = static_cast<long>(std::llround(engine->duration_s() / s.physics.step_s));
+  auto total_steps = static_cast<long>(std::llround(engine->duration_s() / s.physics.step_s));
   // A second of simulated flight between polls: milliseconds of wall time.
   const long cancel_every = std::max(1L, std::lround(1.0 / s.physics.step_s));
   detail::RunLoop loop(s, problem, r, *engine);
+  const int replan_every = s.planner.replan_every_slots;
+  r.replan_every_slots = replan_every;
+  r.initial_r_min_bits = r.plan.summary.r_min_bits;
+  r.initial_energy_j = r.plan.summary.energy_j;
+  planner::ReplanOptions replan_options;
+  replan_options.milp = scenarios::planner_options(s).milp;
+  int next_replan = replan_every;
+  const auto n_slots = static_cast<int>(r.plan.position_m.size());
   long i = 0;
   for (; i < total_steps; ++i) {
     if (i % cancel_every == 0) {
       throw_if_cancelled(cancel);
       report_progress(progress,
                       {"flying", double(i) * s.physics.step_s, engine->duration_s(), "s"});
+    }
+    if (replan_every > 0 && next_replan < n_slots) {
+      // The slot this step flies, as the loop body sees it: replan as slot next_replan begins.
+      const int slot = engine->slot_at(engine->state().t_s + 0.5 * s.physics.step_s);
+      if (slot >= next_replan && engine->state().outcome == physics::FlightOutcome::flying) {
+        replan_in_flight(problem, r, *engine, slot, replan_options);
+        next_replan = slot + replan_every;
+        total_steps =
+            std::max(i, static_cast<long>(std::llround(engine->duration_s() / s.physics.step_s)));
+      }
     }
     if (!loop.step()) break;
   }
@@ -286,6 +351,14 @@ std::string summary_text(const RunRecord& r) {
       << r.channel;
     if (r.attitude_aware && r.payload == "ris") o << ", RIS phases per " << r.phase_tracking;
     o << "\n";
+  }
+  if (!r.replans.empty()) {
+    o << "replans          " << r.replans.size() << ", every " << r.replan_every_slots
+      << " slots (r_min planned first " << r.initial_r_min_bits / 1e6 << " Mbit, lowest pull "
+      << std::setprecision(2);
+    double lowest = 1.0;
+    for (const ReplanRecord& rp : r.replans) lowest = std::min(lowest, rp.scale);
+    o << lowest << ")\n" << std::setprecision(3);
   }
   if (!p.outage_gns.empty()) {
     o << "outage           GN";
@@ -348,6 +421,8 @@ std::string summary_json(const RunRecord& r, const std::filesystem::path& log_pa
   j["vehicle"] = r.vehicle;
   j["takeoff_landing_energy_j"] = num(r.takeoff_landing_energy_j);
   j["outage_gns"] = p.outage_gns;
+  j["replans"] = r.replans.size();
+  j["initial_r_min_bits"] = num(r.replans.empty() ? p.r_min_bits : r.initial_r_min_bits);
   j["wall_time_plan_s"] = num(r.wall_time_plan_s);
   j["wall_time_fly_s"] = num(r.wall_time_fly_s);
   // Invalid UTF-8 in a name is replaced, never an exception out of a summary.

@@ -30,6 +30,13 @@ struct FlightSession::Impl {
       throw scenarios::ScenarioError(
           "mission.takeoff_landing: expected false for a flight flown slot by slot, got true");
     }
+    if (s.planner.replan_every_slots != 0) {
+      // The caller picks every slot: there is no plan to re-solve.
+      std::string msg =
+          "planner.replan_every_slots: expected 0 for a flight flown slot by slot, got ";
+      msg += std::to_string(s.planner.replan_every_slots);
+      throw scenarios::ScenarioError(msg);
+    }
     start = start_world_m.value_or(
         Eigen::Vector3d(problem.bs_world_m.x(), problem.bs_world_m.y(), problem.altitude_m));
     planner::Plan plan;

@@ -11,13 +11,16 @@ namespace {
 constexpr int kLocalRounds = 200;          // local-stretch rounds before the uniform fallback
 constexpr double kMaxLocalStretch = 1.25;  // per round: small steps keep the neighbours stable
 
-// Clamped cubic spline (zero end velocities) on knot times t: second derivatives M_k from
-//   2 h0 M0 + h0 M1 = 6 d0,   h_{k-1} M_{k-1} + 2 (h_{k-1} + h_k) M_k + h_k M_{k+1} = 6 (d_k -
-//   d_{k-1}), h_{S-1} M_{S-1} + 2 h_{S-1} M_S = -6 d_{S-1},
+// Clamped cubic spline (end velocities v_start, 0 by default, and 0) on knot times t: second
+// derivatives M_k from
+//   2 h0 M0 + h0 M1 = 6 (d0 - v_start),
+//   h_{k-1} M_{k-1} + 2 (h_{k-1} + h_k) M_k + h_k M_{k+1} = 6 (d_k - d_{k-1}),
+//   h_{S-1} M_{S-1} + 2 h_{S-1} M_S = -6 d_{S-1},
 // d_k the secant velocity of segment k. Tridiagonal, diagonally dominant: Thomas algorithm.
 // Templated on the value type: Vector3d for positions, double for the unit responses.
 template <class T>
-std::vector<T> clamped_second_derivatives(const std::vector<double>& t, const std::vector<T>& y) {
+std::vector<T> clamped_second_derivatives(const std::vector<double>& t, const std::vector<T>& y,
+                                          const T* v_start = nullptr) {
   const std::size_t n = t.size();
   std::vector<double> h(n - 1), diag(n), upper(n, 0.0), lower(n, 0.0);
   std::vector<T> d(n - 1), rhs(n);
@@ -27,7 +30,7 @@ std::vector<T> clamped_second_derivatives(const std::vector<double>& t, const st
   }
   diag[0] = 2.0 * h[0];
   upper[0] = h[0];
-  rhs[0] = 6.0 * d[0];
+  rhs[0] = v_start ? T(6.0 * (d[0] - *v_start)) : T(6.0 * d[0]);
   for (std::size_t k = 1; k + 1 < n; ++k) {
     lower[k] = h[k - 1];
     diag[k] = 2.0 * (h[k - 1] + h[k]);
@@ -60,7 +63,7 @@ std::vector<T> clamped_second_derivatives(const std::vector<double>& t, const st
 // speed overshoot and dip behind. Plans that are flyable as timed keep their slot timing except
 // in the first and last slot (leaving and reaching rest).
 std::vector<double> initial_durations(const std::vector<Eigen::Vector3d>& q, double slot_s,
-                                      double max_accel_mps2) {
+                                      double max_accel_mps2, double start_speed_mps = 0.0) {
   const std::size_t segments = q.size() - 1;
   const double a = 0.5 * max_accel_mps2;
   std::vector<double> length(segments);
@@ -69,7 +72,8 @@ std::vector<double> initial_durations(const std::vector<Eigen::Vector3d>& q, dou
     d[k] = (q[k + 1] - q[k]) / slot_s;
     length[k] = (q[k + 1] - q[k]).norm();
   }
-  std::vector<double> w(q.size(), 0.0);  // knot speeds; 0 at both ends
+  std::vector<double> w(q.size(), 0.0);  // knot speeds; 0 at both ends (or the start's speed)
+  w[0] = start_speed_mps;
   for (std::size_t k = 1; k < segments; ++k) {
     w[k] = d[k - 1].dot(d[k]) > 0.0 ? 0.5 * (d[k - 1].norm() + d[k].norm())
                                     : (0.5 * (d[k - 1] + d[k])).norm();
@@ -104,9 +108,24 @@ Reference Reference::open(std::vector<Eigen::Vector3d> waypoints_world_m, double
   return Reference(std::move(waypoints_world_m), slot_s, max_accel_mps2, false);
 }
 
+Reference Reference::from_state(const ReferenceSample& start,
+                                std::vector<Eigen::Vector3d> waypoints_world_m, double slot_s,
+                                double max_accel_mps2) {
+  if (!start.p_world_m.allFinite() || !start.v_world_mps.allFinite() ||
+      !start.a_world_mps2.allFinite()) {
+    throw std::invalid_argument("Reference: non-finite start state");
+  }
+  waypoints_world_m.insert(waypoints_world_m.begin(), start.p_world_m);
+  return Reference(std::move(waypoints_world_m), slot_s, max_accel_mps2, false, &start);
+}
+
 Reference::Reference(std::vector<Eigen::Vector3d> waypoints_world_m, double slot_s,
-                     double max_accel_mps2, bool closed)
+                     double max_accel_mps2, bool closed, const ReferenceSample* start)
     : slot_s_(slot_s), waypoint_p_(std::move(waypoints_world_m)) {
+  if (start) {
+    start_v_ = start->v_world_mps;
+    start_a_ = start->a_world_mps2;
+  }
   if (waypoint_p_.empty()) throw std::invalid_argument("Reference: no waypoints");
   if (!(slot_s > 0.0)) throw std::invalid_argument("Reference: slot_s must be > 0");
   if (!(max_accel_mps2 > 0.0)) throw std::invalid_argument("Reference: max_accel_mps2 must be > 0");
@@ -117,7 +136,8 @@ Reference::Reference(std::vector<Eigen::Vector3d> waypoints_world_m, double slot
 
   // Spline segments: every waypoint segment, with the first and last split in two halves (in
   // time) by the free knots; a single waypoint segment is split in three.
-  const std::vector<double> h = initial_durations(waypoint_p_, slot_s, max_accel_mps2);
+  const std::vector<double> h =
+      initial_durations(waypoint_p_, slot_s, max_accel_mps2, start_v_.norm());
   const std::size_t w = h.size();  // waypoint segments
   if (w == 1) {
     segment_s_.assign(3, h[0] / 3.0);
@@ -133,6 +153,7 @@ Reference::Reference(std::vector<Eigen::Vector3d> waypoints_world_m, double slot
   build();
   double peak = peak_knot_accel(per_knot);
   for (int round = 0; round < kLocalRounds && peak > max_accel_mps2; ++round) {
+    if (start) per_knot[0] = 0.0;  // given: stretching cannot change it
     // Stretch each segment by the larger excess of its two end knots.
     for (std::size_t i = 0; i < segment_s_.size(); ++i) {
       const double excess = std::max(per_knot[i], per_knot[i + 1]) / max_accel_mps2;
@@ -141,8 +162,10 @@ Reference::Reference(std::vector<Eigen::Vector3d> waypoints_world_m, double slot
     build();
     peak = peak_knot_accel(per_knot);
   }
-  if (peak > max_accel_mps2) {
-    // Uniform fallback: t -> s t scales accelerations by 1/s^2.
+  // Uniform fallback: t -> s t scales accelerations by 1/s^2 (from rest; from a moving start
+  // the given start velocity and acceleration do not scale, so it is repeated a few times).
+  for (int round = 0; round < (start ? 8 : 1) && peak > max_accel_mps2; ++round) {
+    if (start && std::max(start_a_.norm(), 0.0) >= peak) break;
     const double s = std::sqrt(peak / max_accel_mps2) * (1.0 + 1e-12);
     for (auto& seg : segment_s_) seg *= s;
     build();
@@ -192,7 +215,7 @@ void Reference::build() {
 
   // Zero end accelerations: M = M0 + da Sa + db Sb, with Sa, Sb the responses to a unit move
   // of each free knot, and [Sa_0 Sb_0; Sa_end Sb_end] [da; db] = -[M0_0; M0_end] per axis.
-  const std::vector<Eigen::Vector3d> m0 = clamped_second_derivatives(knot_t_, knot_p_);
+  const std::vector<Eigen::Vector3d> m0 = clamped_second_derivatives(knot_t_, knot_p_, &start_v_);
   std::vector<double> unit(n, 0.0);
   unit[ia] = 1.0;
   const std::vector<double> sa = clamped_second_derivatives(knot_t_, unit);
@@ -200,12 +223,14 @@ void Reference::build() {
   unit[ib] = 1.0;
   const std::vector<double> sb = clamped_second_derivatives(knot_t_, unit);
   const double det = sa[0] * sb[n - 1] - sb[0] * sa[n - 1];
-  const Eigen::Vector3d da = (-m0[0] * sb[n - 1] + m0[n - 1] * sb[0]) / det;
-  const Eigen::Vector3d db = (-sa[0] * m0[n - 1] + sa[n - 1] * m0[0]) / det;
+  // Target start acceleration start_a_ (zero from rest): residue r0 = start_a_ - M0_0.
+  const Eigen::Vector3d r0 = start_a_ - m0[0];
+  const Eigen::Vector3d da = (r0 * sb[n - 1] + m0[n - 1] * sb[0]) / det;
+  const Eigen::Vector3d db = (-sa[0] * m0[n - 1] - sa[n - 1] * r0) / det;
   knot_p_[ia] += da;
   knot_p_[ib] += db;
-  knot_a_ = clamped_second_derivatives(knot_t_, knot_p_);
-  knot_a_.front().setZero();  // zero by construction; remove the rounding residue
+  knot_a_ = clamped_second_derivatives(knot_t_, knot_p_, &start_v_);
+  knot_a_.front() = start_a_;  // by construction; remove the rounding residue
   knot_a_.back().setZero();
 }
 
@@ -222,9 +247,13 @@ double Reference::peak_knot_accel(std::vector<double>& per_knot) const {
 ReferenceSample Reference::sample(double t_s) const {
   ReferenceSample out;
   if (!(t_s > 0.0) || t_s >= knot_t_.back()) {
-    // At rest at q[0] before the start, at the last waypoint after the end (q[0] again for
-    // a loop).
+    // At rest at q[0] before the start (in the start state, from_state), at the last waypoint
+    // after the end (q[0] again for a loop).
     out.p_world_m = t_s > 0.0 ? waypoint_p_.back() : waypoint_p_.front();
+    if (!(t_s > 0.0)) {
+      out.v_world_mps = start_v_;
+      out.a_world_mps2 = start_a_;
+    }
     return out;
   }
   const auto it = std::upper_bound(knot_t_.begin(), knot_t_.end(), t_s);

@@ -5,6 +5,9 @@
 //                sum_n c_kn a_kn - r >= 0   (k = 1..K, C3 of PA.2), c_kn = R_kn delta_t
 //                a_kn in {0, 1}             (C2 of PA.2)
 //
+// With ScheduleTerms (the rest of a flight), C3 reads b_k + sum_n c_kn a_kn - r >= 0 and an
+// energy row sum_kn e_kn a_kn <= E_budget may be added.
+//
 // Only pairs with R_kn > 0 get a column: a slot whose rate is 0 (outage) can never
 // raise anyone's bits, so leaving it out loses nothing and shrinks the model.
 // Coefficients are in Mbit so the LP works with O(1) numbers.
@@ -64,6 +67,8 @@ struct ColumnModel {
   std::vector<double> col_lb, col_ub, obj, row_lb, row_ub;
   std::vector<int> col_k, col_n;  // (k, n) of each assignment column; r is the last column
   std::vector<int> column_of;     // n * K + k -> assignment column, -1 if R_kn = 0
+  std::vector<double> base_unit;  // b_k in model units (K; zeros without ScheduleTerms)
+  bool energy_row = false;        // row N + K: sum e_kn a_kn <= E_budget
 
   int column(int k, int n) const {
     return column_of[static_cast<std::size_t>(n) * static_cast<std::size_t>(gns) +
@@ -71,12 +76,29 @@ struct ColumnModel {
   }
 };
 
-ColumnModel build(const Eigen::MatrixXd& rate_bps, double slot_s) {
+// The extra terms as the stages use them: b_k in rate units (bits / slot_s, the heuristics')
+// and the energy row, if it can bind.
+struct Terms {
+  std::vector<double> base_rate;  // K; zeros without ScheduleTerms
+  const Eigen::MatrixXd* energy_j = nullptr;
+  double budget_j = 0.0;
+};
+
+ColumnModel build(const Eigen::MatrixXd& rate_bps, double slot_s, const Terms& terms) {
   const int k_count = static_cast<int>(rate_bps.rows());
   const int n_count = static_cast<int>(rate_bps.cols());
   ColumnModel m;
   m.gns = k_count;
-  m.rows = n_count + k_count;  // rows 0..N-1: slot capacity; N..N+K-1: per-GN bits
+  // Rows 0..N-1: slot capacity; N..N+K-1: per-GN bits; N+K: energy, with the energy row.
+  m.energy_row = terms.energy_j != nullptr;
+  m.rows = n_count + k_count + (m.energy_row ? 1 : 0);
+  m.base_unit.assign(static_cast<std::size_t>(k_count), 0.0);
+  double max_base_unit = 0.0;
+  for (int k = 0; k < k_count; ++k) {
+    m.base_unit[static_cast<std::size_t>(k)] =
+        terms.base_rate[static_cast<std::size_t>(k)] * slot_s / kBitsPerUnit;
+    max_base_unit = std::max(max_base_unit, m.base_unit[static_cast<std::size_t>(k)]);
+  }
   m.column_of.assign(static_cast<std::size_t>(n_count) * static_cast<std::size_t>(k_count), -1);
   double max_bits_unit = 0.0;
   for (int n = 0; n < n_count; ++n) {
@@ -90,6 +112,10 @@ ColumnModel build(const Eigen::MatrixXd& rate_bps, double slot_s) {
       m.value.push_back(1.0);
       m.index.push_back(n_count + k);
       m.value.push_back(c);
+      if (m.energy_row && (*terms.energy_j)(k, n) > 0.0) {
+        m.index.push_back(n_count + k_count);
+        m.value.push_back((*terms.energy_j)(k, n));
+      }
       m.col_lb.push_back(0.0);
       m.col_ub.push_back(1.0);
       m.obj.push_back(0.0);
@@ -105,7 +131,7 @@ ColumnModel build(const Eigen::MatrixXd& rate_bps, double slot_s) {
     m.value.push_back(-1.0);
   }
   m.col_lb.push_back(0.0);
-  m.col_ub.push_back(std::max(max_bits_unit, 0.0));
+  m.col_ub.push_back(std::max(max_bits_unit + max_base_unit, 0.0));
   m.obj.push_back(1.0);
   m.cols = static_cast<int>(m.obj.size());
   m.start.push_back(static_cast<CoinBigIndex>(m.index.size()));
@@ -116,13 +142,30 @@ ColumnModel build(const Eigen::MatrixXd& rate_bps, double slot_s) {
     m.row_ub[static_cast<std::size_t>(n)] = 1.0;
   }
   for (int k = 0; k < k_count; ++k) {
+    // b_k + sum c a - r >= 0; exactly 0 without a base, as before the terms existed.
+    const double b = m.base_unit[static_cast<std::size_t>(k)];
+    m.row_lb[static_cast<std::size_t>(n_count + k)] = b > 0.0 ? -b : 0.0;
     m.row_ub[static_cast<std::size_t>(n_count + k)] = std::numeric_limits<double>::infinity();
+  }
+  if (m.energy_row) {
+    m.row_lb.back() = -std::numeric_limits<double>::infinity();
+    m.row_ub.back() = terms.budget_j;
   }
   return m;
 }
 
-double min_bits(const Eigen::MatrixXd& rate_bps, const std::vector<int>& served_gn) {
-  return rate_bps.rows() > 0 ? delivered_bits(rate_bps, served_gn, 1.0).minCoeff() : 0.0;
+// Slot rows of the model (the first N rows).
+int slot_rows(const ColumnModel& m) {
+  return m.rows - m.gns - (m.energy_row ? 1 : 0);
+}
+
+// Poorest GN's total in rate units (bits / slot_s), b_k included.
+double min_bits(const Eigen::MatrixXd& rate_bps, const std::vector<int>& served_gn,
+                const std::vector<double>& base_rate) {
+  if (rate_bps.rows() == 0) return 0.0;
+  Eigen::VectorXd bits = delivered_bits(rate_bps, served_gn, 1.0);
+  for (Eigen::Index k = 0; k < bits.size(); ++k) bits[k] += base_rate[static_cast<std::size_t>(k)];
+  return bits.minCoeff();
 }
 
 // Index of the GN with the fewest bits (lowest index on ties, so the result is reproducible).
@@ -130,10 +173,14 @@ int poorest(const std::vector<double>& bits) {
   return static_cast<int>(std::min_element(bits.begin(), bits.end()) - bits.begin());
 }
 
-// Some GN has no slot with a positive rate: the LP bound, and so every schedule's r_min, is 0.
-bool some_gn_unservable(const Eigen::MatrixXd& rate_bps) {
+// Some GN without bits has no slot with a positive rate: the LP bound, and so every
+// schedule's r_min, is 0.
+bool some_gn_unservable(const Eigen::MatrixXd& rate_bps, const std::vector<double>& base_rate) {
   for (Eigen::Index k = 0; k < rate_bps.rows(); ++k) {
-    if (!((rate_bps.row(k).array() > 0.0).any())) return true;
+    if (!((rate_bps.row(k).array() > 0.0).any()) &&
+        !(base_rate[static_cast<std::size_t>(k)] > 0.0)) {
+      return true;
+    }
   }
   return rate_bps.rows() == 0;
 }
@@ -155,7 +202,8 @@ std::vector<int> best_gn_per_slot(const Eigen::MatrixXd& rate_bps) {
 
 // A max-min schedule by greedy filling: the GN with the fewest bits so far takes its best
 // free slot, until no GN has a usable free slot. Deterministic and cheap (O(K N log N)).
-std::vector<int> greedy_fill(const Eigen::MatrixXd& rate_bps) {
+std::vector<int> greedy_fill(const Eigen::MatrixXd& rate_bps,
+                             const std::vector<double>& base_rate) {
   const auto k_count = static_cast<int>(rate_bps.rows());
   const auto n_count = static_cast<int>(rate_bps.cols());
   std::vector<std::vector<int>> order(static_cast<std::size_t>(k_count));
@@ -169,7 +217,7 @@ std::vector<int> greedy_fill(const Eigen::MatrixXd& rate_bps) {
   }
   std::vector<int> served(static_cast<std::size_t>(n_count), -1);
   std::vector<std::size_t> next(static_cast<std::size_t>(k_count), 0);
-  std::vector<double> bits(static_cast<std::size_t>(k_count), 0.0);
+  std::vector<double> bits = base_rate;
   for (;;) {
     int pick = -1;
     for (int k = 0; k < k_count; ++k) {
@@ -197,11 +245,12 @@ std::vector<int> greedy_fill(const Eigen::MatrixXd& rate_bps) {
 // it never lowers r_min. Slots are only ever given to GNs with a positive rate there, so the
 // schedule stays a point of the model (a valid MIP start). Rates and bits differ by the
 // common factor slot_s, which changes no comparison.
-void local_search(const Eigen::MatrixXd& rate_bps, std::vector<int>& served) {
+void local_search(const Eigen::MatrixXd& rate_bps, const std::vector<double>& base_rate,
+                  std::vector<int>& served) {
   const auto k_count = static_cast<int>(rate_bps.rows());
   const auto n_count = static_cast<int>(rate_bps.cols());
   if (k_count == 0) return;
-  std::vector<double> bits(static_cast<std::size_t>(k_count), 0.0);
+  std::vector<double> bits = base_rate;
   for (int n = 0; n < n_count; ++n) {
     const int k = served[static_cast<std::size_t>(n)];
     if (k >= 0) bits[static_cast<std::size_t>(k)] += rate_bps(k, n);
@@ -293,13 +342,15 @@ void local_search(const Eigen::MatrixXd& rate_bps, std::vector<int>& served) {
 std::vector<double> as_columns(const ColumnModel& m, const std::vector<int>& served,
                                std::vector<double>* gn_unit = nullptr) {
   std::vector<double> x(static_cast<std::size_t>(m.cols), 0.0);
-  std::vector<double> bits(static_cast<std::size_t>(m.gns), 0.0);
-  for (int n = 0; n + m.gns < m.rows; ++n) {
+  std::vector<double> bits = m.base_unit;
+  for (int n = 0; n < slot_rows(m); ++n) {
     const int k = served[static_cast<std::size_t>(n)];
     const int c = k >= 0 ? m.column(k, n) : -1;
     if (c < 0) continue;
     x[static_cast<std::size_t>(c)] = 1.0;
-    bits[static_cast<std::size_t>(k)] += m.value[static_cast<std::size_t>(2 * c + 1)];
+    // The column's second entry is its bits row (the first its slot row).
+    bits[static_cast<std::size_t>(k)] +=
+        m.value[static_cast<std::size_t>(m.start[static_cast<std::size_t>(c)] + 1)];
   }
   x[static_cast<std::size_t>(m.cols - 1)] = *std::min_element(bits.begin(), bits.end());
   if (gn_unit) *gn_unit = std::move(bits);
@@ -319,7 +370,7 @@ ClpPtr load_lp(const ColumnModel& m) {
 
 double solve_lp(const ColumnModel& m, const std::vector<int>& start, std::vector<double>& x) {
   ClpPtr lp = load_lp(m);
-  const int n_count = m.rows - m.gns;
+  const int n_count = slot_rows(m);
   std::vector<double> gn_unit;
   const std::vector<double> x0 = as_columns(m, start, &gn_unit);
   for (int c = 0; c + 1 < m.cols; ++c) {
@@ -335,6 +386,7 @@ double solve_lp(const ColumnModel& m, const std::vector<int>& start, std::vector
   for (int k = 0; k < m.gns; ++k) {
     Clp_setRowStatus(lp.get(), n_count + k, k == limiting ? kClpAtLowerBound : kClpBasic);
   }
+  if (m.energy_row) Clp_setRowStatus(lp.get(), m.rows - 1, kClpBasic);  // its slack
   Clp_setColumnStatus(lp.get(), m.cols - 1, kClpBasic);
   Clp_setColSolution(lp.get(), x0.data());
   Clp_primal(lp.get(), 0);
@@ -356,7 +408,7 @@ double solve_lp(const ColumnModel& m, const std::vector<int>& start, std::vector
 // Each slot to the GN with the largest LP share (lowest index on ties); slots the LP leaves
 // unused stay idle. A vertex has at most about K fractional slots, so little is changed.
 std::vector<int> round_lp(const ColumnModel& m, const std::vector<double>& x) {
-  std::vector<int> served(static_cast<std::size_t>(m.rows - m.gns), -1);
+  std::vector<int> served(static_cast<std::size_t>(slot_rows(m)), -1);
   std::vector<double> share(served.size(), 1e-9);
   for (int c = 0; c + 1 < m.cols; ++c) {
     const auto n = static_cast<std::size_t>(m.col_n[static_cast<std::size_t>(c)]);
@@ -373,37 +425,95 @@ struct Heuristic {
   double bound_unit = 0.0;     // LP bound in model units
 };
 
+// Energy of the served (k, n) of a schedule, J.
+double schedule_energy_j(const Eigen::MatrixXd& energy_j, const std::vector<int>& served) {
+  double e = 0.0;
+  for (std::size_t n = 0; n < served.size(); ++n) {
+    if (served[n] >= 0) e += energy_j(served[n], static_cast<Eigen::Index>(n));
+  }
+  return e;
+}
+
+// Idles served slots until the schedule's energy fits the budget: each time a slot of the GN
+// that keeps the most bits without it (ties: the costlier slot, then the earlier one), so
+// the poorest GNs lose last. Slots that cost no energy are never idled.
+void fit_energy(const Eigen::MatrixXd& rate_bps, const Terms& terms, std::vector<int>& served) {
+  if (terms.energy_j == nullptr) return;
+  const Eigen::MatrixXd& e = *terms.energy_j;
+  std::vector<double> bits = terms.base_rate;
+  for (std::size_t n = 0; n < served.size(); ++n) {
+    if (served[n] >= 0) {
+      bits[static_cast<std::size_t>(served[n])] +=
+          rate_bps(served[n], static_cast<Eigen::Index>(n));
+    }
+  }
+  double used = schedule_energy_j(e, served);
+  while (used > terms.budget_j) {
+    int pick = -1;
+    double pick_left = 0.0;
+    for (std::size_t n = 0; n < served.size(); ++n) {
+      const int k = served[n];
+      if (k < 0) continue;
+      const auto ni = static_cast<Eigen::Index>(n);
+      if (!(e(k, ni) > 0.0)) continue;
+      const double left = bits[static_cast<std::size_t>(k)] - rate_bps(k, ni);
+      if (pick < 0 || left > pick_left ||
+          (left == pick_left && e(k, ni) > e(served[static_cast<std::size_t>(pick)], pick))) {
+        pick = static_cast<int>(n);
+        pick_left = left;
+      }
+    }
+    if (pick < 0) return;  // nothing left to idle
+    const int k = served[static_cast<std::size_t>(pick)];
+    used -= e(k, pick);
+    bits[static_cast<std::size_t>(k)] = pick_left;
+    served[static_cast<std::size_t>(pick)] = -1;
+  }
+}
+
 // Steps 1-3 of the pipeline. Never worse than greedy: the local search starts from it and
-// does not lower r_min, and the LP-rounded schedule replaces it only if strictly better.
-Heuristic run_heuristics(const ColumnModel& m, const Eigen::MatrixXd& rate_bps) {
+// does not lower r_min, and the LP-rounded schedule replaces it only if strictly better. With
+// an energy row each schedule is repaired (fit_energy) after its local search.
+Heuristic run_heuristics(const ColumnModel& m, const Eigen::MatrixXd& rate_bps,
+                         const Terms& terms) {
   Heuristic h;
-  h.served_gn = greedy_fill(rate_bps);
-  local_search(rate_bps, h.served_gn);
+  h.served_gn = greedy_fill(rate_bps, terms.base_rate);
+  local_search(rate_bps, terms.base_rate, h.served_gn);
+  fit_energy(rate_bps, terms, h.served_gn);
   std::vector<double> x;
   h.bound_unit = solve_lp(m, h.served_gn, x);
   std::vector<int> rounded = round_lp(m, x);
-  local_search(rate_bps, rounded);
-  if (min_bits(rate_bps, rounded) > min_bits(rate_bps, h.served_gn)) {
+  local_search(rate_bps, terms.base_rate, rounded);
+  fit_energy(rate_bps, terms, rounded);
+  if (min_bits(rate_bps, rounded, terms.base_rate) >
+      min_bits(rate_bps, h.served_gn, terms.base_rate)) {
     h.served_gn = std::move(rounded);
   }
   return h;
 }
 
-void set_outcome(ScheduleResult& r, const Eigen::MatrixXd& rate_bps, double slot_s) {
+// Totals: delivered bits plus each GN's base (ScheduleTerms).
+void set_outcome(ScheduleResult& r, const Eigen::MatrixXd& rate_bps, double slot_s,
+                 const Terms& terms) {
   r.gn_bits = delivered_bits(rate_bps, r.served_gn, slot_s);
+  for (Eigen::Index k = 0; k < r.gn_bits.size(); ++k) {
+    const double b = terms.base_rate[static_cast<std::size_t>(k)];
+    if (b > 0.0) r.gn_bits[k] += b * slot_s;
+  }
   r.r_min_bits = r.gn_bits.size() > 0 ? r.gn_bits.minCoeff() : 0.0;
   r.gap = r.upper_bound_bits > 0.0 ? (r.upper_bound_bits - r.r_min_bits) / r.upper_bound_bits : 0.0;
 }
 
 // With a zero bound every schedule is optimal; no LP or branch and bound needed.
 ScheduleResult zero_bound_result(const Eigen::MatrixXd& rate_bps, double slot_s, std::string method,
-                                 double upper_bound_bits) {
+                                 double upper_bound_bits, const Terms& terms) {
   ScheduleResult r;
   r.method = std::move(method);
   r.status = "optimal";
   r.served_gn = best_gn_per_slot(rate_bps);
+  fit_energy(rate_bps, terms, r.served_gn);
   r.upper_bound_bits = upper_bound_bits;
-  set_outcome(r, rate_bps, slot_s);
+  set_outcome(r, rate_bps, slot_s, terms);
   r.gap = 0.0;
   return r;
 }
@@ -468,7 +578,7 @@ std::vector<int> branch_and_bound(const ColumnModel& m, const std::vector<int>& 
   }
   std::vector<int> served;
   if (have_solution) {
-    served.assign(static_cast<std::size_t>(m.rows - m.gns), -1);
+    served.assign(static_cast<std::size_t>(slot_rows(m)), -1);
     for (int c = 0; c + 1 < m.cols; ++c) {
       if (x[c] > 0.5) {
         served[static_cast<std::size_t>(m.col_n[static_cast<std::size_t>(c)])] =
@@ -481,45 +591,33 @@ std::vector<int> branch_and_bound(const ColumnModel& m, const std::vector<int>& 
 
 }  // namespace
 
-ScheduleResult greedy_schedule(const Eigen::MatrixXd& rate_bps, double slot_s) {
-  ScheduleResult r;
-  r.method = "greedy";
-  r.status = "feasible";
-  r.served_gn = greedy_fill(rate_bps);
-  set_outcome(r, rate_bps, slot_s);
-  return r;
+namespace {
+
+Terms no_terms(const Eigen::MatrixXd& rate_bps) {
+  Terms t;
+  t.base_rate.assign(static_cast<std::size_t>(rate_bps.rows()), 0.0);
+  return t;
 }
 
-ScheduleResult lp_rounding_schedule(const Eigen::MatrixXd& rate_bps, double slot_s) {
-  if (some_gn_unservable(rate_bps)) return zero_bound_result(rate_bps, slot_s, "lp-rounding", 0.0);
-  const ColumnModel m = build(rate_bps, slot_s);
-  Heuristic h = run_heuristics(m, rate_bps);
-  ScheduleResult r;
-  r.method = "lp-rounding";
-  r.status = "feasible";
-  r.served_gn = std::move(h.served_gn);
-  r.upper_bound_bits = std::max(h.bound_unit, 0.0) * kBitsPerUnit;
-  set_outcome(r, rate_bps, slot_s);
-  return r;
-}
-
-ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slot_s,
-                                     const MilpOptions& options) {
+ScheduleResult solve_milp(const Eigen::MatrixXd& rate_bps, double slot_s,
+                          const MilpOptions& options, const Terms& terms) {
   const auto started = std::chrono::steady_clock::now();
-  if (some_gn_unservable(rate_bps)) return zero_bound_result(rate_bps, slot_s, "milp", 0.0);
-  const ColumnModel m = build(rate_bps, slot_s);
-  Heuristic h = run_heuristics(m, rate_bps);
+  if (some_gn_unservable(rate_bps, terms.base_rate)) {
+    return zero_bound_result(rate_bps, slot_s, "milp", 0.0, terms);
+  }
+  const ColumnModel m = build(rate_bps, slot_s, terms);
+  Heuristic h = run_heuristics(m, rate_bps, terms);
   const double upper_bound_bits = std::max(h.bound_unit, 0.0) * kBitsPerUnit;
   // Rates too small for the model's scale: treat as the zero bound, as CBC would see it.
   if (!(h.bound_unit > 1e-12)) {
-    return zero_bound_result(rate_bps, slot_s, "milp", upper_bound_bits);
+    return zero_bound_result(rate_bps, slot_s, "milp", upper_bound_bits, terms);
   }
 
   ScheduleResult r;
   r.method = "milp";
   r.upper_bound_bits = upper_bound_bits;
   r.served_gn = std::move(h.served_gn);
-  set_outcome(r, rate_bps, slot_s);
+  set_outcome(r, rate_bps, slot_s, terms);
   if (r.gap <= std::max(options.relative_gap, 0.0)) {
     r.status = "optimal-within-gap";
     return r;
@@ -529,15 +627,89 @@ ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slo
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   std::vector<int> cbc =
       branch_and_bound(m, r.served_gn, options.time_limit_s - spent_s, options, r.status);
-  const double cbc_bits = cbc.empty() ? -1.0 : delivered_bits(rate_bps, cbc, slot_s).minCoeff();
+  double cbc_bits = -1.0;
+  if (!cbc.empty()) {
+    ScheduleResult c;
+    c.served_gn = cbc;
+    set_outcome(c, rate_bps, slot_s, terms);
+    cbc_bits = c.r_min_bits;
+  }
   if (cbc_bits > r.r_min_bits) {
     r.served_gn = std::move(cbc);
-    set_outcome(r, rate_bps, slot_s);
+    set_outcome(r, rate_bps, slot_s, terms);
   } else if (cbc_bits < r.r_min_bits) {
     // CBC stopped without taking the start (a time limit before its root, say).
     r.status += "+heuristic";
   }
   return r;
+}
+
+}  // namespace
+
+ScheduleResult greedy_schedule(const Eigen::MatrixXd& rate_bps, double slot_s) {
+  const Terms terms = no_terms(rate_bps);
+  ScheduleResult r;
+  r.method = "greedy";
+  r.status = "feasible";
+  r.served_gn = greedy_fill(rate_bps, terms.base_rate);
+  set_outcome(r, rate_bps, slot_s, terms);
+  return r;
+}
+
+ScheduleResult lp_rounding_schedule(const Eigen::MatrixXd& rate_bps, double slot_s) {
+  const Terms terms = no_terms(rate_bps);
+  if (some_gn_unservable(rate_bps, terms.base_rate)) {
+    return zero_bound_result(rate_bps, slot_s, "lp-rounding", 0.0, terms);
+  }
+  const ColumnModel m = build(rate_bps, slot_s, terms);
+  Heuristic h = run_heuristics(m, rate_bps, terms);
+  ScheduleResult r;
+  r.method = "lp-rounding";
+  r.status = "feasible";
+  r.served_gn = std::move(h.served_gn);
+  r.upper_bound_bits = std::max(h.bound_unit, 0.0) * kBitsPerUnit;
+  set_outcome(r, rate_bps, slot_s, terms);
+  return r;
+}
+
+ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slot_s,
+                                     const MilpOptions& options) {
+  return solve_milp(rate_bps, slot_s, options, no_terms(rate_bps));
+}
+
+ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slot_s,
+                                     const MilpOptions& options, const ScheduleTerms& terms) {
+  const Eigen::Index k_count = rate_bps.rows();
+  if (terms.base_bits.size() != 0 && terms.base_bits.size() != k_count) {
+    throw std::invalid_argument("schedule terms: expected base bits for every GN");
+  }
+  if (terms.base_bits.size() != 0 &&
+      !(terms.base_bits.allFinite() && (terms.base_bits.array() >= 0.0).all())) {
+    throw std::invalid_argument("schedule terms: expected finite base bits >= 0");
+  }
+  const bool energy = terms.energy_j.size() != 0;
+  if (energy && (terms.energy_j.rows() != k_count || terms.energy_j.cols() != rate_bps.cols())) {
+    throw std::invalid_argument("schedule terms: expected a K x N slot energy table");
+  }
+  if (energy && !(terms.energy_j.allFinite() && (terms.energy_j.array() >= 0.0).all() &&
+                  std::isfinite(terms.energy_budget_j) && terms.energy_budget_j >= 0.0)) {
+    throw std::invalid_argument("schedule terms: expected finite energies and budget >= 0");
+  }
+  Terms t = no_terms(rate_bps);
+  for (Eigen::Index k = 0; k < terms.base_bits.size(); ++k) {
+    t.base_rate[static_cast<std::size_t>(k)] = terms.base_bits[k] / slot_s;
+  }
+  // The energy row only where it can bind: no slot's costliest GN together exceed the budget.
+  if (energy) {
+    double worst_j = 0.0;
+    for (Eigen::Index n = 0; n < terms.energy_j.cols(); ++n)
+      worst_j += terms.energy_j.col(n).maxCoeff();
+    if (worst_j > terms.energy_budget_j) {
+      t.energy_j = &terms.energy_j;
+      t.budget_j = terms.energy_budget_j;
+    }
+  }
+  return solve_milp(rate_bps, slot_s, options, t);
 }
 
 }  // namespace skyrelay::planner

@@ -143,7 +143,8 @@ class Scenario:
     @property
     def model(self) -> dict[str, Any]:
         """What the planner derives from the scenario, in SI: ``gn_position_m`` (K, 3),
-        ``bs_position_m`` (3,), ``altitude_m``, ``area_side_m``, ``battery_j``, ``slot_s``,
+        ``bs_position_m`` (3,), ``altitude_m``, ``area_side_m``, ``battery_j`` (nominal),
+        ``energy_budget_j`` (what a plan may use: less the reserve), ``slot_s``,
         ``max_speed_mps``, ``step_s``, ``engine``, ``payload``, ``min_slots`` and
         ``max_slots`` (N_min, N_max), ``hover_power_w``."""
         return self._core.model()

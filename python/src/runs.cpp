@@ -75,9 +75,15 @@ class DictVisitor final : public cosim::RunLogVisitor {
 
 // /plan of the log (arrays, attributes), plus a few fields of the summary the log does not
 // hold.
-py::tuple plan_columns(const planner::Plan& p, py::handle owner) {
+py::tuple plan_columns(const planner::Plan& p, py::handle owner,
+                       const cosim::RunRecord* record = nullptr) {
   DictVisitor v(owner);
-  cosim::visit_plan_log(p, v);
+  // A run's /plan also holds its in-flight replans (/plan/replans/...), as in run.h5.
+  if (record) {
+    cosim::visit_run_log(*record, v);
+  } else {
+    cosim::visit_plan_log(p, v);
+  }
   DictVisitor::Group& g = v.group("plan");
   const planner::PlanSummary& s = p.summary;
   g.attrs["outage_gns"] = s.outage_gns;
@@ -265,7 +271,8 @@ void register_runs(py::module_& m) {
                 owned(std::vector<double>{p.bs_world_m.x(), p.bs_world_m.y(), p.bs_world_m.z()});
             d["altitude_m"] = p.altitude_m;
             d["area_side_m"] = p.area_side_m;
-            d["battery_j"] = p.power.battery_j;
+            d["battery_j"] = p.power.battery_nominal_j;
+            d["energy_budget_j"] = p.power.battery_j;  // what a plan may use (reserve off)
             d["slot_s"] = p.power.slot_s;
             d["max_speed_mps"] = p.power.max_speed_mps;
             d["step_s"] = s.physics.step_s;
@@ -314,7 +321,8 @@ void register_runs(py::module_& m) {
       .def(
           "plan_columns",
           [](py::object self) {
-            return plan_columns(self.cast<const cosim::RunRecord&>().plan, self);
+            const auto& r = self.cast<const cosim::RunRecord&>();
+            return plan_columns(r.plan, self, &r);
           },
           "(arrays, summary) of /plan, views owned by this record.")
       .def(

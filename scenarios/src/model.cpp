@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "skyrelay/common/units.hpp"
 #include "skyrelay/physics/simulator.hpp"
@@ -146,6 +147,40 @@ planner::PowerParams power_params(const Scenario& s) {
   }
   p.battery_j = usable_j * (1.0 - s.planner.energy_reserve_fraction);
   return p;
+}
+
+void check_power_model_covers_flight(const Scenario& s) {
+  if (s.physics.engine != Engine::bullet || s.physics.power != PowerSource::bemt ||
+      s.planner.power_model == planner::PowerModelKind::physics) {
+    return;
+  }
+  const planner::PowerParams model = power_params(s);
+  Scenario truth_s = s;
+  truth_s.planner.power_model = planner::PowerModelKind::physics;
+  const planner::PowerParams truth = power_params(truth_s);
+  const double relay_w =
+      s.payload.type == PayloadType::fdr ? dbm_to_w(s.payload.relay_max_power_dbm) : 0.0;
+  // The dearest speed relative to the model: a plan that spends the model's budget flying
+  // there draws the most from the pack.
+  double worst = 0.0, worst_v = 0.0, model_w = 0.0, truth_w = 0.0;
+  for (double v = 0.0; v <= model.max_speed_mps + 1e-9; v += 0.5) {
+    const double m = planner::slot_power_w(model, v, relay_w);
+    const double t = planner::slot_power_w(truth, v, relay_w);
+    if (t / m > worst) worst = t / m, worst_v = v, model_w = m, truth_w = t;
+  }
+  const double usable_j = truth.battery_j / (1.0 - s.planner.energy_reserve_fraction);
+  if (worst * model.battery_j <= usable_j) return;
+  std::ostringstream msg;
+  msg.precision(4);
+  msg << "planner.power_model: " << name_of(planner::kPowerModelNames, s.planner.power_model)
+      << " prices flight at " << worst_v << " m/s at " << model_w << " W, but vehicle "
+      << vehicle_name(s) << " draws " << truth_w << " W there (physics.power: bemt): a plan that "
+      << "spends its budget of " << model.battery_j / 1e3 << " kJ would draw up to "
+      << worst * model.battery_j / 1e3 << " kJ from a pack that delivers " << usable_j / 1e3
+      << " kJ before its cut-off; use planner.power_model: physics, or raise "
+         "planner.energy_reserve_fraction to at least "
+      << std::min(0.9, std::ceil(100.0 * (1.0 - usable_j / (worst * model.battery_nominal_j))) / 100.0);
+  throw ScenarioError(msg.str());
 }
 
 std::vector<Eigen::Vector3d> gn_positions_world_m(const Scenario& s) {

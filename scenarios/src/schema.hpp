@@ -357,6 +357,10 @@ inline const std::vector<Row>& schema() {
     t.push_back(boolean(SKYRELAY_FIELD(planner.attitude_aware),
                         "price the steady-flight tilt (drag in the mean wind at each slot's "
                         "speed) in the planned links; needs radio.attitude_aware"));
+    t.push_back(integer(SKYRELAY_FIELD(planner.replan_every_slots), integer_in(0, 1'000'000),
+                        "in flight, every this many slots re-solve the remaining schedule from "
+                        "the bits delivered and the energy left, pulling the rest of the path "
+                        "towards the BS if the battery runs ahead of plan (0: off)"));
 
     t.push_back(choice<Engine>(SKYRELAY_FIELD(physics.engine), options_of(kEngineNames),
                                "kinematic playback of the plan, or Bullet rigid-body dynamics"));

@@ -32,7 +32,8 @@ fs::path temp_dir(const std::string& name) {
 }
 
 std::vector<std::uint64_t> dims_of(std::string_view shape, std::uint64_t t, std::uint64_t n,
-                                   std::uint64_t k, std::uint64_t c, std::uint64_t i) {
+                                   std::uint64_t k, std::uint64_t c, std::uint64_t i,
+                                   std::uint64_t r) {
   std::vector<std::uint64_t> out;
   std::stringstream ss{std::string(shape)};
   for (std::string d; std::getline(ss, d, ',');) {
@@ -41,14 +42,15 @@ std::vector<std::uint64_t> dims_of(std::string_view shape, std::uint64_t t, std:
                   : d == "K" ? k
                   : d == "C" ? c
                   : d == "I" ? i
+                  : d == "R" ? r
                              : std::stoull(d));
   }
   return out;
 }
 
 // A record with every optional part of the log present: rigid body with BEMT power, radio v2,
-// an N search, outer iterations and a battery that emptied. Sizes T = 5, N = 4, K = 3, C = 2,
-// I = 3.
+// an N search, outer iterations, in-flight replans and a battery that emptied. Sizes T = 5,
+// N = 4, K = 3, C = 2, I = 3, R = 2.
 RunRecord full_record() {
   RunRecord r;
   r.scenario_yaml =
@@ -119,6 +121,22 @@ RunRecord full_record() {
   r.channel_seed = 99;
   r.slot_snr_flown = {2.0, 3.0, 0.0, 4.0};
   r.slot_bits_flown = {1e6, 2e6, 0.0, 3e6};
+  r.replan_every_slots = 1;
+  r.initial_r_min_bits = 0.9e6;
+  r.initial_energy_j = 2900;
+  for (int j = 1; j <= 2; ++j) {
+    ReplanRecord rp;
+    rp.first_slot = j;
+    rp.time_s = j;
+    rp.delivered_bits = Eigen::Vector3d(0.5e6 * j, 0.0, 0.0);
+    rp.energy_left_j = 162000 - 700 * j;
+    rp.scale = 1.0;
+    rp.r_min_bits = 1e6;
+    rp.stale_r_min_bits = 0.9e6;
+    rp.remaining_energy_j = 700 * (4 - j);
+    rp.served_gn = {0, 1, -1, 2};
+    r.replans.push_back(rp);
+  }
   return r;
 }
 
@@ -214,7 +232,7 @@ TEST(LogLayout, FullLogHoldsExactlyTheLayoutsEntriesWithTheirShapesAndUnits) {
       }
       continue;
     }
-    EXPECT_EQ(rd.dims(object), dims_of(e->shape, 5, 4, 3, 2, 3)) << e->key;
+    EXPECT_EQ(rd.dims(object), dims_of(e->shape, 5, 4, 3, 2, 3, 2)) << e->key;
     EXPECT_EQ(rd.attr_string(object, "units"), e->units) << e->key;
     EXPECT_EQ(rd.attr_string(object, "description"), e->description) << e->key;
     if (e->type == L::Type::i32) {
@@ -240,9 +258,9 @@ TEST(LogLayout, EveryRunLogHoldsTheAlwaysEntriesAndOnlyLayoutEntries) {
     if (e->presence == L::Presence::always) {
       EXPECT_TRUE(present) << e->key;
     }
-    // A kinematic hover has no rigid body, no N search and no radio v2.
+    // A kinematic hover has no rigid body, no N search, no radio v2 and no replans.
     if (e->presence == L::Presence::rigid_body || e->presence == L::Presence::bemt ||
-        e->presence == L::Presence::radio_v2) {
+        e->presence == L::Presence::radio_v2 || e->presence == L::Presence::replans) {
       EXPECT_FALSE(present) << e->key;
     }
   }
@@ -296,7 +314,8 @@ TEST(LogLayout, ReplayRefusesALogMissingAnEntryEveryLogHas) {
         spec.units = rd.attr_string(path, "units");
         spec.missing_allowed = rd.has_attr(path, "_FillValue");
         if (path == "/plan/served_gn" || path == "/radio/served_gn" ||
-            path == "/plan/n_sweep_slots") {
+            path == "/plan/n_sweep_slots" || path == "/plan/replans/first_slot" ||
+            path == "/plan/replans/served_gn") {
           w.write(path, rd.read_int(path), spec);
         } else {
           w.write(path, rd.read_double(path), spec);

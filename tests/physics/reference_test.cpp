@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "skyrelay/common/rng.hpp"
@@ -109,4 +110,34 @@ TEST(Reference, OpenReferenceEndsAtRestAtItsLastWaypointAndHoldsIt) {
   // The loop of the same waypoints returns to a.
   const sp::Reference loop({a, b}, 1.0, 4.0);
   EXPECT_EQ(loop.sample(loop.duration_s() + 1.0).p_world_m, a);
+}
+
+TEST(Reference, FromStateContinuesAMovingReferenceSmoothlyAndEndsAtRest) {
+  // A reference in mid-flight, replaced at t0 by one through new waypoints from its state.
+  const sp::Reference old({{0, 0, 100}, {10, 0, 100}, {20, 5, 100}, {30, 10, 100}, {0, 0, 100}},
+                          1.0, 4.0);
+  const double t0 = 1.5;
+  const sp::ReferenceSample s0 = old.sample(t0);
+  ASSERT_GT(s0.v_world_mps.norm(), 1.0);
+  const std::vector<Eigen::Vector3d> w = {{18, 8, 100}, {12, 12, 100}, {0, 0, 100}};
+  const sp::Reference ref = sp::Reference::from_state(s0, w, 1.0, 4.0);
+  for (double t : {-1.0, 0.0, 1e-9}) {
+    const sp::ReferenceSample s = ref.sample(t);
+    EXPECT_LT((s.p_world_m - s0.p_world_m).norm(), 1e-6) << t;
+    EXPECT_LT((s.v_world_mps - s0.v_world_mps).norm(), 1e-6) << t;
+    EXPECT_LT((s.a_world_mps2 - s0.a_world_mps2).norm(), 1e-5) << t;
+  }
+  // Through every new waypoint, at rest at the last one.
+  ASSERT_EQ(ref.waypoint_times_s().size(), w.size() + 1);
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    EXPECT_LT((ref.sample(ref.waypoint_times_s()[i + 1]).p_world_m - w[i]).norm(), 1e-6) << i;
+  }
+  const sp::ReferenceSample end = ref.sample(ref.duration_s() + 1.0);
+  EXPECT_EQ(end.p_world_m, w.back());
+  EXPECT_EQ(end.v_world_mps, Eigen::Vector3d::Zero());
+  EXPECT_LT(ref.sample(ref.duration_s() - 1e-9).v_world_mps.norm(), 1e-6);
+  EXPECT_LE(ref.peak_accel_mps2(), 4.0 * (1.0 + 1e-9));
+  sp::ReferenceSample bad = s0;
+  bad.v_world_mps.x() = std::nan("");
+  EXPECT_THROW(sp::Reference::from_state(bad, w, 1.0, 4.0), std::invalid_argument);
 }

@@ -276,3 +276,57 @@ TEST(ThrustPowerFit, TableOneMotorsEvaluateEquationSeventeen) {
 
 }  // namespace
 }  // namespace skyrelay::planner
+
+namespace skyrelay::planner {
+
+TEST(SteadyPowerTable, InterpolatesTheGridExactlyAndIsC1WithExactDerivatives) {
+  SteadyPowerTable t;
+  t.speeds = 8;
+  t.loads = 5;
+  auto f = [](double v, double n) { return 200.0 + 10.0 * std::sin(0.7 * v) * n + 30.0 * n * n; };
+  for (int i = 0; i < t.speeds; ++i)
+    for (int j = 0; j < t.loads; ++j) t.power_w.push_back(f(i * 1.0, 0.5 + 0.125 * j));
+  for (int i = 0; i < t.speeds; ++i)
+    for (int j = 0; j < t.loads; ++j)
+      EXPECT_NEAR(steady_power_w(t, i * 1.0, 0.5 + 0.125 * j), f(i * 1.0, 0.5 + 0.125 * j), 1e-9);
+  using Dual = Eigen::AutoDiffScalar<Eigen::Vector2d>;
+  const double h = 1e-6;
+  // Inside cells, on cell edges (the slopes must agree from both sides) and beyond the grid.
+  for (double v : {0.3, 1.0, 2.5, 3.0, 6.9, 7.0, 8.5}) {
+    for (double n : {0.55, 0.625, 0.8, 1.0, 1.05, 1.2}) {
+      const Dual p = steady_power_w(t, Dual(v, 2, 0), Dual(n, 2, 1));
+      const double dv = (steady_power_w(t, v + h, n) - steady_power_w(t, v - h, n)) / (2 * h);
+      const double dn = (steady_power_w(t, v, n + h) - steady_power_w(t, v, n - h)) / (2 * h);
+      EXPECT_NEAR(p.derivatives()[0], dv, 1e-4 * std::max(1.0, std::abs(dv))) << v << " " << n;
+      EXPECT_NEAR(p.derivatives()[1], dn, 1e-4 * std::max(1.0, std::abs(dn))) << v << " " << n;
+    }
+  }
+}
+
+TEST(PhysicsPower, PricesAirspeedAndTheLoadFactorOfTheSlot) {
+  PowerParams p;
+  p.model = PowerModelKind::physics;
+  p.steady.speeds = 30;
+  p.steady.loads = 13;
+  for (int i = 0; i < p.steady.speeds; ++i)
+    for (int j = 0; j < p.steady.loads; ++j)
+      p.steady.power_w.push_back(100.0 * (0.5 + 0.125 * j) + 2.0 * i);  // 100 n + 2 V
+  p.wind_speed_mps = 3.0;
+  p.wind_direction_rad = 0.0;
+  // Hovering in a 3 m/s wind: airspeed 3, n = 1.
+  EXPECT_NEAR(physics_thrust_power_w(p, Eigen::Vector3d::Zero().eval(),
+                                     Eigen::Vector3d::Zero().eval()),
+              106.0, 1e-3);
+  // Flying with the wind at its speed: still air (the airspeed is smoothed to 1 mm/s there).
+  EXPECT_NEAR(physics_thrust_power_w(p, Eigen::Vector3d(3, 0, 0).eval(),
+                                     Eigen::Vector3d::Zero().eval()),
+              100.0, 3e-3);
+  // Accelerating up at g / 4: n = 1.25.
+  EXPECT_NEAR(physics_thrust_power_w(p, Eigen::Vector3d(3, 0, 0).eval(),
+                                     Eigen::Vector3d(0, 0, 0.25 * p.gravity_mps2).eval()),
+              125.0, 3e-3);
+  // Speed only: the dearest heading (into the wind, airspeed 8 at 5 m/s).
+  EXPECT_NEAR(propulsion_power_w(p, PowerModelKind::physics, 5.0), 116.0, 1e-3);
+}
+
+}  // namespace skyrelay::planner

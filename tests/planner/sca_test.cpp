@@ -256,3 +256,61 @@ TEST(Sca, RejectsAnInfeasibleStart) {
 
 }  // namespace
 }  // namespace skyrelay::planner
+
+namespace skyrelay::planner {
+namespace {
+
+// A smooth stand-in for the vehicle's steady-flight power (the planner knows nothing of
+// physics): induced power falling with speed, parasite power rising, both with the load factor.
+SteadyPowerTable synthetic_steady_table() {
+  SteadyPowerTable t;
+  t.speeds = 26;
+  t.loads = 13;
+  for (int i = 0; i < t.speeds; ++i) {
+    for (int j = 0; j < t.loads; ++j) {
+      const double v = i * t.speed_step_mps, n = t.load_min + j * t.load_step;
+      t.power_w.push_back(300.0 * std::pow(n, 1.5) / std::sqrt(1.0 + 0.01 * v * v) +
+                          0.05 * v * v * v + 20.0 * n);
+    }
+  }
+  return t;
+}
+
+}  // namespace
+
+TEST(Sca, GradientsMatchFiniteDifferencesPhysicsEnergyAndAccelerationRows) {
+  Problem pr = testing::small_fdr_problem();
+  pr.power.model = PowerModelKind::physics;
+  pr.power.steady = synthetic_steady_table();
+  pr.power.wind_speed_mps = 3.0;
+  pr.power.wind_direction_rad = 0.4;
+  pr.power.max_accel_mps2 = 2.0;
+  ScaOptions opt;
+  opt.control_points = 8;
+  check_gradients(pr, opt);
+}
+
+TEST(Sca, PhysicsPowerModelStepsStayWithinItsBatteryAndTheAccelerationLimit) {
+  Problem pr = testing::small_fdr_problem();
+  pr.power.model = PowerModelKind::physics;
+  pr.power.steady = synthetic_steady_table();
+  pr.power.max_accel_mps2 = 2.0;
+  pr.power.battery_j = 30.0 * slot_power_w(pr.power, 0.0, 1e-3);
+  const Plan init = benchmark_plan(pr, Shape::spiral, 24, ScheduleKind::optimal);
+  ASSERT_EQ(trajectory_violation(pr, init.position_m, init.served_gn), "");
+  const ScaResult r = sca_trajectory(pr, init.position_m, init.served_gn, 10, ScaOptions{});
+  EXPECT_GE(r.r_min_bits, init.summary.r_min_bits);
+  EXPECT_EQ(trajectory_violation(pr, r.position_m, init.served_gn), "");
+  Plan moved = init;
+  moved.position_m = r.position_m;
+  evaluate_plan(pr, moved);
+  EXPECT_LE(moved.summary.energy_j, pr.power.battery_j * (1.0 + 1e-9));
+  const std::size_t n = r.position_m.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d d2 =
+        r.position_m[(i + 1) % n] - 2.0 * r.position_m[i] + r.position_m[(i + n - 1) % n];
+    EXPECT_LE(d2.norm(), 2.0 * (1.0 + 1e-5)) << "slot " << i;
+  }
+}
+
+}  // namespace skyrelay::planner

@@ -237,6 +237,17 @@ TEST(ScenarioLoader, RejectsWrongTypes) {
             std::string::npos);
 }
 
+TEST(ScenarioLoader, ReplanEverySlotsIsOffByDefaultAndRangeChecked) {
+  EXPECT_EQ(load_default_scenario({}).planner.replan_every_slots, 0);
+  EXPECT_EQ(load_default_scenario({"planner.replan_every_slots=20"}).planner.replan_every_slots,
+            20);
+  EXPECT_EQ(error_of("planner:\n  replan_every_slots: -1\n"),
+            "test.yaml:2: planner.replan_every_slots: expected an integer in [0, 1000000], got -1");
+  EXPECT_EQ(error_of("planner:\n  replan_every_slots: 2.5\n"),
+            "test.yaml:2: planner.replan_every_slots: expected an integer in [0, 1000000], got "
+            "2.5");
+}
+
 TEST(ScenarioLoader, RejectsUnknownEnumListingAllowed) {
   EXPECT_EQ(error_of("planner:\n  algorithm: circel\n"),
             "test.yaml:2: planner.algorithm: expected one of hover|circle|rhombus|spiral|alg1, got "

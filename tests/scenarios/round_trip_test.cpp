@@ -99,6 +99,7 @@ std::vector<std::string> differing_fields(const Scenario& a, const Scenario& b) 
   SKYRELAY_COMPARE(planner.sca.rate_bound);
   SKYRELAY_COMPARE(planner.sca.relay_power);
   SKYRELAY_COMPARE(planner.attitude_aware);
+  SKYRELAY_COMPARE(planner.replan_every_slots);
   SKYRELAY_COMPARE(physics.controller_rate_hz);
   SKYRELAY_COMPARE(physics.motor_time_constant_s);
   SKYRELAY_COMPARE(physics.yaw_moment_coefficient_m);
@@ -132,7 +133,7 @@ std::vector<std::string> differing_fields(const Scenario& a, const Scenario& b) 
   return out;
 }
 
-constexpr std::size_t kFieldCount = 106;
+constexpr std::size_t kFieldCount = 109;
 
 void expect_same(const Scenario& a, const Scenario& b) {
   const auto differ = differing_fields(a, b);
@@ -208,6 +209,7 @@ Scenario every_field_changed() {
   s.radio.a2g.environment = radio::A2gEnvironment::dense_urban;
   s.radio.a2g.rician_k_db = 7.0;
   s.planner.attitude_aware = true;
+  s.planner.replan_every_slots = 15;
   s.planner.algorithm = planner::Algorithm::alg1;
   s.planner.schedule = planner::ScheduleKind::benchmark;
   s.planner.power_model = planner::PowerModelKind::kinematic;
@@ -372,6 +374,7 @@ TEST(ScenarioRoundTrip, ToYamlWritesEveryKeyInNestedSections) {
                                          "planner.outer_iterations",
                                          "planner.inner_iterations",
                                          "planner.attitude_aware",
+                                         "planner.replan_every_slots",
                                          "physics.engine",
                                          "physics.step_s",
                                          "physics.log_rate_hz",

@@ -64,6 +64,10 @@ class FlightEngine {
   /// Called when the flight reached duration_s(): decides the outcome (completed, unless the
   /// flight ended otherwise before).
   virtual void finish() = 0;
+  /// The plan's waypoints of slots first_slot..N-1 changed in flight (planner.replan_every_slots,
+  /// called as slot first_slot begins): fly them from now on. duration_s() and slot_at() follow.
+  /// Engines that read the plan as they fly (kinematic) need nothing.
+  virtual void replan_from(int /*first_slot*/) {}
 };
 
 /// The engine that physics.engine names, flying `plan` (which must outlive it).

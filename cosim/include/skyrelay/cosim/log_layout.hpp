@@ -34,12 +34,14 @@ enum class Presence {
   n_search,          ///< the planner searched over the slot count N
   outer_iterations,  ///< Algorithm 1 logged its outer iterations
   radio_v2,          ///< radio.attitude_aware or radio.channel != free_space
+  replans,           ///< planner.replan_every_slots re-solved the plan in flight
 };
 std::string_view to_string(Presence p);
 
 /// One dataset (name empty: `object` is its path) or one attribute (`name` on `object`).
 /// shape: comma-separated dims, symbols for the log's sizes: T logged samples, N slots,
-/// K ground nodes, C candidate slot counts, I outer iterations; empty for a scalar.
+/// K ground nodes, C candidate slot counts, I outer iterations, R in-flight replans; empty for
+/// a scalar.
 struct Entry {
   std::string_view key;  ///< stable name for tools, e.g. "plan.position_m", "plan_attr.slots"
   std::string_view object;
@@ -260,6 +262,107 @@ inline constexpr Entry wall_time_s{"plan_attr.wall_time_s",
                                    "s",
                                    "wall time of planning (varies between runs)"};
 }  // namespace plan_attr
+
+// In-flight re-scheduling (planner.replan_every_slots): one row per replan, in flight order.
+// With replans, /plan holds the plan as finally flown (after the last one).
+namespace replans {
+inline constexpr Entry first_slot{
+    "replans.first_slot",
+    "/plan/replans/first_slot",
+    "",
+    Type::i32,
+    "R",
+    "1",
+    "first slot re-solved, n0; slots before it were flown as they were",
+    Presence::replans};
+inline constexpr Entry time_s{"replans.time_s",
+                              "/plan/replans/time_s",
+                              "",
+                              Type::f64,
+                              "R",
+                              "s",
+                              "simulated time when slot n0 began",
+                              Presence::replans};
+inline constexpr Entry delivered_bits{"replans.delivered_bits",
+                                      "/plan/replans/delivered_bits",
+                                      "",
+                                      Type::f64,
+                                      "R,K",
+                                      "bit",
+                                      "bits delivered to each GN in slots 0..n0-1 (flown)",
+                                      Presence::replans};
+inline constexpr Entry energy_left_j{"replans.energy_left_j",
+                                     "/plan/replans/energy_left_j",
+                                     "",
+                                     Type::f64,
+                                     "R",
+                                     "J",
+                                     "battery energy left when slot n0 began",
+                                     Presence::replans};
+inline constexpr Entry scale{"replans.scale",
+                             "/plan/replans/scale",
+                             "",
+                             Type::f64,
+                             "R",
+                             "1",
+                             "scale of the remaining waypoints about the point above the BS "
+                             "(1: unchanged, 0: all above the BS)",
+                             Presence::replans};
+inline constexpr Entry r_min_bits{"replans.r_min_bits",
+                                  "/plan/replans/r_min_bits",
+                                  "",
+                                  Type::f64,
+                                  "R",
+                                  "bit",
+                                  "planned r_min after the replan: delivered bits plus the bits "
+                                  "planned in slots n0..N-1, minimum over the GNs",
+                                  Presence::replans};
+inline constexpr Entry stale_r_min_bits{"replans.stale_r_min_bits",
+                                        "/plan/replans/stale_r_min_bits",
+                                        "",
+                                        Type::f64,
+                                        "R",
+                                        "bit",
+                                        "the same with the plan before the replan",
+                                        Presence::replans};
+inline constexpr Entry remaining_energy_j{"replans.remaining_energy_j",
+                                          "/plan/replans/remaining_energy_j",
+                                          "",
+                                          Type::f64,
+                                          "R",
+                                          "J",
+                                          "planned energy of slots n0..N-1 after the replan",
+                                          Presence::replans};
+inline constexpr Entry served_gn{"replans.served_gn",
+                                 "/plan/replans/served_gn",
+                                 "",
+                                 Type::i32,
+                                 "R,N",
+                                 "1",
+                                 "the whole schedule after each replan (GN id, -1 = idle)",
+                                 Presence::replans};
+}  // namespace replans
+namespace replans_attr {
+inline constexpr Entry every_slots{
+    "replans_attr.every_slots",   "/plan/replans",  "every_slots", Type::i64, "", "1",
+    "planner.replan_every_slots", Presence::replans};
+inline constexpr Entry initial_r_min_bits{"replans_attr.initial_r_min_bits",
+                                          "/plan/replans",
+                                          "initial_r_min_bits",
+                                          Type::f64,
+                                          "",
+                                          "bit",
+                                          "the planner's r_min before any replan",
+                                          Presence::replans};
+inline constexpr Entry initial_energy_j{"replans_attr.initial_energy_j",
+                                        "/plan/replans",
+                                        "initial_energy_j",
+                                        Type::f64,
+                                        "",
+                                        "J",
+                                        "the planner's energy before any replan",
+                                        Presence::replans};
+}  // namespace replans_attr
 
 namespace sim {
 inline constexpr Entry time_s{"sim.time_s",
@@ -614,6 +717,17 @@ inline constexpr Entry radio_index_base{"gn_id_attr.radio_index_base",
 inline constexpr Entry radio_idle{
     "gn_id_attr.radio_idle",  "/radio/served_gn", "idle", Type::i64, "", "1",
     "value of an idle sample"};
+inline constexpr Entry replans_index_base{"gn_id_attr.replans_index_base",
+                                          "/plan/replans/served_gn",
+                                          "index_base",
+                                          Type::i64,
+                                          "",
+                                          "1",
+                                          "GN ids are 0-based rows of /scenario/gn_position_m",
+                                          Presence::replans};
+inline constexpr Entry replans_idle{
+    "gn_id_attr.replans_idle", "/plan/replans/served_gn", "idle", Type::i64, "", "1",
+    "value of an idle slot",   Presence::replans};
 }  // namespace gn_id_attr
 
 /// The dims of a shape, in order: "T,3" -> {"T", "3"}; "" (a scalar) -> {}.

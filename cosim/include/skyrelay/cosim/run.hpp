@@ -38,6 +38,19 @@ struct Trace {
   std::vector<double> hop1_gain, hop2_gain;  ///< channel power gains of the two hops
 };
 
+/// One in-flight re-scheduling (planner.replan_every_slots, planner::replan): /plan/replans.
+struct ReplanRecord {
+  int first_slot = 0;               ///< n0: slots before it were flown
+  double time_s = 0.0;              ///< simulated time when slot n0 began
+  Eigen::VectorXd delivered_bits;   ///< per GN, flown in slots 0..n0-1 (K), bit
+  double energy_left_j = 0.0;       ///< battery energy left then, J
+  double scale = 1.0;               ///< pull of the rest toward the BS (1: none)
+  double r_min_bits = 0.0;          ///< planned r_min after: delivered + planned rest
+  double stale_r_min_bits = 0.0;    ///< the same with the schedule before
+  double remaining_energy_j = 0.0;  ///< planned energy of slots n0..N-1 after, J
+  std::vector<int> served_gn;       ///< the whole schedule after (N)
+};
+
 /// Everything one run produced; what the log holds.
 struct RunRecord {
   std::string scenario_yaml;  ///< fully resolved
@@ -77,6 +90,11 @@ struct RunRecord {
   std::uint64_t channel_seed = 0;       ///< derive_seed(seed, 2), air_to_ground draws
   std::vector<double> slot_snr_flown;   ///< mean flown SNR of each slot, linear (N)
   std::vector<double> slot_bits_flown;  ///< bits delivered while flying slot n (N)
+  // In-flight re-scheduling; `plan` is then the plan as finally flown (its last re-solve).
+  int replan_every_slots = 0;         ///< planner.replan_every_slots (0: off)
+  std::vector<ReplanRecord> replans;  ///< in flight order
+  double initial_r_min_bits = 0.0;    ///< the planner's r_min before any replan
+  double initial_energy_j = 0.0;      ///< the planner's energy before any replan, J
 };
 
 /// Runs a scenario end to end. Throws planner::PlanError if it cannot be planned, Cancelled
@@ -86,7 +104,10 @@ RunRecord run(const scenarios::Scenario& scenario, const CancelCheck& cancel = {
 
 /// Flies a given plan (its positions, schedule and slot powers filled, e.g. by
 /// planner::evaluate_plan) with the scenario's engine, radio every step. run() is
-/// make_plan followed by this.
+/// make_plan followed by this. With planner.replan_every_slots = M > 0, as slots M, 2M, ...
+/// begin (n0 < N) the rest of the plan is re-solved by planner::replan from the bits delivered
+/// so far and the energy left (uav.battery_wh less the energy drawn, and for the rigid body at
+/// most its state of charge times uav.battery_wh), and flown from there on.
 RunRecord fly_plan(const scenarios::Scenario& scenario, planner::Plan plan,
                    const CancelCheck& cancel = {}, const ProgressReport& progress = {});
 

@@ -18,7 +18,8 @@
 //    physics.max_reference_accel_mps2 takes longer (the slot lasts until the reference ends).
 //    A slot that does not move is an exact hover, so a hover plan flown slot by slot gives the
 //    same log as run() bit for bit.
-// mission.takeoff_landing is refused (the session starts in the air).
+// mission.takeoff_landing is refused (the session starts in the air), and so is
+// planner.replan_every_slots (the caller decides every slot).
 
 #include <Eigen/Core>
 #include <memory>

@@ -51,6 +51,15 @@ class Reference {
   static Reference open(std::vector<Eigen::Vector3d> waypoints_world_m, double slot_s,
                         double max_accel_mps2);
 
+  /// The same smoothing, open, starting from a moving state instead of rest: the spline leaves
+  /// start.p_world_m at time 0 with start's velocity and acceleration (C2 with the reference
+  /// it replaces, in-flight re-planning: cosim's Bullet engine) and ends at rest at the last
+  /// waypoint. The acceleration limit is kept where the stretching can reach it; the start
+  /// knot's acceleration is given. Before time 0 it holds start.
+  static Reference from_state(const ReferenceSample& start,
+                              std::vector<Eigen::Vector3d> waypoints_world_m, double slot_s,
+                              double max_accel_mps2);
+
   ReferenceSample sample(double t_s) const;
 
   /// End of the flight after time scaling [s].
@@ -68,7 +77,7 @@ class Reference {
 
  private:
   Reference(std::vector<Eigen::Vector3d> waypoints_world_m, double slot_s, double max_accel_mps2,
-            bool closed);
+            bool closed, const ReferenceSample* start = nullptr);
   void build();  // knots and second derivatives for the current segment durations
   double peak_knot_accel(std::vector<double>& per_knot) const;
 
@@ -80,6 +89,9 @@ class Reference {
   std::vector<Eigen::Vector3d> knot_p_;
   std::vector<Eigen::Vector3d> knot_a_;  // spline second derivatives at the knots
   double peak_accel_mps2_ = 0.0;
+  // Start velocity and acceleration (from_state); zero for a start at rest.
+  Eigen::Vector3d start_v_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d start_a_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace skyrelay::physics

@@ -76,6 +76,24 @@ ScheduleResult lp_rounding_schedule(const Eigen::MatrixXd& rate_bps, double slot
 ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slot_s,
                                      const MilpOptions& options);
 
+/// Extra terms of PA.2 for the rest of a flight (in-flight re-scheduling, replan.hpp). With
+/// b_k the bits GN k already has and e_kn the energy of serving k in slot n, the problem is
+///   max r  s.t.  sum_k a_kn <= 1,  b_k + sum_n c_kn a_kn >= r,  sum_kn e_kn a_kn <= E_budget,
+/// a_kn in {0, 1}. Empty members leave their term out (b = 0, no energy row).
+struct ScheduleTerms {
+  Eigen::VectorXd base_bits;     ///< b_k, bits (K), >= 0
+  Eigen::MatrixXd energy_j;      ///< e_kn, J (K x N), >= 0
+  double energy_budget_j = 0.0;  ///< E_budget, J; used only with energy_j
+};
+
+/// optimal_schedule_milp with ScheduleTerms: the heuristics start every GN from b_k (a schedule
+/// that breaks the energy row is repaired by idling slots of the GNs with the most bits first),
+/// the LP bound and CBC include both terms. The result's gn_bits and r_min_bits are totals,
+/// b_k included. Throws std::invalid_argument for terms of the wrong size or a negative or
+/// non-finite value.
+ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slot_s,
+                                     const MilpOptions& options, const ScheduleTerms& terms);
+
 /// PA.2: the constant-rate fast path when rates do not depend on the slot, else the MILP.
 ScheduleResult optimal_schedule(const Eigen::MatrixXd& rate_bps, double slot_s,
                                 const MilpOptions& options = {});

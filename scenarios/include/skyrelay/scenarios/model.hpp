@@ -34,6 +34,13 @@ planner::PowerParams nominal_power_params(const Scenario& s);
 /// (1 - planner.energy_reserve_fraction), and for power_model physics B_c is first reduced to
 /// what the pack delivers until its cut-off at the hover load (physics::usable_battery_energy_j).
 planner::PowerParams power_params(const Scenario& s);
+/// Refuses (ScenarioError) a planner power model that a first-principles flight could not keep
+/// to: for a Bullet flight with physics.power bemt and a model other than physics, if at some
+/// speed in [0, v_max] the vehicle's steady-flight power exceeds the model's by a factor r with
+/// r x (the model's budget) above what the pack delivers before its cut-off. The analytic
+/// models then admit plans that empty the battery (Zeng's P(V) is aerodynamic power, without
+/// motor and ESC losses). The message names the speed, both powers and the reserve that would do.
+void check_power_model_covers_flight(const Scenario& s);
 /// GN positions in the world frame (K x [x, y, height]), m.
 std::vector<Eigen::Vector3d> gn_positions_world_m(const Scenario& s);
 planner::Problem planner_problem(const Scenario& s);

@@ -167,6 +167,8 @@ struct Scenario {
     /// Price the steady-flight tilt (drag against the mean wind and the slot's speed) in the
     /// planned links (needs radio.attitude_aware).
     bool attitude_aware = false;
+    /// In-flight re-scheduling every this many slots (planner::replan, cosim::fly_plan); 0: off.
+    int replan_every_slots = 0;
   } planner;
 
   struct Physics {
