@@ -92,6 +92,7 @@ Command add_run_command(CLI::App& app) {
     std::string file, out_dir = "out";
     std::vector<std::string> sets;
     bool json = false, quiet = false;
+    int threads = 0;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -104,6 +105,11 @@ Command add_run_command(CLI::App& app) {
       ->check(non_empty_folder());
   sub->add_flag("--json", o->json, "Print the summary as one JSON object on stdout");
   sub->add_flag("-q,--quiet", o->quiet, "Print nothing on success");
+  sub->add_option("--threads", o->threads,
+                  "Planner threads for the search over the slot count N (0: all cores); the "
+                  "plan is the same for any count")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 4096));
   return {
       sub, [o] {
         const sc::Scenario scenario = load(o->file, o->sets);  // validated before any work
@@ -115,8 +121,8 @@ Command add_run_command(CLI::App& app) {
         }
         // Long work (a big battery, a fine step) shows progress; the work is bounded at load.
         RunProgress progress(::isatty(STDERR_FILENO) == 1);
-        const cosim::RunRecord record =
-            cosim::run(scenario, {}, o->quiet || o->json ? ProgressReport{} : progress.report());
+        const cosim::RunRecord record = cosim::run(
+            scenario, {}, o->quiet || o->json ? ProgressReport{} : progress.report(), o->threads);
         progress.finish();
         cosim::write_run_log(log_path, record);
         if (o->json) {

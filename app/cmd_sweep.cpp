@@ -1,4 +1,5 @@
-// skyrelay sweep SWEEP.yaml --out DIR [--jobs N] [--mc M] [--fly] [--shard I/N] [--slurm ...]
+// skyrelay sweep SWEEP.yaml --out DIR [--jobs N] [--threads T] [--mc M] [--fly] [--shard I/N]
+//   [--slurm ...]
 // skyrelay sweep merge DIR | skyrelay sweep status DIR
 
 #include <pthread.h>
@@ -28,9 +29,9 @@ namespace {
 constexpr int kExitInterrupted = 130;  // the shell's convention for SIGINT
 
 /// Turns Ctrl-C into a cancellation flag for its lifetime. A signal handler would not do:
-/// CBC (the MILP schedule) installs its own SIGINT handler while it solves and so would
-/// swallow ours. Instead SIGINT is blocked in this thread and every thread started from
-/// it (the workers, CBC's), and a watcher thread takes it with sigtimedwait, whatever
+/// a library may install its own SIGINT handler and swallow ours (CBC's command-line driver
+/// did). Instead SIGINT is blocked in this thread and every thread started from it (the
+/// workers, the planner's), and a watcher thread takes it with sigtimedwait, whatever
 /// handler is installed. The first Ctrl-C stops new instances (those in flight finish
 /// and sweep.h5 is written); a second one exits at once, losing only the instances in
 /// flight (the journal holds every finished one).
@@ -194,6 +195,7 @@ Command add_sweep_command(CLI::App& app) {
   struct Opts {
     std::string file, out_dir, shard;
     int jobs = 0;
+    int threads = 1;
     long mc = 0;
     long limit = -1;
     bool fly = false, quiet = false, json = false;
@@ -216,6 +218,11 @@ Command add_sweep_command(CLI::App& app) {
       ->check(non_empty_folder());
   sub->add_option("--jobs,-j", o->jobs, "Worker threads (default: all cores)")
       ->check(CLI::Range(1, 4096));
+  sub->add_option("--threads", o->threads,
+                  "Planner threads per instance (0: all cores); jobs x threads run at once, so "
+                  "more than 1 only helps sweeps of fewer instances than cores")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 4096));
   sub->add_option("--mc", o->mc, "Monte Carlo count M (default: the file's monte_carlo)");
   sub->add_flag("--fly", o->fly,
                 "Fly every instance (cosim::run) and record flown r_min and energy error");
@@ -350,6 +357,7 @@ Command add_sweep_command(CLI::App& app) {
 
             cosim::SweepOptions opt;
             opt.jobs = o->jobs;
+            opt.planner_threads = o->threads;
             opt.shard = shard;
             opt.max_new_instances = o->limit;
             const bool chatty = !o->quiet && !o->json;

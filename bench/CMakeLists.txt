@@ -2,7 +2,7 @@ add_executable(bench_core core_bench.cpp)
 target_link_libraries(bench_core PRIVATE skyrelay::cosim skyrelay::scenarios skyrelay::physics benchmark::benchmark
   skyrelay::warnings)
 add_executable(bench_planner planner_bench.cpp)
-target_link_libraries(bench_planner PRIVATE skyrelay::planner benchmark::benchmark skyrelay::warnings)
+target_link_libraries(bench_planner PRIVATE skyrelay::planner skyrelay::scenarios benchmark::benchmark skyrelay::warnings)
 add_executable(bench_physics physics_bench.cpp)
 target_link_libraries(bench_physics PRIVATE skyrelay::physics benchmark::benchmark skyrelay::warnings)
 add_executable(bench_sweep sweep_bench.cpp)

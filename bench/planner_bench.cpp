@@ -6,11 +6,14 @@
 //   bench_planner --benchmark_filter=Milp         PA.2 by MILP vs N
 //   bench_planner --benchmark_filter=Alg1Fast     Algorithm 1, fast N search
 //   bench_planner --benchmark_filter=Alg1Exhaustive
+//   bench_planner --benchmark_filter=Alg1Threads  the embedded default scenario with
+//                                                 planner.algorithm=alg1, 1 vs T threads
 // Counters report r_min in Mbit and the chosen N.
 
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -20,6 +23,8 @@
 #include "skyrelay/planner/sca.hpp"
 #include "skyrelay/planner/schedule.hpp"
 #include "skyrelay/planner/trajectory.hpp"
+#include "skyrelay/scenarios/model.hpp"
+#include "skyrelay/scenarios/scenario.hpp"
 
 namespace {
 
@@ -146,6 +151,43 @@ void BM_Alg1Exhaustive(benchmark::State& state) {
 // Arg: GN spread in percent (100: the layout).
 BENCHMARK(BM_Alg1Fast)->Arg(100)->Arg(60)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_Alg1Exhaustive)->Arg(100)->Arg(60)->Iterations(1)->Unit(benchmark::kSecond);
+
+// The reference instance (`skyrelay run --set planner.algorithm=alg1`), planned on
+// one thread and on T threads in each iteration. The time is that of T threads; the label
+// gives both and their ratio (the speed-up), and whether the two plans are identical (they
+// must be). Args: 0 fast / 1 exhaustive search, T.
+void BM_Alg1Threads(benchmark::State& state) {
+  const bool exhaustive = state.range(0) == 1;
+  const scenarios::Scenario s = scenarios::load_default_scenario(
+      {"planner.algorithm=alg1",
+       exhaustive ? "planner.n_search=exhaustive" : "planner.n_search=fast"});
+  const Problem pr = scenarios::planner_problem(s);
+  PlannerOptions o = scenarios::planner_options(s);
+  using Clock = std::chrono::steady_clock;
+  auto timed = [&](int threads, Plan& p) {
+    o.threads = threads;
+    const auto t0 = Clock::now();
+    p = make_plan(pr, o);
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  Plan one, many;
+  double one_s = 0.0, many_s = 0.0;
+  for (auto _ : state) {
+    one_s = timed(1, one);
+    many_s = timed(static_cast<int>(state.range(1)), many);
+    state.SetIterationTime(many_s);
+  }
+  const bool same = one.position_m == many.position_m && one.served_gn == many.served_gn &&
+                    one.summary.r_min_bits == many.summary.r_min_bits;
+  state.SetLabel(fmt("r_min %.3f Mbit, N %.0f; 1 thread %.2f s, T threads %.2f s",
+                     one.summary.r_min_bits / 1e6, one.summary.slots, one_s, many_s) +
+                 fmt(", speed-up %.2f", one_s / many_s) + (same ? ", identical" : ", DIFFERENT"));
+}
+BENCHMARK(BM_Alg1Threads)
+    ->ArgsProduct({{0, 1}, {2}})
+    ->Iterations(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kSecond);
 
 void run_benchmark_shape(benchmark::State& state, Algorithm a, ScheduleKind s) {
   const Problem pr = reference_problem(spread_of(state, 1));

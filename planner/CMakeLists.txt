@@ -14,4 +14,4 @@ add_library(skyrelay::planner ALIAS skyrelay_planner)
 target_include_directories(skyrelay_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(skyrelay_planner
   PUBLIC skyrelay::radio skyrelay::common Eigen3::Eigen
-  PRIVATE skyrelay::warnings PkgConfig::CBC PkgConfig::NLOPT)
+  PRIVATE skyrelay::warnings PkgConfig::CBC PkgConfig::NLOPT Threads::Threads)

@@ -263,7 +263,7 @@ void RunLoop::end(bool reached_end) {
 }  // namespace detail
 
 RunRecord run(const scenarios::Scenario& s, const CancelCheck& cancel,
-              const ProgressReport& progress) {
+              const ProgressReport& progress, int planner_threads) {
   detail::check_steps_divide_slot(s);  // before planning: validate inputs before any work
   scenarios::check_power_model_covers_flight(s);
   const planner::Problem problem = scenarios::planner_problem(s);
@@ -271,6 +271,7 @@ RunRecord run(const scenarios::Scenario& s, const CancelCheck& cancel,
   planner::PlannerOptions options = scenarios::planner_options(s);
   options.cancel = cancel;
   options.progress = progress;
+  options.threads = planner_threads;
   planner::Plan plan = planner::make_plan(problem, options);
   const double wall_plan_s = seconds_since(t_plan);
   RunRecord r = fly_plan(s, std::move(plan), cancel, progress);

@@ -50,7 +50,8 @@ const char* to_string(InstanceStatus s) {
 // =======================================================================================
 // One instance.
 
-InstanceResult run_instance(const SweepSpec& spec, std::size_t grid_index, int mc_index) {
+InstanceResult run_instance(const SweepSpec& spec, std::size_t grid_index, int mc_index,
+                            int planner_threads) {
   InstanceResult r;
   r.grid_index = static_cast<std::int32_t>(grid_index);
   r.mc_index = mc_index;
@@ -74,12 +75,14 @@ InstanceResult run_instance(const SweepSpec& spec, std::size_t grid_index, int m
     }
     planner::Plan plan;
     if (spec.fly) {
-      RunRecord rec = run(s);
+      RunRecord rec = run(s, {}, {}, planner_threads);
       r.flown_r_min_bits = rec.flown_r_min_bits;
       r.flown_energy_j = rec.flown_energy_j;
       plan = std::move(rec.plan);
     } else {
-      plan = planner::make_plan(scenarios::planner_problem(s), scenarios::planner_options(s));
+      planner::PlannerOptions options = scenarios::planner_options(s);
+      options.threads = planner_threads;
+      plan = planner::make_plan(scenarios::planner_problem(s), options);
     }
     r.r_min_bits = plan.summary.r_min_bits;
     r.slots = plan.summary.slots;
@@ -127,6 +130,10 @@ SweepOutcome run_sweep(const SweepSpec& spec, const fs::path& out_dir,
   if (shard.count < 1 || shard.index < 0 || shard.index >= shard.count) {
     throw SweepError("--shard: index " + std::to_string(shard.index) + " outside 0.." +
                      std::to_string(shard.count - 1));
+  }
+  if (options.planner_threads < 0) {
+    throw SweepError("planner threads per instance must be >= 0 (0: every core), got " +
+                     std::to_string(options.planner_threads));
   }
   std::error_code ec;
   fs::create_directories(out_dir, ec);
@@ -214,7 +221,7 @@ SweepOutcome run_sweep(const SweepSpec& spec, const fs::path& out_dir,
   detail::PoolHooks hooks;
   hooks.item = [&](std::size_t j) {
     const std::size_t i = pending[j];
-    InstanceResult r = run_instance(spec, i / M, static_cast<int>(i % M));
+    InstanceResult r = run_instance(spec, i / M, static_cast<int>(i % M), options.planner_threads);
     std::lock_guard lock(mu);
     journal.append(r);
     failed += r.status != InstanceStatus::ok;

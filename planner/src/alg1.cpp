@@ -2,9 +2,18 @@
 // every candidate N).
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
 #include <map>
+#include <mutex>
+#include <optional>
 #include <sstream>
+#include <stdexcept>
+#include <thread>
+#include <utility>
 
 #include "detail.hpp"
 #include "skyrelay/common/units.hpp"
@@ -167,15 +176,19 @@ Alg1Outcome alg1_for_slots(const Problem& problem, const PlannerOptions& options
 
 }  // namespace
 
-int search_slots(int n_lo, int n_hi, NSearch mode, const std::function<double(int)>& value,
+int search_slots(int n_lo, int n_hi, NSearch mode, const BatchValues& values,
                  std::map<int, double>& trace) {
-  auto f = [&](int n) {
-    auto it = trace.find(n);
-    if (it != trace.end()) return it->second;
-    const double v = value(n);
-    trace.emplace(n, v);
-    return v;
+  // Evaluates the slot counts of `ns` not in the trace yet, all at once.
+  auto eval = [&](std::vector<int> ns) {
+    std::sort(ns.begin(), ns.end());
+    ns.erase(std::unique(ns.begin(), ns.end()), ns.end());
+    std::erase_if(ns, [&](int n) { return trace.count(n) > 0; });
+    if (ns.empty()) return;
+    const std::vector<double> v = values(ns);
+    if (v.size() != ns.size()) throw std::logic_error("search_slots: one value per slot count");
+    for (std::size_t i = 0; i < ns.size(); ++i) trace.emplace(ns[i], v[i]);
   };
+  auto f = [&](int n) { return trace.at(n); };
   auto best_of_trace = [&] {
     int best = n_lo;
     double bv = -1.0;
@@ -184,19 +197,26 @@ int search_slots(int n_lo, int n_hi, NSearch mode, const std::function<double(in
     }
     return best;
   };
+  auto range = [](int a, int b) {
+    std::vector<int> ns;
+    for (int n = a; n <= b; ++n) ns.push_back(n);
+    return ns;
+  };
   if (mode == NSearch::exhaustive || n_hi - n_lo <= 8) {
-    for (int n = n_lo; n <= n_hi; ++n) f(n);
+    eval(range(n_lo, n_hi));
     return best_of_trace();
   }
   // Coarse grid first (plateaus of r_min = 0 would mislead a bare golden section),
   // then golden section inside the bracket around the best grid point, then a local
-  // hill climb.
+  // hill climb. Each stage asks for the slot counts it needs whatever their values, as one
+  // batch, so the evaluated set is that of a one-at-a-time search.
   constexpr int kGrid = 7;
   std::vector<int> grid;
   for (int g = 0; g < kGrid; ++g) {
     grid.push_back(
         n_lo + static_cast<int>(std::lround(static_cast<double>(g) * (n_hi - n_lo) / (kGrid - 1))));
   }
+  eval(grid);
   int gi = 0;
   for (int g = 0; g < kGrid; ++g) {
     if (f(grid[static_cast<std::size_t>(g)]) > f(grid[static_cast<std::size_t>(gi)])) gi = g;
@@ -208,25 +228,133 @@ int search_slots(int n_lo, int n_hi, NSearch mode, const std::function<double(in
     int m1 = b - static_cast<int>(std::lround(kInvPhi * (b - a)));
     int m2 = a + static_cast<int>(std::lround(kInvPhi * (b - a)));
     if (m1 >= m2) m1 = m2 - 1;
+    eval({m1, m2});
     if (f(m1) >= f(m2)) {
       b = m2;
     } else {
       a = m1;
     }
   }
-  for (int n = a; n <= b; ++n) f(n);
+  eval(range(a, b));
   // The climb looks kLocal slot counts either side: Algorithm 1's r_min(N) is unimodal only
   // in the large, with dips of single N (a local SCA/MILP outcome) that stop a unit climb.
   constexpr int kLocal = 4;
   for (int best = best_of_trace();;) {
+    std::vector<int> around;
     for (int d = -kLocal; d <= kLocal; ++d) {
       const int n = best + d;
-      if (d != 0 && n >= n_lo && n <= n_hi) f(n);
+      if (d != 0 && n >= n_lo && n <= n_hi) around.push_back(n);
     }
+    eval(around);
     const int again = best_of_trace();
     if (again == best) return best;
     best = again;
   }
+}
+
+int search_slots(int n_lo, int n_hi, NSearch mode, const std::function<double(int)>& value,
+                 std::map<int, double>& trace) {
+  return search_slots(
+      n_lo, n_hi, mode,
+      [&](const std::vector<int>& ns) {
+        std::vector<double> v;
+        for (int n : ns) v.push_back(value(n));
+        return v;
+      },
+      trace);
+}
+
+int planner_threads(const PlannerOptions& options) {
+  if (options.threads < 0) {
+    throw std::invalid_argument("planner threads must be >= 0 (0: every core), got " +
+                                std::to_string(options.threads));
+  }
+  if (options.threads > 0) return options.threads;
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+void run_batch(std::size_t count, int threads, const CancelCheck& cancel,
+               const ProgressReport& progress, const BatchItem& item,
+               const std::function<void(std::size_t)>& finished) {
+  const std::size_t workers = std::min(count, static_cast<std::size_t>(std::max(threads, 1)));
+  if (workers <= 1) {
+    const BatchContext here{cancel, progress, false};
+    for (std::size_t i = 0; i < count; ++i) item(i, here);
+    return;
+  }
+  std::mutex mu;
+  std::condition_variable cv;
+  std::atomic<bool> stop{false};
+  std::atomic<std::size_t> next{0};
+  std::size_t done = 0, running = workers;
+  std::size_t first_error = count;  // earliest item (in batch order) that threw
+  std::exception_ptr error;
+  // The latest progress of a worker, reported from this thread (reports are not re-entrant).
+  std::optional<Progress> pending;
+  const CancelCheck worker_cancel = [&stop] { return stop.load(std::memory_order_relaxed); };
+  const ProgressReport worker_progress = [&](const Progress& p) {
+    const std::lock_guard lock(mu);
+    pending = p;
+  };
+  const ProgressReport no_progress;
+  const BatchContext worker_ctx{worker_cancel, progress ? worker_progress : no_progress, true};
+  auto worker = [&] {
+    for (;;) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= count || stop.load()) break;
+      {
+        // Items after a failed one are skipped, those before it still run: the error
+        // rethrown is the one a one-thread run meets first.
+        const std::lock_guard lock(mu);
+        if (i > first_error) break;
+      }
+      try {
+        item(i, worker_ctx);
+      } catch (...) {
+        const std::lock_guard lock(mu);
+        if (i < first_error) first_error = i, error = std::current_exception();
+      }
+      const std::lock_guard lock(mu);
+      ++done;
+      cv.notify_one();
+    }
+    const std::lock_guard lock(mu);
+    --running;
+    cv.notify_one();
+  };
+  std::exception_ptr caller_error;  // from cancel, progress or finished on this thread
+  bool cancelled = false;
+  {
+    std::vector<std::jthread> pool;
+    // Whatever leaves this scope, the workers stop taking items before they are joined.
+    struct StopOnExit {
+      std::atomic<bool>& stop;
+      ~StopOnExit() { stop = true; }
+    } stop_on_exit{stop};
+    for (std::size_t t = 0; t < workers; ++t) pool.emplace_back(worker);
+    std::unique_lock lock(mu);
+    std::size_t reported = 0;
+    try {
+      while (running > 0) {
+        cv.wait_for(lock, std::chrono::milliseconds(20));
+        std::optional<Progress> p = std::exchange(pending, std::nullopt);
+        const std::size_t now_done = done;
+        lock.unlock();
+        if (p) report_progress(progress, *p);
+        if (now_done != reported && finished) finished(reported = now_done);
+        if (!cancelled && cancel && cancel()) cancelled = true, stop = true;
+        lock.lock();
+      }
+    } catch (...) {
+      caller_error = std::current_exception();
+      stop = true;
+      if (!lock.owns_lock()) lock.lock();
+      cv.wait(lock, [&] { return running == 0; });
+    }
+  }
+  if (caller_error) std::rethrow_exception(caller_error);
+  if (cancelled) throw Cancelled();
+  if (error) std::rethrow_exception(error);
 }
 
 void check_servable(const Problem& problem) {
@@ -261,26 +389,65 @@ void check_servable(const Problem& problem) {
   }
 }
 
+namespace {
+
+double r_min_of(const Plan& p) {
+  return p.summary.r_min_bits;
+}
+double r_min_of(const Alg1Outcome& o) {
+  return o.plan.summary.r_min_bits;
+}
+
+// The N search with value(N) = r_min of plan_at(N, cancel, progress): each batch of slot
+// counts is planned on up to planner_threads(options) threads, largest N first (they take
+// longest). plan_at must be a pure function of N (its plan may not depend on which other N
+// were planned, or on which thread), so the result is the same for any thread count.
+template <class Outcome, class PlanAt>
+int search_and_plan(const PlannerOptions& options, int n_lo, int n_hi, const PlanAt& plan_at,
+                    std::map<int, Outcome>& outcomes, std::map<int, double>& trace) {
+  const int threads = planner_threads(options);
+  const double total = options.n_search == NSearch::exhaustive ? double(n_hi - n_lo + 1) : 0.0;
+  return search_slots(
+      n_lo, n_hi, options.n_search,
+      [&](const std::vector<int>& ns) {
+        const std::vector<int> order(ns.rbegin(), ns.rend());
+        std::vector<std::optional<Outcome>> out(order.size());
+        const double before = double(outcomes.size());
+        auto report = [&](double done) {
+          report_progress(options.progress, {"planning", before + done, total, "slot counts"});
+        };
+        run_batch(
+            order.size(), threads, options.cancel, options.progress,
+            [&](std::size_t i, const BatchContext& ctx) {
+              throw_if_cancelled(ctx.cancel);
+              if (!ctx.worker) report(double(i));
+              out[i].emplace(plan_at(order[i], ctx.cancel, ctx.progress));
+            },
+            [&](std::size_t done) { report(double(done)); });
+        std::vector<double> v(ns.size());
+        for (std::size_t i = 0; i < order.size(); ++i) {
+          v[order.size() - 1 - i] = r_min_of(*out[i]);
+          outcomes.emplace(order[i], std::move(*out[i]));
+        }
+        return v;
+      },
+      trace);
+}
+
+}  // namespace
+
 Plan plan_benchmark(const Problem& problem, const PlannerOptions& options, int shape_index) {
   const auto shape = static_cast<Shape>(shape_index);
   int n_lo = 0, n_hi = 0;
   slot_range(problem, n_lo, n_hi);
   std::map<int, Plan> plans;
   std::map<int, double> trace;
-  const int best = search_slots(
-      n_lo, n_hi, options.n_search,
-      [&](int n) {
-        throw_if_cancelled(options.cancel);
-        report_progress(options.progress,
-                        {"planning", double(plans.size()),
-                         options.n_search == NSearch::exhaustive ? double(n_hi - n_lo + 1) : 0.0,
-                         "slot counts"});
-        Plan p = benchmark_plan(problem, shape, n, options.schedule, options.milp);
-        const double r = p.summary.r_min_bits;
-        plans.emplace(n, std::move(p));
-        return r;
+  const int best = search_and_plan(
+      options, n_lo, n_hi,
+      [&](int n, const CancelCheck&, const ProgressReport&) {
+        return benchmark_plan(problem, shape, n, options.schedule, options.milp);
       },
-      trace);
+      plans, trace);
   Plan plan = std::move(plans.at(best));
   fill_sweep(plan, trace);
   std::ostringstream t;
@@ -299,21 +466,15 @@ Plan plan_alg1(const Problem& problem, const PlannerOptions& options) {
   const Tour tour = with_tour ? make_tour(problem) : Tour{};
   std::map<int, Alg1Outcome> runs;
   std::map<int, double> trace;
-  const int best = search_slots(
-      n_lo, n_hi, options.n_search,
-      [&](int n) {
-        throw_if_cancelled(options.cancel);
-        report_progress(options.progress,
-                        {"planning", double(runs.size()),
-                         options.n_search == NSearch::exhaustive ? double(n_hi - n_lo + 1) : 0.0,
-                         "slot counts"});
-        Alg1Outcome o = alg1_for_slots(problem, options, n, with_tour ? &tour : nullptr);
-        const double r = o.plan.summary.r_min_bits;
-        // Keep only what can still win: plans are large.
-        runs.emplace(n, std::move(o));
-        return r;
+  const int best = search_and_plan(
+      options, n_lo, n_hi,
+      [&](int n, const CancelCheck& cancel, const ProgressReport& progress) {
+        PlannerOptions o = options;
+        o.cancel = cancel;
+        o.progress = progress;
+        return alg1_for_slots(problem, o, n, with_tour ? &tour : nullptr);
       },
-      trace);
+      runs, trace);
   Alg1Outcome& o = runs.at(best);
   Plan plan = std::move(o.plan);
   fill_sweep(plan, trace);

@@ -22,12 +22,14 @@
 //     models they cost far more than they return (see branch_and_bound).
 // Every step is deterministic; only CBC's time limit (a safety net) depends on the clock.
 
-#include <coin/Cbc_C_Interface.h>
 #include <coin/Clp_C_Interface.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <coin/CbcModel.hpp>
+#include <coin/CoinError.hpp>
+#include <coin/OsiClpSolverInterface.hpp>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -47,13 +49,9 @@ constexpr int kClpBasic = 1;
 constexpr int kClpAtUpperBound = 2;
 constexpr int kClpAtLowerBound = 3;
 
-struct CbcDeleter {
-  void operator()(Cbc_Model* m) const { Cbc_deleteModel(m); }
-};
 struct ClpDeleter {
   void operator()(Clp_Simplex* m) const { Clp_deleteModel(m); }
 };
-using CbcPtr = std::unique_ptr<Cbc_Model, CbcDeleter>;
 using ClpPtr = std::unique_ptr<Clp_Simplex, ClpDeleter>;
 
 // The model in column-compressed form, shared by the LP and the MILP.
@@ -368,7 +366,14 @@ ClpPtr load_lp(const ColumnModel& m) {
   return lp;
 }
 
-double solve_lp(const ColumnModel& m, const std::vector<int>& start, std::vector<double>& x) {
+// The optimal basis of the LP relaxation in Clp's status codes (ClpSimplex::Status), which
+// starts branch and bound's root LP where the relaxation ended.
+struct LpBasis {
+  std::vector<int> column, row;
+};
+
+double solve_lp(const ColumnModel& m, const std::vector<int>& start, std::vector<double>& x,
+                LpBasis& basis) {
   ClpPtr lp = load_lp(m);
   const int n_count = slot_rows(m);
   std::vector<double> gn_unit;
@@ -402,6 +407,12 @@ double solve_lp(const ColumnModel& m, const std::vector<int>& start, std::vector
   }
   const double* sol = Clp_primalColumnSolution(lp.get());
   x.assign(sol, sol + m.cols);
+  basis.column.resize(static_cast<std::size_t>(m.cols));
+  basis.row.resize(static_cast<std::size_t>(m.rows));
+  for (int c = 0; c < m.cols; ++c)
+    basis.column[static_cast<std::size_t>(c)] = Clp_getColumnStatus(lp.get(), c);
+  for (int r = 0; r < m.rows; ++r)
+    basis.row[static_cast<std::size_t>(r)] = Clp_getRowStatus(lp.get(), r);
   return Clp_objectiveValue(lp.get());
 }
 
@@ -423,6 +434,7 @@ std::vector<int> round_lp(const ColumnModel& m, const std::vector<double>& x) {
 struct Heuristic {
   std::vector<int> served_gn;  // the better of the two local-search schedules
   double bound_unit = 0.0;     // LP bound in model units
+  LpBasis basis;               // of the LP relaxation at its optimum
 };
 
 // Energy of the served (k, n) of a schedule, J.
@@ -481,7 +493,7 @@ Heuristic run_heuristics(const ColumnModel& m, const Eigen::MatrixXd& rate_bps,
   local_search(rate_bps, terms.base_rate, h.served_gn);
   fit_energy(rate_bps, terms, h.served_gn);
   std::vector<double> x;
-  h.bound_unit = solve_lp(m, h.served_gn, x);
+  h.bound_unit = solve_lp(m, h.served_gn, x, h.basis);
   std::vector<int> rounded = round_lp(m, x);
   local_search(rate_bps, terms.base_rate, rounded);
   fit_energy(rate_bps, terms, rounded);
@@ -519,59 +531,71 @@ ScheduleResult zero_bound_result(const Eigen::MatrixXd& rate_bps, double slot_s,
 }
 
 // CBC from `incumbent`. Returns CBC's schedule (empty if it has none) and sets `status`.
-// CBC 2.10's C interface runs Cbc_solve through its command-line driver, whose parser keeps
-// global state (CoinReadGetCommand's statics): two solves at once in different threads mix
-// up each other's parameters (seen in parallel sweeps as "No match for 0 - ? for list of
-// commands" and limits not applied). So one CBC solve at a time in the process.
+// Branch and bound runs on a CbcModel of its own, not through CBC's C interface: that calls
+// the command-line driver (CbcMain1), whose parser keeps global state (CoinReadGetCommand's
+// statics: two solves at once mixed up each other's parameters) and installs a SIGINT
+// handler. Solves still run one at a time: on the 2-core reference machine, planner threads
+// solving at once took 40 % more CPU time in all than the same solves in turn (cause not
+// found), and CBC is about a tenth of planning time (docs/PERFORMANCE.md).
 std::mutex& cbc_solve_mutex() {
   static std::mutex m;
   return m;
 }
 
-std::vector<int> branch_and_bound(const ColumnModel& m, const std::vector<int>& incumbent,
-                                  double time_limit_s, const MilpOptions& options,
-                                  std::string& status) {
-  CbcPtr mip(Cbc_newModel());
-  if (!mip) throw std::runtime_error("Cbc_newModel failed");
-  Cbc_loadProblem(mip.get(), m.cols, m.rows, m.start.data(), m.index.data(), m.value.data(),
-                  m.col_lb.data(), m.col_ub.data(), m.obj.data(), m.row_lb.data(), m.row_ub.data());
-  Cbc_setObjSense(mip.get(), -1.0);
-  for (int c = 0; c + 1 < m.cols; ++c) Cbc_setInteger(mip.get(), c);
-  Cbc_setLogLevel(mip.get(), 0);
-  Cbc_setParameter(mip.get(), "log", "0");
-  Cbc_setParameter(mip.get(), "slog", "0");
+std::vector<int> branch_and_bound(const ColumnModel& m, const LpBasis& root,
+                                  const std::vector<int>& incumbent, double time_limit_s,
+                                  const MilpOptions& options, std::string& status) {
+  OsiClpSolverInterface lp;
+  lp.messageHandler()->setLogLevel(0);
+  lp.loadProblem(m.cols, m.rows, m.start.data(), m.index.data(), m.value.data(), m.col_lb.data(),
+                 m.col_ub.data(), m.obj.data(), m.row_lb.data(), m.row_ub.data());
+  lp.setObjSense(-1.0);
+  // The root LP starts from the relaxation's optimal basis: a few pivots instead of a solve.
+  ClpSimplex* clp = lp.getModelPtr();
+  for (int c = 0; c < m.cols; ++c) {
+    clp->setColumnStatus(c,
+                         static_cast<ClpSimplex::Status>(root.column[static_cast<std::size_t>(c)]));
+  }
+  for (int r = 0; r < m.rows; ++r) {
+    clp->setRowStatus(r, static_cast<ClpSimplex::Status>(root.row[static_cast<std::size_t>(r)]));
+  }
+  lp.setWarmStart(nullptr);  // the basis from the model's statuses
+  for (int c = 0; c + 1 < m.cols; ++c) lp.setInteger(c);
+  CbcModel mip(lp);
+  mip.setLogLevel(0);
+  mip.messageHandler()->setLogLevel(0);
+  mip.solver()->messageHandler()->setLogLevel(0);
   // Measured on 48 planner instances (K = 10, N = 40..220, spiral/circle/rhombus, before
   // and after SCA steps): with this incumbent, preprocessing, root cuts and CBC's own
   // heuristics (feasibility pump, RINS, ...) cost 10-30x the rest and never improved the
-  // schedule within 20 or 200 nodes; without strong branching and pseudo-cost trust, nodes
-  // are cheap dual re-solves. Random K <= 5, N <= 20 instances are proven optimal 2.5x
-  // faster too. The exception is identical slots (constant rates, which optimal_schedule
-  // sends to the exact fast path instead): there Gomory cuts close the gap at the root.
-  Cbc_setParameter(mip.get(), "preprocess", "off");
-  Cbc_setParameter(mip.get(), "cuts", "off");
-  Cbc_setParameter(mip.get(), "heuristics", "off");
-  Cbc_setParameter(mip.get(), "strong", "0");
-  Cbc_setParameter(mip.get(), "trust", "0");
-  Cbc_setMaximumSeconds(mip.get(), std::max(time_limit_s, 0.01));
-  Cbc_setAllowableFractionGap(mip.get(), std::max(options.relative_gap, 0.0));
-  if (options.max_nodes > 0) Cbc_setMaximumNodes(mip.get(), options.max_nodes);
+  // schedule within 20 or 200 nodes, so none is added; without strong branching and
+  // pseudo-cost trust, nodes are cheap dual re-solves.
+  mip.setNumberStrong(0);
+  mip.setNumberBeforeTrust(0);
+  mip.setUseElapsedTime(true);  // CPU time would count every planner thread
+  mip.setMaximumSeconds(std::max(time_limit_s, 0.01));
+  mip.setAllowableFractionGap(std::max(options.relative_gap, 0.0));
+  if (options.max_nodes > 0) mip.setMaximumNodes(options.max_nodes);
   // The incumbent as a full column vector, r included; CBC checks it before taking it.
-  // (Cbc_setMIPStartI goes through column names, which fails on this unnamed model.)
   const std::vector<double> start = as_columns(m, incumbent);
-  Cbc_setInitialSolution(mip.get(), start.data());
-  {
+  try {
+    mip.setBestSolution(start.data(), m.cols, -start.back(), true);
     const std::lock_guard<std::mutex> lock(cbc_solve_mutex());
-    Cbc_solve(mip.get());
+    mip.initialSolve();
+    mip.branchAndBound();
+  } catch (const CoinError& e) {  // not a std::exception: callers would not see what failed
+    std::string what = "MILP schedule: CBC failed: ";
+    what += e.message();
+    throw std::runtime_error(what);
   }
 
-  const double* x = Cbc_getColSolution(mip.get());
-  const bool have_solution =
-      x != nullptr && Cbc_bestSolution(mip.get()) != nullptr && !Cbc_isProvenInfeasible(mip.get());
-  if (Cbc_isProvenOptimal(mip.get()) && have_solution) {
+  const double* x = mip.bestSolution();
+  const bool have_solution = x != nullptr && !mip.isProvenInfeasible();
+  if (mip.isProvenOptimal() && have_solution) {
     status = "optimal";
-  } else if (Cbc_isSecondsLimitReached(mip.get())) {
+  } else if (mip.isSecondsLimitReached()) {
     status = "time-limit";
-  } else if (Cbc_isNodeLimitReached(mip.get())) {
+  } else if (mip.isNodeLimitReached()) {
     status = "node-limit";
   } else {
     status = have_solution ? "feasible" : "no-incumbent";
@@ -626,7 +650,7 @@ ScheduleResult solve_milp(const Eigen::MatrixXd& rate_bps, double slot_s,
   const double spent_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   std::vector<int> cbc =
-      branch_and_bound(m, r.served_gn, options.time_limit_s - spent_s, options, r.status);
+      branch_and_bound(m, h.basis, r.served_gn, options.time_limit_s - spent_s, options, r.status);
   double cbc_bits = -1.0;
   if (!cbc.empty()) {
     ScheduleResult c;

@@ -190,6 +190,7 @@ Plan plan_hover(const Problem& problem, const PlannerOptions& options) {
 Plan make_plan(const Problem& problem, const PlannerOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   if (problem.gn_world_m.empty()) throw PlanError("no ground nodes to serve");
+  detail::planner_threads(options);  // validated before any work
   Plan plan;
   switch (options.algorithm) {
     case Algorithm::hover:

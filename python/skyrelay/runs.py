@@ -168,12 +168,14 @@ def _run_from_record(record: _core.Record, path: Optional[Path]) -> Run:
                path, record)
 
 
-def plan(scenario: ScenarioLike = None, overrides: Overrides = None) -> Plan:
+def plan(scenario: ScenarioLike = None, overrides: Overrides = None, threads: int = 0) -> Plan:
     """Plans a scenario as ``skyrelay run`` does (``planner.algorithm``: hover, circle, rhombus,
-    spiral or alg1). Releases the GIL; Ctrl-C interrupts (KeyboardInterrupt). Raises
-    :class:`skyrelay.PlanError` when the request cannot be met."""
+    spiral or alg1), the search over the slot count on ``threads`` threads (0: all cores; the
+    plan is the same for any count, ``skyrelay run --threads``). Releases the GIL; Ctrl-C
+    interrupts (KeyboardInterrupt). Raises :class:`skyrelay.PlanError` when the request cannot
+    be met, ValueError for a negative ``threads``."""
     s = as_scenario(scenario, overrides)
-    return _plan_from_handle(_core.plan(s._core))
+    return _plan_from_handle(_core.plan(s._core, threads))
 
 
 def _plan_handle(s: Scenario, p: Plan) -> _core.Plan:
@@ -196,12 +198,13 @@ def fly(scenario: ScenarioLike, plan: Plan) -> Flight:
 
 
 def run(scenario: ScenarioLike = None, out: Union[str, os.PathLike, None] = None,
-        overrides: Overrides = None) -> Run:
+        overrides: Overrides = None, threads: int = 0) -> Run:
     """Plans and flies a scenario (the embedded default if None) and, with ``out``, writes
     ``out/run.h5`` by the code ``skyrelay run --out out`` uses (rendering, ``render.enabled``,
-    is left to ``skyrelay render``). Releases the GIL; Ctrl-C interrupts."""
+    is left to ``skyrelay render``); planner ``threads`` as :func:`plan`. Releases the GIL;
+    Ctrl-C interrupts."""
     s = as_scenario(scenario, overrides)
-    record = _core.run(s._core)
+    record = _core.run(s._core, threads)
     path = None
     if out is not None:
         path = Path(out) / "run.h5"

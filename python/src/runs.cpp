@@ -298,16 +298,18 @@ void register_runs(py::module_& m) {
           "(arrays, summary): /plan of the log as numpy views owned by this plan.");
   m.def(
       "plan",
-      [](const Scenario& s) {
-        return without_gil([&s, cancel = python_cancel_check()] {
+      [](const Scenario& s, int threads) {
+        return without_gil([&s, threads, cancel = python_cancel_check()] {
           planner::PlannerOptions options = scenarios::planner_options(s);
           options.cancel = cancel;
+          options.threads = threads;
           return std::make_shared<planner::Plan>(
               planner::make_plan(scenarios::planner_problem(s), options));
         });
       },
-      py::arg("scenario"),
-      "Plans the scenario (planner::make_plan, as `skyrelay run` does) without the GIL.");
+      py::arg("scenario"), py::arg("threads") = 0,
+      "Plans the scenario (planner::make_plan, as `skyrelay run` does) without the GIL, the "
+      "search over N on `threads` threads (0: all cores; the plan does not depend on it).");
   m.def(
       "plan_from_arrays",
       [](const Scenario& s, const Eigen::MatrixXd& position_m, const std::vector<int>& served_gn) {
@@ -359,12 +361,14 @@ void register_runs(py::module_& m) {
       "Flies a plan (cosim::fly_plan: the scenario's engine, radio every step) without the GIL.");
   m.def(
       "run",
-      [](const Scenario& s) {
-        return without_gil([&s, cancel = python_cancel_check()] {
-          return std::make_shared<cosim::RunRecord>(cosim::run(s, cancel));
+      [](const Scenario& s, int threads) {
+        return without_gil([&s, threads, cancel = python_cancel_check()] {
+          return std::make_shared<cosim::RunRecord>(cosim::run(s, cancel, {}, threads));
         });
       },
-      py::arg("scenario"), "Plans and flies (cosim::run, as `skyrelay run`) without the GIL.");
+      py::arg("scenario"), py::arg("threads") = 0,
+      "Plans and flies (cosim::run, as `skyrelay run`) without the GIL; planner threads as "
+      "plan().");
 
   // ---- FlightSession
   py::class_<cosim::FlightSession>(m, "Session",

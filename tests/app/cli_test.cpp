@@ -71,7 +71,7 @@ TEST(Cli, RunWritesLogAndJsonSummary) {
   ASSERT_EQ(r.code, 0) << r.out;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j.contains("r_min_mbit")) << r.out;
-  EXPECT_EQ(j["slots"], 223) << r.out;
+  EXPECT_EQ(j["slots"], 212) << r.out;  // 0.95 x 162 kJ / 725.65 W (the 5 % reserve)
   EXPECT_EQ(j["log"], (dir / "run.h5").string());
   ASSERT_TRUE(fs::exists(dir / "run.h5"));
   const Result info = sh("info " + (dir / "run.h5").string());
@@ -81,9 +81,28 @@ TEST(Cli, RunWritesLogAndJsonSummary) {
   const Result info_json = sh("info --json " + (dir / "run.h5").string());
   ASSERT_EQ(info_json.code, 0) << info_json.out;
   const nlohmann::json ij = nlohmann::json::parse(info_json.out);
-  EXPECT_EQ(ij["attributes"]["plan_attr.slots"], 223);
+  EXPECT_EQ(ij["attributes"]["plan_attr.slots"], 212);
   EXPECT_EQ(ij["attributes"]["radio_attr.r_min_bits"], j["flown_r_min_bits"]) << info_json.out;
   fs::remove_all(dir);
+}
+
+// The search over N on one thread or several plans the same flight.
+TEST(Cli, RunPlansTheSameWithAnyThreadCount) {
+  std::string r_min;
+  for (const char* threads : {"1", "2"}) {
+    const fs::path dir = temp_dir(std::string("threads") + threads);
+    const Result r = sh(std::string("run --json ") + kFast +
+                        " --set planner.algorithm=alg1 --set ground_nodes.count=3"
+                        " --set area.side_m=300 --set uav.battery_wh=10"
+                        " --set planner.outer_iterations=2 --threads " +
+                        threads + " --out " + dir.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    const std::string here = j["r_min_bits"].dump() + " " + j["slots"].dump();
+    if (r_min.empty()) r_min = here;
+    EXPECT_EQ(here, r_min) << threads;
+    fs::remove_all(dir);
+  }
 }
 
 TEST(Cli, InfoPrintsTheLayoutOrNeedsALog) {

@@ -416,6 +416,10 @@ const Case kSweep[] = {
      "monte_carlo: 2\ngrid:\n  payload.antennas: [2]\n",
      "sweep {in} --out {out} --jobs 0",
      {"--jobs"}},
+    {"sweep_negative_threads",
+     "monte_carlo: 2\ngrid:\n  payload.antennas: [2]\n",
+     "sweep {in} --out {out} --threads -2",
+     {"--threads"}},
     {"sweep_bad_shard",
      "monte_carlo: 2\ngrid:\n  payload.antennas: [2]\n",
      "sweep {in} --out {out} --shard 3/2",
@@ -450,6 +454,7 @@ INSTANTIATE_TEST_SUITE_P(Log, Malformed, ::testing::ValuesIn(kLog), case_name);
 const Case kCli[] = {
     {"cli_unknown_command", nullptr, "fly", {"fly"}},
     {"cli_unknown_option", nullptr, "run --out {out} --turbo", {"--turbo"}},
+    {"cli_run_negative_threads", nullptr, "run --out {out} --threads -1", {"--threads"}},
     {"cli_empty_out", nullptr, "run --out ''", {"--out"}},
     {"cli_two_files", "seed: 1\n", "run {in} {in} --out {out}", {"{in}"}},
     {"cli_render_bad_camera", nullptr, "render {log} --out {out} --camera fisheye", {"--camera"}},

@@ -51,8 +51,8 @@ TEST(Run, ProgressIsReportedForPlanningAndFlightInOrder) {
   for (const auto& [stage, p] : seen) {
     if (stage == "planning") {
       planned = true;
-      EXPECT_GT(p.total, 0.0);  // exhaustive: every N in [N_min, N_max] is known in advance
-      EXPECT_LT(p.done, p.total);
+      EXPECT_GT(p.total, 0.0);     // exhaustive: every N in [N_min, N_max] is known in advance
+      EXPECT_LE(p.done, p.total);  // with planner threads, the last report counts them all
     } else if (stage.rfind("planning: Algorithm 1", 0) == 0) {
       outer = true;
       EXPECT_EQ(p.total, 2.0);
@@ -132,15 +132,15 @@ TEST(Run, LogHoldsTheRequiredDatasetsWithUnits) {
     EXPECT_TRUE(rd.has_attr(path, "units")) << path;
   }
   EXPECT_EQ(rd.dims(L::scenario::gn_position_m.path()), (std::vector<std::uint64_t>{10, 3}));
-  EXPECT_EQ(rd.dims(L::plan::position_m.path()), (std::vector<std::uint64_t>{223, 3}));
-  EXPECT_EQ(rd.attr_int("/plan", "slots"), 223);
+  EXPECT_EQ(rd.dims(L::plan::position_m.path()), (std::vector<std::uint64_t>{212, 3}));
+  EXPECT_EQ(rd.attr_int("/plan", "slots"), 212);
   EXPECT_EQ(rd.attr_string("/plan", "algorithm"), "hover");
   EXPECT_DOUBLE_EQ(rd.attr_double("/plan", "r_min_bits"), r.plan.summary.r_min_bits);
   EXPECT_DOUBLE_EQ(rd.attr_double("/radio", "r_min_bits"), r.flown_r_min_bits);
   EXPECT_EQ(rd.attr_int("/", "seed"), 1);
   EXPECT_NE(rd.attr_string("/", "scenario").find("payload:"), std::string::npos);
-  // 223 s at 10 Hz plus the touch-down sample.
-  EXPECT_EQ(rd.dims(L::sim::time_s.path()), (std::vector<std::uint64_t>{2231}));
+  // 212 s at 10 Hz plus the touch-down sample.
+  EXPECT_EQ(rd.dims(L::sim::time_s.path()), (std::vector<std::uint64_t>{2121}));
   const std::vector<double> bits = rd.read_double(L::radio::gn_bits.path());
   EXPECT_NEAR(*std::min_element(bits.begin(), bits.end()), r.flown_r_min_bits, 1e-6);
   const std::string text = describe_log(dir / "run.h5");
@@ -214,10 +214,22 @@ TEST(Run, RisScenarioOfTheIssueRuns) {
 // is possible (the AT4130 vehicle has thrust / weight 2 at cut-off), so the flight must hold it
 // until it ends, and end as a battery cut-off or completed, never below the altitude it was
 // given or as a crash. A vehicle that cannot hover is refused at load instead (scenario tests).
+// Planned with the paper's model it is refused before planning: at ~2.4 kW the pack sags to its
+// cut-off after about 13 kJ, far less than the model's budget. The physics model plans for that.
 TEST(Run, HeavyVehicleInStrongWindHoldsAltitudeUntilItsBatteryEnds) {
-  const RunRecord r = run(scenarios::load_default_scenario(
-      {"uav.mass_kg=16", "planner.algorithm=circle", "environment.wind_speed_mps=15",
-       "uav.drag_coefficient=0.4", "render.enabled=false"}));
+  const std::vector<std::string> heavy = {"uav.mass_kg=16", "planner.algorithm=circle",
+                                          "environment.wind_speed_mps=15",
+                                          "uav.drag_coefficient=0.4", "render.enabled=false"};
+  try {
+    (void)run(scenarios::load_default_scenario(heavy));
+    ADD_FAILURE() << "the paper's model was not refused";
+  } catch (const scenarios::ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("planner.power_model: paper"), std::string::npos)
+        << e.what();
+  }
+  std::vector<std::string> physics_planned = heavy;
+  physics_planned.push_back("planner.power_model=physics");
+  const RunRecord r = run(scenarios::load_default_scenario(physics_planned));
   EXPECT_NE(r.outcome, physics::FlightOutcome::crashed);
   EXPECT_NE(r.outcome, physics::FlightOutcome::flying);
   double z_min = 1e300;

@@ -1,8 +1,17 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <future>
 #include <map>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include "detail.hpp"
 #include "planner_fixture.hpp"
@@ -23,6 +32,140 @@ TEST(Alg1, FastSearchFindsTheMaximumOfNearUnimodalFunctions) {
     EXPECT_EQ(a, b) << peak;
     EXPECT_LT(fast.size(), 40u);
     EXPECT_EQ(full.size(), 191u);
+  }
+}
+
+// The batched search asks for exactly the slot counts of a one-at-a-time search.
+TEST(Alg1, BatchedSearchEvaluatesWhatTheOneAtATimeSearchDoes) {
+  for (NSearch mode : {NSearch::fast, NSearch::exhaustive}) {
+    for (int peak : {12, 57, 140, 199}) {
+      auto f = [&](int n) { return 100.0 - std::abs(n - peak) * 0.7 + 0.05 * std::sin(3.0 * n); };
+      std::vector<int> order;
+      std::map<int, double> one, batched;
+      const int a = detail::search_slots(
+          10, 200, mode,
+          [&](int n) {
+            order.push_back(n);
+            return f(n);
+          },
+          one);
+      std::set<int> asked;
+      const int b = detail::search_slots(
+          10, 200, mode,
+          [&](const std::vector<int>& ns) {
+            std::vector<double> v;
+            for (int n : ns) {
+              EXPECT_TRUE(asked.insert(n).second) << "asked twice for " << n;
+              v.push_back(f(n));
+            }
+            return v;
+          },
+          batched);
+      EXPECT_EQ(a, b);
+      EXPECT_EQ(one, batched);
+      EXPECT_EQ(order.size(), one.size());  // no N twice
+    }
+  }
+}
+
+// Plans of any thread count are the same, bit for bit: slot counts are planned independently.
+TEST(Alg1, ThreadCountDoesNotChangeThePlan) {
+  const Problem pr = testing::small_fdr_problem();
+  for (NSearch search : {NSearch::fast, NSearch::exhaustive}) {
+    PlannerOptions o = testing::alg1_options(Init::best, search, 2, 3);
+    o.threads = 1;
+    const Plan ref = make_plan(pr, o);
+    ASSERT_GT(ref.summary.r_min_bits, 0.0);
+    for (int threads : {2, 4}) {
+      o.threads = threads;
+      const Plan p = make_plan(pr, o);
+      const std::string what = to_string(search) + ", " + std::to_string(threads) + " threads";
+      EXPECT_EQ(p.position_m, ref.position_m) << what;
+      EXPECT_EQ(p.served_gn, ref.served_gn) << what;
+      EXPECT_EQ(p.summary.r_min_bits, ref.summary.r_min_bits) << what;
+      EXPECT_EQ(p.summary.slots, ref.summary.slots) << what;
+      EXPECT_EQ(p.summary.init, ref.summary.init) << what;
+      EXPECT_EQ(p.summary.sca_steps, ref.summary.sca_steps) << what;
+      EXPECT_EQ(p.summary.schedule_status, ref.summary.schedule_status) << what;
+      EXPECT_EQ(p.n_sweep_slots, ref.n_sweep_slots) << what;
+      EXPECT_EQ(p.n_sweep_r_min_bits, ref.n_sweep_r_min_bits) << what;
+      EXPECT_EQ(p.iterations_r_min_bits, ref.iterations_r_min_bits) << what;
+      EXPECT_EQ(p.slot_power_w, ref.slot_power_w) << what;
+    }
+  }
+  // The benchmark shapes search over N the same way.
+  PlannerOptions b;
+  b.algorithm = Algorithm::spiral;
+  b.n_search = NSearch::exhaustive;
+  b.threads = 1;
+  const Plan one = make_plan(pr, b);
+  b.threads = 3;
+  const Plan three = make_plan(pr, b);
+  EXPECT_EQ(three.position_m, one.position_m);
+  EXPECT_EQ(three.served_gn, one.served_gn);
+  EXPECT_EQ(three.n_sweep_r_min_bits, one.n_sweep_r_min_bits);
+}
+
+TEST(Alg1, NegativeThreadCountIsRejected) {
+  PlannerOptions o = testing::alg1_options(Init::best, NSearch::fast, 1, 1);
+  o.threads = -1;
+  try {
+    make_plan(testing::small_fdr_problem(), o);
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("threads"), std::string::npos) << e.what();
+  }
+}
+
+// Another thread asks a multi-threaded search to stop: make_plan throws Cancelled. The
+// check and the progress report run on the thread that called make_plan only.
+TEST(Alg1, CancellationFromAnotherThreadStopsAMultiThreadedSearch) {
+  const Problem pr = testing::small_fdr_problem(60.0);
+  PlannerOptions o = testing::alg1_options(Init::best, NSearch::exhaustive, 3, 5);
+  o.threads = 2;
+  std::atomic<bool> stop{false};
+  std::promise<void> started;
+  std::atomic<bool> signalled{false};
+  const std::thread::id caller = std::this_thread::get_id();
+  std::atomic<int> foreign_calls{0};
+  o.cancel = [&] {
+    if (std::this_thread::get_id() != caller) ++foreign_calls;
+    return stop.load();
+  };
+  o.progress = [&](const Progress&) {
+    if (std::this_thread::get_id() != caller) ++foreign_calls;
+    if (!signalled.exchange(true)) started.set_value();
+    // Hold this thread until the flag is up, so the poll that follows sees it.
+    while (!stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  };
+  std::thread canceller([&] {
+    started.get_future().wait();
+    stop = true;
+  });
+  EXPECT_THROW(make_plan(pr, o), Cancelled);
+  if (!signalled.exchange(true)) started.set_value();  // never reported: release the canceller
+  canceller.join();
+  EXPECT_EQ(foreign_calls.load(), 0);
+}
+
+// A failing item: the error of the first failing item in batch order, for any thread count.
+TEST(Alg1, BatchRethrowsTheFirstFailingItemsError) {
+  for (int threads : {1, 2, 4}) {
+    std::mutex mu;
+    std::set<std::size_t> ran;
+    try {
+      detail::run_batch(12, threads, {}, {}, [&](std::size_t i, const detail::BatchContext&) {
+        {
+          const std::lock_guard lock(mu);
+          ran.insert(i);
+        }
+        if (i == 3 || i == 7) throw std::runtime_error("item " + std::to_string(i));
+      });
+      ADD_FAILURE() << "expected an error";
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()), "item 3") << threads;
+    }
+    for (std::size_t i = 0; i <= 3; ++i) EXPECT_EQ(ran.count(i), 1u) << i;
   }
 }
 

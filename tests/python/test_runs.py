@@ -108,6 +108,18 @@ def test_arrays_are_read_only_views_that_keep_the_run_alive():
     assert np.array_equal(position, expected)
 
 
+def test_the_plan_is_the_same_on_any_number_of_planner_threads():
+    s = skyrelay.Scenario.load(overrides=CASES["alg1_kinematic"])
+    one = skyrelay.plan(s, threads=1)
+    for threads in (2, 0):
+        p = skyrelay.plan(s, threads=threads)
+        for name in ("position_m", "served_gn", "n_sweep_slots", "n_sweep_r_min_bits"):
+            assert np.array_equal(p[name], one[name]), (name, threads)
+        assert p.summary["r_min_bits"] == one.summary["r_min_bits"]
+    with pytest.raises(ValueError, match="threads"):
+        skyrelay.plan(s, threads=-1)
+
+
 def test_a_battery_too_small_is_a_plan_error_with_the_cli_message(tmp_path):
     overrides = {**QUICK, "uav.battery_wh": "0.01"}
     proc = run_cli("run", "--quiet", "--out", str(tmp_path), *set_args(overrides), check=False)

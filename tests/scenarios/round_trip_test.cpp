@@ -210,7 +210,7 @@ Scenario every_field_changed() {
   s.radio.a2g.rician_k_db = 7.0;
   s.planner.attitude_aware = true;
   s.planner.replan_every_slots = 15;
-  s.planner.algorithm = planner::Algorithm::alg1;
+  s.planner.algorithm = planner::Algorithm::circle;
   s.planner.schedule = planner::ScheduleKind::benchmark;
   s.planner.power_model = planner::PowerModelKind::kinematic;
   s.planner.slot_s = 0.5;

@@ -19,7 +19,8 @@ sys.path.insert(0, TOOLS)
 import run_log  # noqa: E402
 
 FAST = ["--set", "physics.engine=kinematic", "--set", "physics.step_s=0.01",
-        "--set", "physics.log_rate_hz=10", "--set", "render.enabled=false"]
+        "--set", "physics.log_rate_hz=10", "--set", "render.enabled=false",
+        "--set", "planner.algorithm=hover"]
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,8 @@
 
 namespace skyrelay {
 
-/// Returns true to stop. Called from the thread doing the work.
+/// Returns true to stop. Called from the thread that started the work: a computation that
+/// uses worker threads (the planner's search over N) polls it there and tells its workers.
 using CancelCheck = std::function<bool()>;
 
 /// Thrown by a loop whose CancelCheck returned true. Nothing partial is returned.
@@ -31,7 +32,8 @@ struct Progress {
   double total = 0.0;
   std::string_view unit;  ///< "s" of simulated flight, "slot counts", "iterations"
 };
-/// Called from the thread doing the work; an empty report is never called.
+/// Called from the thread that started the work, never concurrently (workers' reports are
+/// forwarded there); an empty report is never called.
 using ProgressReport = std::function<void(const Progress&)>;
 
 inline void report_progress(const ProgressReport& report, const Progress& p) {

@@ -99,8 +99,10 @@ struct RunRecord {
 
 /// Runs a scenario end to end. Throws planner::PlanError if it cannot be planned, Cancelled
 /// when `cancel` returns true (polled by the planner and every simulated second of flight).
+/// planner_threads: PlannerOptions::threads of the plan (0: every core); the record is the
+/// same for any count.
 RunRecord run(const scenarios::Scenario& scenario, const CancelCheck& cancel = {},
-              const ProgressReport& progress = {});
+              const ProgressReport& progress = {}, int planner_threads = 0);
 
 /// Flies a given plan (its positions, schedule and slot powers filled, e.g. by
 /// planner::evaluate_plan) with the scenario's engine, radio every step. run() is

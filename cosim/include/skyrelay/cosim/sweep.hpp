@@ -182,9 +182,11 @@ struct InstanceResult {
   std::vector<std::int32_t> served_gn;                    ///< record trajectory (N)
 };
 
-/// Runs one instance: plans it (and flies it when spec.fly). Never throws for a failing
-/// instance: the failure is its status and reason.
-InstanceResult run_instance(const SweepSpec& spec, std::size_t grid_index, int mc_index);
+/// Runs one instance: plans it (and flies it when spec.fly) with planner_threads threads
+/// (PlannerOptions::threads; the result is the same for any count). Never throws for a
+/// failing instance: the failure is its status and reason.
+InstanceResult run_instance(const SweepSpec& spec, std::size_t grid_index, int mc_index,
+                            int planner_threads = 1);
 
 /// Mean, sample standard deviation and the two-sided 95% Student-t interval of the mean
 /// (mean +- t_{0.975, n-1} s / sqrt(n)); n < 2 gives std = 0 and a NaN interval.
@@ -263,6 +265,10 @@ Collected collect_journals(const SweepSpec& spec, const std::filesystem::path& d
 
 struct SweepOptions {
   int jobs = 0;  ///< worker threads; 0: std::thread::hardware_concurrency()
+  /// Planner threads of each instance (PlannerOptions::threads, 0: every core). The jobs
+  /// already keep the cores busy, so 1; more only helps a sweep of fewer instances than
+  /// cores. Results do not depend on it.
+  int planner_threads = 1;
   /// Run only this share; a shard writes its own journal and no sweep.h5 (`sweep merge`).
   Shard shard;
   /// Checked between instances: when set, no new instance starts, those in flight finish.

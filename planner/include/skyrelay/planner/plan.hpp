@@ -136,10 +136,19 @@ struct PlannerOptions {
   ScaOptions sca;  ///< planner.sca.*
   /// Alternation (iter_1 loop) stops when r_min improves by less than this fraction.
   double outer_tolerance = 1e-3;
+  /// Threads of the search over N (alg1 and the benchmark shapes); 0: every core
+  /// (std::thread::hardware_concurrency()). Slot counts are planned independently, so the
+  /// plan is the same for any count; only the wall time changes. Negative: make_plan throws
+  /// std::invalid_argument.
+  int threads = 0;
   /// Polled before each slot count N is planned and each outer iteration of Algorithm 1;
-  /// make_plan throws skyrelay::Cancelled when it returns true.
+  /// make_plan throws skyrelay::Cancelled when it returns true. Always called on the thread
+  /// that called make_plan (with threads > 1 every 20 ms while the workers run).
   CancelCheck cancel;
-  ProgressReport progress;  ///< slot counts tried, Algorithm 1's outer iterations
+  /// Slot counts tried, Algorithm 1's outer iterations; called on the thread that called
+  /// make_plan, never concurrently. With threads > 1, "planning" counts finished slot counts
+  /// and the outer iterations are those of one of the slot counts in flight.
+  ProgressReport progress;
 };
 
 /// Numerical outcome of planning, stored in the log and printed by the CLI.

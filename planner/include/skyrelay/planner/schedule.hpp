@@ -68,11 +68,11 @@ ScheduleResult lp_rounding_schedule(const Eigen::MatrixXd& rate_bps, double slot
 /// Exact max-min schedule for slot-dependent rates (K x N): PA.2 as a MILP. CBC starts from
 /// lp_rounding_schedule's schedule and is skipped when that is within options.relative_gap
 /// of the LP bound. Never worse than greedy_schedule, whatever the limits.
-/// Thread safety: callable from any thread, but CBC solves run one at a time per process,
-/// under a process-wide mutex, because CBC's command-line driver keeps global parser state
-/// (parallel solves mixed up their parameters). Threads planning at once therefore queue on
-/// the CBC part; a sweep scales better over processes (shards) than over threads when most
-/// of its time is MILP (docs/CLUSTER.md).
+/// Thread safety: callable from many threads at once; each call builds its own Clp and CBC
+/// models (CbcModel, not CBC's command-line driver, which keeps global state). The CBC solves
+/// themselves run one at a time per process, under a mutex: on the 2-core reference machine
+/// concurrent solves cost more CPU time than serial ones, and CBC is about a tenth of
+/// Algorithm 1's time, so threads rarely wait (docs/PERFORMANCE.md).
 ScheduleResult optimal_schedule_milp(const Eigen::MatrixXd& rate_bps, double slot_s,
                                      const MilpOptions& options);
 
