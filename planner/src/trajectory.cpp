@@ -138,14 +138,33 @@ std::vector<Eigen::Vector2d> retime_path(const std::vector<Eigen::Vector2d>& pat
   const double duration_s = moves * slot_s;
   Profile prof = speed_profile(p, v_corner, limits.max_speed_mps, a);
   if (prof.t_s.back() > duration_s * (1.0 + 1e-9)) return {};
-  // The flight time falls as the cap rises: bisect the cap for the exact duration.
-  double lo = 0.0, hi = limits.max_speed_mps;
+  // The flight time falls as the cap rises (never below L / cap): find the cap of the exact
+  // duration by regula falsi with the Illinois modification on [L / T, v_max], which converges
+  // superlinearly where bisection needed ~50 full profiles.
   if (prof.t_s.back() < duration_s) {
-    hi =
-        std::min(hi, 2.0 * prof.s_m.back() / duration_s + 1e-9);  // a cap above 2 L / T is too fast
-    for (int it = 0; it < 100 && hi - lo > 1e-12 * limits.max_speed_mps; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      (speed_profile(p, v_corner, mid, a).t_s.back() > duration_s ? lo : hi) = mid;
+    auto excess = [&](double cap) {
+      return speed_profile(p, v_corner, cap, a).t_s.back() - duration_s;
+    };
+    double lo = prof.s_m.back() / duration_s, hi = limits.max_speed_mps;
+    double f_lo = excess(lo), f_hi = prof.t_s.back() - duration_s;
+    int side = 0;
+    for (int it = 0; it < 100 && f_lo > 0.0 && hi - lo > 1e-12 * limits.max_speed_mps; ++it) {
+      const double mid = std::clamp(hi - f_hi * (hi - lo) / (f_hi - f_lo), lo, hi);
+      const double f_mid = excess(mid);
+      if (std::abs(f_mid) <= 1e-12 * duration_s) {
+        hi = mid;
+        f_hi = f_mid;
+        break;
+      }
+      if (f_mid > 0.0) {
+        lo = mid, f_lo = f_mid;
+        if (side == -1) f_hi *= 0.5;
+        side = -1;
+      } else {
+        hi = mid, f_hi = f_mid;
+        if (side == 1) f_lo *= 0.5;
+        side = 1;
+      }
     }
     prof = speed_profile(p, v_corner, hi, a);
   }

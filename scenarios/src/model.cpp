@@ -179,7 +179,8 @@ void check_power_model_covers_flight(const Scenario& s) {
       << worst * model.battery_j / 1e3 << " kJ from a pack that delivers " << usable_j / 1e3
       << " kJ before its cut-off; use planner.power_model: physics, or raise "
          "planner.energy_reserve_fraction to at least "
-      << std::min(0.9, std::ceil(100.0 * (1.0 - usable_j / (worst * model.battery_nominal_j))) / 100.0);
+      << std::min(0.9,
+                  std::ceil(100.0 * (1.0 - usable_j / (worst * model.battery_nominal_j))) / 100.0);
   throw ScenarioError(msg.str());
 }
 

@@ -199,9 +199,10 @@ inline const std::vector<Row>& schema() {
     t.push_back(real(SKYRELAY_FIELD(uav.battery_weight_kg), in_range(0.0, 1e3),
                      "B_w: battery, kg; informational, already part of mass_kg"));
     t.push_back(real(SKYRELAY_FIELD(uav.max_speed_kmh), above_up_to(0.0, 1e3), "v_max, km/h"));
-    t.push_back(real(SKYRELAY_FIELD(uav.max_accel_mps2), above_up_to(0.0, 100.0),
-                     "acceleration limit of the planned waypoints, m/s^2 (at most "
-                     "physics.max_reference_accel_mps2, so the flight follows the plan's timeline)"));
+    t.push_back(
+        real(SKYRELAY_FIELD(uav.max_accel_mps2), above_up_to(0.0, 100.0),
+             "acceleration limit of the planned waypoints, m/s^2 (at most "
+             "physics.max_reference_accel_mps2, so the flight follows the plan's timeline)"));
     t.push_back(real(SKYRELAY_FIELD(uav.max_thrust_kg), above_up_to(0.0, 1e4), "T_max, kg"));
     // Up to 10 kWh: far beyond any multirotor's pack, small enough that no energy overflows.
     t.push_back(

@@ -66,13 +66,12 @@ TEST_P(Guarantee, CalmAirFlightNeverEmptiesTheBatteryAndDeliversThePlan) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Matrix, Guarantee,
-                         ::testing::Combine(::testing::Values("hover", "circle", "rhombus",
-                                                              "spiral", "alg1"),
-                                            ::testing::Values("paper", "zeng", "kinematic",
-                                                              "physics"),
-                                            ::testing::Values(1, 2, 3)),
-                         case_name);
+INSTANTIATE_TEST_SUITE_P(
+    Matrix, Guarantee,
+    ::testing::Combine(::testing::Values("hover", "circle", "rhombus", "spiral", "alg1"),
+                       ::testing::Values("paper", "zeng", "kinematic", "physics"),
+                       ::testing::Values(1, 2, 3)),
+    case_name);
 
 }  // namespace
 }  // namespace skyrelay::cosim

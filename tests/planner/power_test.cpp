@@ -314,13 +314,13 @@ TEST(PhysicsPower, PricesAirspeedAndTheLoadFactorOfTheSlot) {
   p.wind_speed_mps = 3.0;
   p.wind_direction_rad = 0.0;
   // Hovering in a 3 m/s wind: airspeed 3, n = 1.
-  EXPECT_NEAR(physics_thrust_power_w(p, Eigen::Vector3d::Zero().eval(),
-                                     Eigen::Vector3d::Zero().eval()),
-              106.0, 1e-3);
+  EXPECT_NEAR(
+      physics_thrust_power_w(p, Eigen::Vector3d::Zero().eval(), Eigen::Vector3d::Zero().eval()),
+      106.0, 1e-3);
   // Flying with the wind at its speed: still air (the airspeed is smoothed to 1 mm/s there).
-  EXPECT_NEAR(physics_thrust_power_w(p, Eigen::Vector3d(3, 0, 0).eval(),
-                                     Eigen::Vector3d::Zero().eval()),
-              100.0, 3e-3);
+  EXPECT_NEAR(
+      physics_thrust_power_w(p, Eigen::Vector3d(3, 0, 0).eval(), Eigen::Vector3d::Zero().eval()),
+      100.0, 3e-3);
   // Accelerating up at g / 4: n = 1.25.
   EXPECT_NEAR(physics_thrust_power_w(p, Eigen::Vector3d(3, 0, 0).eval(),
                                      Eigen::Vector3d(0, 0, 0.25 * p.gravity_mps2).eval()),
