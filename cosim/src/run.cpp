@@ -262,6 +262,12 @@ void RunLoop::end(bool reached_end) {
 
 }  // namespace detail
 
+namespace {
+RunRecord fly_problem_plan(const scenarios::Scenario& s, const planner::Problem& problem,
+                           planner::Plan plan, const CancelCheck& cancel,
+                           const ProgressReport& progress);
+}  // namespace
+
 RunRecord run(const scenarios::Scenario& s, const CancelCheck& cancel,
               const ProgressReport& progress, int planner_threads) {
   detail::check_steps_divide_slot(s);  // before planning: validate inputs before any work
@@ -274,7 +280,7 @@ RunRecord run(const scenarios::Scenario& s, const CancelCheck& cancel,
   options.threads = planner_threads;
   planner::Plan plan = planner::make_plan(problem, options);
   const double wall_plan_s = seconds_since(t_plan);
-  RunRecord r = fly_plan(s, std::move(plan), cancel, progress);
+  RunRecord r = fly_problem_plan(s, problem, std::move(plan), cancel, progress);
   r.wall_time_plan_s = wall_plan_s;
   return r;
 }
@@ -282,7 +288,16 @@ RunRecord run(const scenarios::Scenario& s, const CancelCheck& cancel,
 RunRecord fly_plan(const scenarios::Scenario& s, planner::Plan plan, const CancelCheck& cancel,
                    const ProgressReport& progress) {
   detail::check_steps_divide_slot(s);
-  const planner::Problem problem = scenarios::planner_problem(s);
+  return fly_problem_plan(s, scenarios::planner_problem(s), std::move(plan), cancel, progress);
+}
+
+namespace {
+
+// fly_plan with the scenario's planner problem already built (run() has it: building it again
+// would tabulate the physics power model twice).
+RunRecord fly_problem_plan(const scenarios::Scenario& s, const planner::Problem& problem,
+                           planner::Plan plan, const CancelCheck& cancel,
+                           const ProgressReport& progress) {
   RunRecord r = detail::begin_record(s, problem, std::move(plan));
 
   // Fly: the radio is evaluated at every step for the GN of the slot being flown, from the
@@ -324,6 +339,8 @@ RunRecord fly_plan(const scenarios::Scenario& s, planner::Plan plan, const Cance
   r.wall_time_fly_s = seconds_since(t_fly);
   return r;
 }
+
+}  // namespace
 
 int exit_code(const RunRecord& r) {
   return r.outcome == physics::FlightOutcome::crashed ? 3 : 0;

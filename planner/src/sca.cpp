@@ -415,9 +415,9 @@ double ScaSubproblem::physics_flight_energy_j(const std::vector<Eigen::Vector2d>
     Vec3 p[3];
     for (int i = 0; i < 3; ++i) {
       const Eigen::Vector2d& xy = q[static_cast<std::size_t>(idx[i])];
+      // The altitude is fixed: a constant (zero derivatives).
       p[i] = Vec3(Dual(xy.x(), 6, 2 * i), Dual(xy.y(), 6, 2 * i + 1),
                   Dual(q0_[static_cast<std::size_t>(idx[i])].z()));
-      p[i].z().derivatives() = Eigen::Matrix<double, 6, 1>::Zero();
     }
     const Vec3 v = (p[1] - p[0]) / dt;
     const Vec3 a = (p[2] - 2.0 * p[1] + p[0]) / (dt * dt);

@@ -2,12 +2,13 @@
 // Drives the skyrelay binary as a user would (tests only).
 
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <string>
+
+#include "../common/temp_dir.hpp"
 
 namespace skyrelay::testing {
 
@@ -39,19 +40,6 @@ inline std::string quote(const std::filesystem::path& p) {
   s += p.string();
   s += '\'';
   return s;
-}
-
-/// A fresh, empty folder under the temp directory, private to this process: ctest runs each
-/// test of a suite as its own process, in parallel, and each runs the suite's set-up.
-inline std::filesystem::path temp_dir(const std::string& name) {
-  std::string leaf = "skyrelay_cli_test_";
-  leaf += name;
-  leaf += '_';
-  leaf += std::to_string(::getpid());
-  const std::filesystem::path d = std::filesystem::temp_directory_path() / leaf;
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
 }
 
 }  // namespace skyrelay::testing

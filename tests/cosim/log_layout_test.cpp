@@ -1,7 +1,6 @@
 #include "skyrelay/cosim/log_layout.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -11,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "../common/temp_dir.hpp"
 #include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/log.hpp"
 #include "skyrelay/cosim/replay.hpp"
@@ -23,13 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 namespace L = run_log;
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("skyrelay_layout_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using skyrelay::testing::temp_dir;
 
 std::vector<std::uint64_t> dims_of(std::string_view shape, std::uint64_t t, std::uint64_t n,
                                    std::uint64_t k, std::uint64_t c, std::uint64_t i,
@@ -185,7 +179,7 @@ TEST(LogLayout, KeysAndPlacesAreUniqueAndEveryEntryIsDescribed) {
 }
 
 TEST(LogLayout, FullLogHoldsExactlyTheLayoutsEntriesWithTheirShapesAndUnits) {
-  const fs::path dir = temp_dir("full");
+  const fs::path dir = temp_dir("layout_full");
   const RunRecord r = full_record();
   write_run_log(dir / "run.h5", r);
   const H5Reader rd(dir / "run.h5");
@@ -245,7 +239,7 @@ TEST(LogLayout, FullLogHoldsExactlyTheLayoutsEntriesWithTheirShapesAndUnits) {
 }
 
 TEST(LogLayout, EveryRunLogHoldsTheAlwaysEntriesAndOnlyLayoutEntries) {
-  const fs::path dir = temp_dir("run");
+  const fs::path dir = temp_dir("layout_run");
   const RunRecord r =
       run(scenarios::load_default_scenario({"planner.algorithm=hover", "physics.engine=kinematic",
                                             "physics.step_s=0.01", "physics.log_rate_hz=10"}));
@@ -282,7 +276,7 @@ TEST(LogLayout, CommittedJsonExportMatchesTheTable) {
 TEST(LogLayout, ReplayRefusesALogMissingAnEntryEveryLogHas) {
   // The replay reads what every log has and invents nothing: a log without /sim/energy_j or
   // the plan's slot length is refused, naming the entry.
-  const fs::path dir = temp_dir("replay");
+  const fs::path dir = temp_dir("layout_replay");
   RunRecord r = full_record();
   write_run_log(dir / "run.h5", r);
   EXPECT_NO_THROW(Replay{dir / "run.h5"});
@@ -341,7 +335,7 @@ TEST(LogLayout, ReplayRefusesALogMissingAnEntryEveryLogHas) {
 }
 
 TEST(LogLayout, H5pyReadsStringsAsStrAndEverySeriesOnTheTimeAxis) {
-  const fs::path dir = temp_dir("h5py");
+  const fs::path dir = temp_dir("layout_h5py");
   write_run_log(dir / "run.h5", full_record());
   std::string py;
   for (const char* cand : {"python3", "/usr/bin/python3"}) {

@@ -1,7 +1,6 @@
 // In-flight re-scheduling (planner.replan_every_slots) in the flight loop and the log.
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -9,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/temp_dir.hpp"
 #include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/log.hpp"
 #include "skyrelay/cosim/log_layout.hpp"
@@ -22,13 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 namespace L = run_log;
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("skyrelay_replan_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using skyrelay::testing::temp_dir;
 
 // The case: the Bullet rigid body (BEMT power) flying the circle benchmark in 8 m/s of
 // mean wind with Dryden turbulence, on a battery small enough to keep the test short.
@@ -143,7 +137,7 @@ TEST(ReplanRun, OffIsTheRunOfBeforeAndOnIsDeterministic) {
 }
 
 TEST(ReplanRun, LogHasOneRowPerReplanUnderPlanReplans) {
-  const fs::path dir = temp_dir("log");
+  const fs::path dir = temp_dir("replan_log");
   const RunRecord r = run(scenarios::load_default_scenario(
       {"planner.algorithm=circle",
        "ground_nodes.positions_m=[[150, 20], [-120, 140], [40, -230], [200, -100]]",

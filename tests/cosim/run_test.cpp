@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "../common/temp_dir.hpp"
 #include "skyrelay/cosim/flight.hpp"
 #include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/log.hpp"
@@ -29,12 +30,7 @@ scenarios::Scenario small_scenario() {
                                            "physics.step_s=0.01", "physics.log_rate_hz=10"});
 }
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("skyrelay_run_test_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using skyrelay::testing::temp_dir;
 
 // Long work reports how far it is where it polls for cancellation: the planner its slot
 // counts and outer iterations, the flight its simulated seconds, in order, up to the end.
@@ -117,7 +113,7 @@ TEST(Run, KinematicPlaybackMovesInStraightLinesBetweenWaypoints) {
 }
 
 TEST(Run, LogHoldsTheRequiredDatasetsWithUnits) {
-  const fs::path dir = temp_dir("log");
+  const fs::path dir = temp_dir("run_log");
   const RunRecord r = run(small_scenario());
   write_run_log(dir / "run.h5", r);
   const H5Reader rd(dir / "run.h5");
@@ -154,7 +150,7 @@ TEST(Run, Alg1PlanReadBackFromTheLogMeetsEveryConstraint) {
   // trajectory and schedule, re-checked with the true models, satisfy C1 (closure), C2
   // (v <= v_max), C4 (energy <= battery by the analytic model), C6 (inside the area) and C7
   // (SNR >= threshold in every served slot), and give back the logged r_min.
-  const fs::path dir = temp_dir("alg1");
+  const fs::path dir = temp_dir("run_alg1");
   const scenarios::Scenario sc = scenarios::load_default_scenario(
       {"physics.engine=kinematic", "physics.step_s=0.01", "physics.log_rate_hz=10",
        "planner.algorithm=alg1", "uav.battery_wh=40", "planner.outer_iterations=4",

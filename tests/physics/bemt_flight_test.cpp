@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "bemt_vehicle.hpp"
 #include "skyrelay/physics/simulator.hpp"
 #include "skyrelay/physics/vehicle_file.hpp"
 
@@ -17,21 +18,7 @@ namespace {
 constexpr double kG = 9.8;
 constexpr double kRho = 1.225;
 
-sp::VehicleModel bemt_vehicle(const std::string& name, double battery_wh = 45.0) {
-  const sp::VehicleFile f = sp::load_vehicle_by_name(name);
-  sp::VehicleModel m;
-  m.power = sp::PowerSource::bemt;
-  m.frame_mass_kg = f.mass_kg;
-  m.frame_side_m = f.side_m;
-  m.frame_height_m = f.height_m;
-  m.rotorcraft = f.rotorcraft;
-  m.payload_power_w = 10.0;
-  m.battery_energy_j = battery_wh * 3600.0;
-  m.rotorcraft.battery.capacity_ah =
-      m.rotorcraft.battery.capacity_for_nominal_energy_ah(m.battery_energy_j);
-  m.max_thrust_n = sp::max_collective_thrust_n(m);
-  return m;
-}
+using sp::testing::bemt_vehicle;
 
 sp::Simulator make_sim(const sp::VehicleModel& m, std::vector<Vector3d> q,
                        const sp::WindModel& wind = {}, double accel = 4.0) {

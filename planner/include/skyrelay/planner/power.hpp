@@ -46,10 +46,11 @@ struct SteadyPowerTable {
 namespace detail {
 // Catmull-Rom segment through p1 (t = 0) and p2 (t = 1) with end slopes (p2 - p0) / 2 and
 // (p3 - p1) / 2: C1 across cells. Beyond [0, 1] (only at the table's edges) it continues
-// linearly with the end slope, so extrapolation never turns back.
-template <class T>
-T catmull_rom(double p0, double p1, double p2, double p3, const T& t) {
-  const double m1 = 0.5 * (p2 - p0), m2 = 0.5 * (p3 - p1);
+// linearly with the end slope, so extrapolation never turns back. The knot values V are plain
+// numbers along V and carry derivatives along n (V = T there).
+template <class V, class T>
+T catmull_rom(const V& p0, const V& p1, const V& p2, const V& p3, const T& t) {
+  const V m1 = 0.5 * (p2 - p0), m2 = 0.5 * (p3 - p1);
   if (t < 0.0) return p1 + m1 * t;
   if (t > 1.0) return p2 + m2 * (t - 1.0);
   const T t2 = t * t, t3 = t2 * t;
@@ -99,14 +100,7 @@ T steady_power_w(const SteadyPowerTable& tab, const T& airspeed_mps, const T& lo
     const int jj = j - 1 + d;
     r[d] = detail::catmull_rom(at(i - 1, jj), at(i, jj), at(i + 1, jj), at(i + 2, jj), tv);
   }
-  // catmull_rom takes plain values at the knots; along n the knots carry derivatives, so the
-  // same Hermite form is written out here.
-  const T m1 = 0.5 * (r[2] - r[0]), m2 = 0.5 * (r[3] - r[1]);
-  if (tl < 0.0) return r[1] + m1 * tl;
-  if (tl > 1.0) return r[2] + m2 * (tl - 1.0);
-  const T t2 = tl * tl, t3 = t2 * tl;
-  return (2.0 * t3 - 3.0 * t2 + 1.0) * r[1] + (t3 - 2.0 * t2 + tl) * m1 +
-         (-2.0 * t3 + 3.0 * t2) * r[2] + (t3 - t2) * m2;
+  return detail::catmull_rom(r[0], r[1], r[2], r[3], tl);
 }
 
 /// Rotor and airframe of Zeng et al.'s eq. (12); defaults are their Table I.
