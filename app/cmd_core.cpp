@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "render_job.hpp"
+#include "skyrelay/common/isolate.hpp"
 #include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/log.hpp"
 #include "skyrelay/cosim/log_layout.hpp"
@@ -75,6 +76,19 @@ void add_set_option(CLI::App* sub, std::vector<std::string>& sets) {
   sub->add_option("--set", sets,
                   "Override a key: dotted.key=value (value parsed as YAML); repeatable")
       ->type_name("KEY=VALUE");
+}
+
+void refuse_log_that_faults_the_reader(const std::string& file, const std::function<void()>& read) {
+  // A sound read of even a long flight's log takes a few seconds; a library loop never ends.
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(file, ec);
+  const std::chrono::milliseconds timeout{30'000 + (ec ? 0 : bytes / 20'000)};
+  const IsolatedOutcome probe = run_isolated(read, timeout);
+  if (probe.status == IsolatedStatus::completed) return;
+  throw BadInput(file + ": not a log skyrelay can read: the HDF5 library " +
+                 (probe.status == IsolatedStatus::crashed ? "crashed reading it ("
+                                                          : "did not finish reading it (") +
+                 probe.description + "); the file is malformed");
 }
 
 const CLI::Validator& non_empty_folder() {
@@ -210,9 +224,13 @@ Command add_info_command(CLI::App& app) {
               std::cout << cosim::run_log::layout_json();
               return 0;
             }
+            const auto describe = [o] {
+              return o->json ? cosim::describe_log_json(o->file) + "\n"
+                             : cosim::describe_log(o->file);
+            };
+            refuse_log_that_faults_the_reader(o->file, [&] { (void)describe(); });
             try {
-              std::cout << (o->json ? cosim::describe_log_json(o->file) + "\n"
-                                    : cosim::describe_log(o->file));
+              std::cout << describe();
             } catch (const cosim::H5Error& e) {
               throw BadInput(e.what());  // the file named is not a readable log
             }

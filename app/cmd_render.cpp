@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "render_job.hpp"
+#include "skyrelay/cosim/replay.hpp"
 #include "skyrelay/render/geometry.hpp"
 #include "skyrelay/render/output.hpp"
 
@@ -86,6 +87,9 @@ Command add_render_command(CLI::App& app) {
             if (*from) job.from_s = o->from_s;
             if (*to) job.to_s = o->to_s;
             if (*still) job.still_s = o->still_s;
+            // A log from the user may be hostile; `run` renders only its own.
+            refuse_log_that_faults_the_reader(job.log.string(),
+                                              [&] { const cosim::Replay probe(job.log); });
             return run_render_job(job, std::cerr);
           }};
 }

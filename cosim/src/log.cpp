@@ -412,7 +412,7 @@ std::string optional_attr(const H5Reader& rd, const std::string& path, const cha
 
 }  // namespace
 
-std::string describe_log(const std::filesystem::path& file) {
+static std::string describe_text(const std::filesystem::path& file) {
   const H5Reader rd(file);
   std::ostringstream o;
   o << file.string() << "\n";
@@ -457,7 +457,7 @@ std::string describe_log(const std::filesystem::path& file) {
   return o.str();
 }
 
-std::string describe_log_json(const std::filesystem::path& file) {
+static std::string describe_json(const std::filesystem::path& file) {
   const H5Reader rd(file);
   nlohmann::ordered_json j;
   j["file"] = file.string();
@@ -500,6 +500,14 @@ std::string describe_log_json(const std::filesystem::path& file) {
   // Names and strings of a file not written by skyrelay need not be UTF-8: json_text replaces
   // them by U+FFFD rather than failing.
   return json_text(j, 2);
+}
+
+std::string describe_log(const std::filesystem::path& file) {
+  return detail::naming_file(file.string(), [&] { return describe_text(file); });
+}
+
+std::string describe_log_json(const std::filesystem::path& file) {
+  return detail::naming_file(file.string(), [&] { return describe_json(file); });
 }
 
 }  // namespace skyrelay::cosim

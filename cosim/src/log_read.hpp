@@ -10,6 +10,19 @@
 
 namespace skyrelay::cosim::detail {
 
+/// Runs `read` of `file`; an H5Error that does not name the file yet gets it in front, so
+/// every reader's message says which file (the layout lookups name only the entry).
+template <typename F>
+auto naming_file(const std::string& file, F&& read) -> decltype(read()) {
+  try {
+    return read();
+  } catch (const H5Error& e) {
+    const std::string what = e.what();
+    if (what.rfind(file, 0) == 0) throw;
+    throw H5Error(file + ": " + what);
+  }
+}
+
 inline void require_attr(const H5Reader& rd, const run_log::Entry& e) {
   if (!rd.has_attr(e.path(), std::string(e.name))) throw H5Error(e.where() + ": missing");
 }

@@ -62,14 +62,7 @@ render::Vec3 vec(const std::array<double, 3>& a) {
 }  // namespace
 
 Replay::Replay(const std::filesystem::path& run_h5) {
-  const std::string where = run_h5.string() + ": ";
-  try {
-    load(H5Reader(run_h5), run_h5.string());
-  } catch (const H5Error& e) {
-    // Messages from the layout lookups name the entry; say which file too.
-    const std::string what = e.what();
-    throw H5Error(what.rfind(run_h5.string(), 0) == 0 ? what : where + what);
-  }
+  detail::naming_file(run_h5.string(), [&] { load(H5Reader(run_h5), run_h5.string()); });
 }
 
 void Replay::load(const H5Reader& rd, const std::string& file) {

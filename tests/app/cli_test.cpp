@@ -139,6 +139,32 @@ TEST(Cli, ALogThatIsNotOneIsBadInputForInfoAndRender) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, ALogThatCrashesTheHdf5LibraryIsBadInputNotACrash) {
+  // Found by mutating run logs: libhdf5 1.10.8 dies on these (SIGSEGV or abort) while listing
+  // a group or reading an attribute. info and render read a log in a child process first.
+  const char* src = std::getenv("SKYRELAY_SOURCE_DIR");
+  ASSERT_NE(src, nullptr);
+  const fs::path faults = fs::path(src) / "tests/app/data/hdf5_faults";
+  const fs::path dir = temp_dir("hdf5faults");
+  int refused = 0;
+  for (const auto& e : fs::directory_iterator(faults)) {
+    const std::string file = e.path().string();
+    for (const std::string& cmd :
+         {"info " + file, "info --json " + file,
+          "render " + file + " --still 1 --size 64x48 --out " + (dir / "r").string()}) {
+      const Result r = sh(cmd);
+      // Some readers do not reach the faulty part and refuse or draw the file normally.
+      ASSERT_TRUE(r.code == 0 || r.code == 2) << cmd << ": exit " << r.code << "\n" << r.out;
+      if (r.code == 2) {
+        EXPECT_NE(r.out.find(file), std::string::npos) << r.out;
+        if (r.out.find("the HDF5 library crashed reading it") != std::string::npos) ++refused;
+      }
+    }
+  }
+  EXPECT_GE(refused, 4) << "each file crashes the library in at least one reader";
+  fs::remove_all(dir);
+}
+
 TEST(Cli, AnEmptyOutputFolderIsRefused) {
   // Run from an empty folder: an empty --out must not write into it.
   const fs::path dir = temp_dir("emptyout");
