@@ -6,8 +6,10 @@
 #include <cmath>
 #include <vector>
 
+#include "skyrelay/physics/bldc.hpp"
 #include "skyrelay/physics/motor.hpp"
 #include "skyrelay/physics/rigid_body.hpp"
+#include "skyrelay/physics/rotor.hpp"
 #include "skyrelay/physics/simulator.hpp"
 #include "skyrelay/physics/vehicle_file.hpp"
 
@@ -76,6 +78,53 @@ void BM_BemtLoopStep(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_BemtLoopStep)->ArgNames({"turbulence"})->Arg(0)->Arg(1);
+
+sp::VehicleModel bemt_vehicle() {
+  auto model = fdr_vehicle();
+  const sp::VehicleFile f = sp::load_vehicle_by_name("at4130");
+  model.power = sp::PowerSource::bemt;
+  model.rotorcraft = f.rotorcraft;
+  return model;
+}
+
+// The parts of a bemt step, one rotor each: the table lookup and the motor's exact step, over
+// 64 inputs spread around hover (speed +-5 %, axial +-2 m/s, edgewise 0-12 m/s) so that the
+// cell search and the branches see varied data, as in flight.
+void BM_RotorTableLookup(benchmark::State& state) {
+  const auto model = bemt_vehicle();
+  const auto table = sp::flight_rotor_table(model);
+  const sp::RotorLoads hover = table->loads(400.0, 0.0, 0.0);
+  std::vector<Eigen::Vector3d> inputs;
+  for (int n = 0; n < 64; ++n) {
+    inputs.emplace_back(400.0 * (0.95 + 0.1 * ((n * 37) % 64) / 64.0),
+                        -2.0 + 4.0 * ((n * 11) % 64) / 64.0, 12.0 * ((n * 23) % 64) / 64.0);
+  }
+  std::size_t n = 0;
+  for (auto _ : state) {
+    const Eigen::Vector3d& x = inputs[n++ & 63];
+    const sp::RotorLoads l = table->loads(x.x(), x.y(), x.z());
+    benchmark::DoNotOptimize(l.thrust_n);
+  }
+  state.counters["hover_thrust_n"] = hover.thrust_n;
+}
+BENCHMARK(BM_RotorTableLookup);
+
+void BM_BldcMotorStep(benchmark::State& state) {
+  const auto model = bemt_vehicle();
+  const sp::BldcModel& m = model.rotorcraft.motor;
+  const auto table = sp::flight_rotor_table(model);
+  sp::BldcState s;
+  s.omega_radps = 400.0;
+  const double q = table->loads(400.0, 0.0, 0.0).torque_nm;
+  std::size_t n = 0;
+  for (auto _ : state) {
+    const double cmd = 400.0 * (0.97 + 0.06 * ((n++ * 37) % 64) / 64.0);
+    sp::BldcLoad load{q * (cmd / 400.0) * (cmd / 400.0), q, 2.0 * q / 400.0};
+    sp::bldc_step_with_load(m, s, cmd, load, 22.2, 1e-3);
+    benchmark::DoNotOptimize(s.mean_electrical_power_w);
+  }
+}
+BENCHMARK(BM_BldcMotorStep);
 
 void BM_BareBulletStep(benchmark::State& state) {
   const auto model = fdr_vehicle();

@@ -150,7 +150,7 @@ void battery_step(const BatteryModel& m, BatteryState& s, double p_w, double dt_
   if (m.r1_ohm_per_cell > 0.0) {
     const double tau = m.r1_ohm_per_cell * m.c1_f_per_cell;
     const double one_minus_e1 = -std::expm1(-dt / tau);
-    const double one_minus_e2 = -std::expm1(-2.0 * dt / tau);
+    const double one_minus_e2 = one_minus_e1 * (2.0 - one_minus_e1);  // 1 - e^-2x, one expm1
     v1_end = v_inf + dv * (1.0 - one_minus_e1);
     heat_rc_per_cell_j = i * i * m.r1_ohm_per_cell * dt +
                          2.0 * v_inf * dv * m.c1_f_per_cell * one_minus_e1 +

@@ -28,16 +28,25 @@ double sign(double x) {
 
 // phi(x) = (1 - e^-x) / x, psi(x) = (x - 1 + e^-x) / x^2,
 // chi(x) = (x - 2 (1 - e^-x) + (1 - e^-2x) / 2) / x^3: the exponential solution and its first
-// two moments over a sub-step, written so that they stay accurate as x -> 0 (pure ramp).
-double phi(double x) {
-  return x < 1e-8 ? 1.0 - 0.5 * x : -std::expm1(-x) / x;
-}
-double psi(double x) {
-  return x < 1e-3 ? 0.5 - x / 6.0 + x * x / 24.0 : (x + std::expm1(-x)) / (x * x);
-}
-double chi(double x) {
-  if (x < 1e-3) return 1.0 / 3.0 - 0.25 * x + 7.0 / 60.0 * x * x;
-  return (x + 2.0 * std::expm1(-x) - 0.5 * std::expm1(-2.0 * x)) / (x * x * x);
+// two moments over a sub-step, written so that they stay accurate as x -> 0 (pure ramp). All
+// three from one expm1 (e^-2x - 1 = (e^-x - 1)(e^-x + 1)): this runs for every motor every step.
+struct Moments {
+  double phi, psi, chi;
+};
+Moments moments(double x) {
+  Moments m;
+  if (x < 1e-3) {
+    m.phi = x < 1e-8 ? 1.0 - 0.5 * x : -std::expm1(-x) / x;
+    m.psi = 0.5 - x / 6.0 + x * x / 24.0;
+    m.chi = 1.0 / 3.0 - 0.25 * x + 7.0 / 60.0 * x * x;
+    return m;
+  }
+  const double em = std::expm1(-x);
+  const double inv_x = 1.0 / x;
+  m.phi = -em * inv_x;
+  m.psi = (x + em) * inv_x * inv_x;
+  m.chi = (x + 2.0 * em - 0.5 * em * (em + 2.0)) * inv_x * inv_x * inv_x;
+  return m;
 }
 
 // Everything fixed over one step. J domega/dt = f(omega) with f piecewise linear.
@@ -53,6 +62,8 @@ struct Context {
   double q_load = 0.0;   // load torque at omega_start
   double q_slope = 0.0;  // its slope
   double omega_start = 0.0;
+  // Reciprocals, once per step: a motor step divides by these a dozen times.
+  double inv_k = 0.0, inv_r = 0.0, inv_eta = 1.0, inv_v = 0.0;
 };
 
 // f(omega) = c - lambda omega on one linear piece; bus power p0 + p1 omega + p2 omega^2 there.
@@ -79,7 +90,7 @@ Piece piece_at(const Context& x, double omega, double friction_sign) {
     }
   }
   // Winding current i = i0 + i1 omega, clamped to the limit.
-  double i0 = u0 / x.r, i1 = (u1 - x.k) / x.r;
+  double i0 = u0 * x.inv_r, i1 = (u1 - x.k) * x.inv_r;
   const double i_raw = i0 + i1 * omega;
   if (i_raw >= x.i_max) {
     i0 = x.i_max;
@@ -104,7 +115,7 @@ Piece piece_at(const Context& x, double omega, double friction_sign) {
       e0 = x.v;
       e1 = 0.0;
     }
-    const double scale = (i0 + i1 * omega) > 0.0 ? 1.0 / x.eta : x.eta;
+    const double scale = (i0 + i1 * omega) > 0.0 ? x.inv_eta : x.eta;
     p.p0 = scale * e0 * i0;
     p.p1 = scale * (e0 * i1 + e1 * i0);
     p.p2 = scale * e1 * i1;
@@ -142,19 +153,21 @@ Kinks kinks_of(const Context& x) {
   Kinks k;
   const double ri = x.r * x.i_max;
   k.add(0.0);
-  k.add(ri / x.k);
-  k.add(-ri / x.k);
+  k.add(ri * x.inv_k);
+  k.add(-ri * x.inv_k);
   if (x.v > 0.0) {
     if (x.g > 0.0) {
-      k.add(x.u_a / x.g);
-      k.add((x.u_a - x.v) / x.g);
+      const double inv_g = 1.0 / x.g;
+      k.add(x.u_a * inv_g);
+      k.add((x.u_a - x.v) * inv_g);
     }
-    k.add((x.u_a - ri) / (x.g + x.k));
-    k.add((x.u_a + ri) / (x.g + x.k));
-    k.add(x.u_a / (x.g + x.k));
-    k.add((x.v - ri) / x.k);
-    k.add((x.v + ri) / x.k);
-    k.add(x.v / x.k);
+    const double inv_gk = 1.0 / (x.g + x.k);
+    k.add((x.u_a - ri) * inv_gk);
+    k.add((x.u_a + ri) * inv_gk);
+    k.add(x.u_a * inv_gk);
+    k.add((x.v - ri) * x.inv_k);
+    k.add((x.v + ri) * x.inv_k);
+    k.add(x.v * x.inv_k);
   }
   return k;
 }
@@ -219,6 +232,10 @@ void bldc_step_with_load(const BldcModel& m, BldcState& s, double omega_command_
   x.i_0 = m.no_load_current_a;
   x.eta = m.esc_efficiency;
   x.g = m.governor_gain_v_per_radps;
+  x.inv_k = 1.0 / x.k;
+  x.inv_r = 1.0 / x.r;
+  x.inv_eta = 1.0 / x.eta;
+  x.inv_v = x.v > 0.0 ? 1.0 / x.v : 0.0;
   x.q_load = sanitize(load.q_load_nm);
   x.q_slope = std::max(0.0, sanitize(load.dq_load_domega_nm_s));  // > 0 keeps f monotone
   x.omega_start = sanitize(s.omega_radps);
@@ -228,6 +245,7 @@ void bldc_step_with_load(const BldcModel& m, BldcState& s, double omega_command_
   }
   const Kinks kinks = kinks_of(x);
   const double j = m.rotor_inertia_kgm2;
+  const double inv_j = 1.0 / j;
 
   // f(omega) is non-increasing, so omega moves monotonically towards where f changes sign,
   // crossing each kink at most once: integrate exactly piece by piece.
@@ -236,18 +254,19 @@ void bldc_step_with_load(const BldcModel& m, BldcState& s, double omega_command_
   double energy_j = 0.0;
   for (int guard = 0; guard < 2 * 16 + 2 && t_left > 0.0; ++guard) {
     const double up_edge = kinks.above(omega);
-    const double down_edge = kinks.below(omega);
     const double w_up = inside(omega, up_edge, 1.0);
-    const double w_down = inside(omega, down_edge, -1.0);
     const Piece up = piece_at(x, w_up, sign(w_up));
-    const Piece down = piece_at(x, w_down, sign(w_down));
     const double f_up = up.f(omega);
-    const double f_down = down.f(omega);
-    double dir = 0.0;
+    double dir = 0.0, down_edge = -kInf, f_down = 0.0;
+    Piece down;
     if (f_up > 0.0) {
       dir = 1.0;
-    } else if (f_down < 0.0) {
-      dir = -1.0;
+    } else {
+      down_edge = kinks.below(omega);
+      const double w_down = inside(omega, down_edge, -1.0);
+      down = piece_at(x, w_down, sign(w_down));
+      f_down = down.f(omega);
+      if (f_down < 0.0) dir = -1.0;
     }
     if (dir == 0.0) {  // at rest at a kink (friction at omega = 0) or exactly in equilibrium
       energy_j += up.power(omega) * t_left;
@@ -256,24 +275,32 @@ void bldc_step_with_load(const BldcModel& m, BldcState& s, double omega_command_
     const Piece& p = dir > 0.0 ? up : down;
     const double edge = dir > 0.0 ? up_edge : down_edge;
     const double f0 = dir > 0.0 ? f_up : f_down;
-    // delta(t) = (f0 t / J) phi(lambda t / J); time to reach the edge, if it is reached.
-    double t_edge = kInf;
-    if (std::isfinite(edge)) {
+    // delta(t) = (f0 t / J) phi(lambda t / J). Most steps stay inside their piece: try the whole
+    // step first, and find the time to reach the edge (a log1p) only when delta passes it.
+    double t = t_left;
+    Moments mo = moments(p.lambda * t * inv_j);
+    double delta = f0 * t * inv_j * mo.phi;
+    bool reaches = false;
+    if (std::isfinite(edge) && dir * (omega + delta - edge) >= 0.0) {
       const double gap = edge - omega;
       const double a = p.lambda * gap / f0;  // >= 0; >= 1: the edge lies past the equilibrium
-      if (a < 1.0) t_edge = p.lambda > 0.0 ? -j / p.lambda * std::log1p(-a) : j * gap / f0;
+      if (a < 1.0) {
+        const double t_edge = p.lambda > 0.0 ? -j / p.lambda * std::log1p(-a) : j * gap / f0;
+        if (t_edge < t_left) {
+          reaches = true;
+          t = t_edge;
+          mo = moments(p.lambda * t * inv_j);
+        }
+      }
     }
-    const bool reaches = t_edge < t_left;
-    const double t = reaches ? t_edge : t_left;
-    const double xl = p.lambda * t / j;
-    const double i1 = f0 * t * t / j * psi(xl);                 // int (omega - omega0) dt
-    const double i2 = f0 * f0 * t * t * t / (j * j) * chi(xl);  // int (omega - omega0)^2 dt
+    const double i1 = f0 * t * t * inv_j * mo.psi;                   // int (omega - omega0) dt
+    const double i2 = f0 * f0 * t * t * t * inv_j * inv_j * mo.chi;  // int (omega - omega0)^2 dt
     energy_j +=
         p.p0 * t + p.p1 * (omega * t + i1) + p.p2 * (omega * omega * t + 2.0 * omega * i1 + i2);
     if (reaches) {
       omega = edge;
     } else {
-      double next = omega + f0 * t / j * phi(xl);
+      double next = omega + delta;
       if (std::isfinite(edge)) next = dir > 0.0 ? std::min(next, edge) : std::max(next, edge);
       omega = next;
     }
@@ -285,15 +312,15 @@ void bldc_step_with_load(const BldcModel& m, BldcState& s, double omega_command_
   const Piece here = piece_at(x, omega, sign(omega));
   double u = 0.0;
   if (x.v > 0.0) u = std::clamp(x.u_a - x.g * omega, 0.0, x.v);
-  const double i = std::clamp((u - x.k * omega) / x.r, -x.i_max, x.i_max);
+  const double i = std::clamp((u - x.k * omega) * x.inv_r, -x.i_max, x.i_max);
   const double q_load_end = x.q_load + x.q_slope * (omega - x.omega_start);
   s.omega_radps = omega;
   s.current_a = i;
   s.shaft_torque_nm = omega != 0.0 ? x.k * (i - x.i_0 * sign(omega))
                                    : std::clamp(q_load_end, x.k * (i - x.i_0), x.k * (i + x.i_0));
-  s.duty = x.v > 0.0 ? std::clamp((x.k * omega + x.r * i) / x.v, 0.0, 1.0) : 0.0;
+  s.duty = x.v > 0.0 ? std::clamp((x.k * omega + x.r * i) * x.inv_v, 0.0, 1.0) : 0.0;
   s.electrical_power_w = here.power(omega);
-  s.bus_current_a = x.v > 0.0 ? s.electrical_power_w / x.v : 0.0;
+  s.bus_current_a = s.electrical_power_w * x.inv_v;
   s.mean_electrical_power_w =
       dt_s > 0.0 && std::isfinite(dt_s) ? energy_j / dt_s : s.electrical_power_w;
   if (!std::isfinite(s.mean_electrical_power_w)) s.mean_electrical_power_w = 0.0;

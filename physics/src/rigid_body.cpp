@@ -2,6 +2,7 @@
 
 #include <btBulletDynamicsCommon.h>
 
+#include <cmath>
 #include <stdexcept>
 
 #ifndef BT_USE_DOUBLE_PRECISION
@@ -31,11 +32,14 @@ struct RigidBody::World {
   std::unique_ptr<btRigidBody> body;
   std::unique_ptr<btStaticPlaneShape> ground_shape;
   std::unique_ptr<btRigidBody> ground;
+  bool ground_in_world = false;
+  double ground_height_m = 0.0;
+  double reach_m = 0.0;  // farthest point of the box from its centre
   double mass_kg = 0.0;
 
   ~World() {
     // The world must not outlive a dangling pointer.
-    if (world && ground) world->removeRigidBody(ground.get());
+    if (world && ground && ground_in_world) world->removeRigidBody(ground.get());
     if (world && body) world->removeRigidBody(body.get());
   }
 };
@@ -57,6 +61,7 @@ RigidBody::RigidBody(double mass_kg, const Eigen::Vector3d& inertia_diag_kgm2,
                                                       w.solver.get(), w.collision_config.get());
   w.world->setGravity(btVector3(0.0, 0.0, -gravity_mps2));
   w.shape = std::make_unique<btBoxShape>(to_bt(half_extents_m));
+  w.reach_m = half_extents_m.norm();
 
   const Eigen::Quaterniond q = q_world_body.normalized();
   btTransform start;
@@ -84,6 +89,23 @@ void RigidBody::step(double dt_s, const Eigen::Vector3d& force_world_n,
   auto& w = *world_;
   w.body->applyCentralForce(to_bt(force_world_n));
   w.body->applyTorque(to_bt(torque_world_nm));
+  if (w.ground) {
+    // The ground plane takes part only when the box could come near it: a static plane
+    // overlaps everything in the broadphase, so far above it every step would still pay for
+    // a contact query that finds nothing (a fifth of a step). Contacts form within a few
+    // centimetres, so leaving the plane out beyond a metre changes no result. Hysteresis
+    // (in below 1 m of clearance, out above 2 m) keeps it from toggling.
+    const btRigidBody& b = *w.body;
+    const double clearance = b.getWorldTransform().getOrigin().z() - w.ground_height_m - w.reach_m -
+                             2.0 * std::abs(b.getLinearVelocity().z()) * dt_s;
+    if (w.ground_in_world && clearance > 2.0) {
+      w.world->removeRigidBody(w.ground.get());
+      w.ground_in_world = false;
+    } else if (!w.ground_in_world && !(clearance > 1.0)) {
+      w.world->addRigidBody(w.ground.get());
+      w.ground_in_world = true;
+    }
+  }
   // maxSubSteps = 0: exactly one internal step of dt_s, no interpolation, no accumulator.
   // stepSimulation adds gravity and clears the applied forces afterwards.
   w.world->stepSimulation(dt_s, 0);
@@ -97,14 +119,16 @@ void RigidBody::add_ground(double height_m) {
   info.m_friction = 0.8;
   info.m_restitution = 0.0;
   w.ground = std::make_unique<btRigidBody>(info);
+  w.ground_height_m = height_m;
   w.world->addRigidBody(w.ground.get());
+  w.ground_in_world = true;
   w.body->setFriction(0.8);
   w.body->setRestitution(0.0);
 }
 
 bool RigidBody::ground_contact() const {
   const auto& w = *world_;
-  if (!w.ground) return false;
+  if (!w.ground_in_world) return false;
   btDispatcher* d = w.world->getDispatcher();
   for (int i = 0; i < d->getNumManifolds(); ++i) {
     const btPersistentManifold* m = d->getManifoldByIndexInternal(i);

@@ -443,10 +443,6 @@ constexpr int kMuPoints = 17;
 constexpr double kLambdaStretch = 2.5;  // sinh mapping: denser near lambda = 0
 constexpr double kMuStretch = 2.5;
 
-// Grid coordinate u in [lo, hi] of value y with y = ymax sinh(a u) / sinh(a).
-double sinh_coord(double y, double ymax, double a) {
-  return std::asinh(y / ymax * std::sinh(a)) / a;
-}
 }  // namespace
 
 RotorTable::RotorTable(const RotorModel& model, double air_density_kgpm3, double omega_min_radps,
@@ -464,13 +460,14 @@ RotorTable::RotorTable(const RotorModel& model, double air_density_kgpm3, double
   // the grid through rounding at the envelope's edge.
   max_lambda_ = std::max(1.02 * max_axial_mps / (omega_min_radps * r), 1e-3);
   max_mu_ = std::max(1.02 * max_edgewise_mps / (omega_min_radps * r), 1e-3);
-  log_omega_min_ = std::log(omega_min_radps);
-  log_omega_step_ = (std::log(omega_max_radps) - log_omega_min_) / (kOmegaPoints - 1);
+  // omega spaced geometrically between the ends.
+  const double log_omega_min = std::log(omega_min_radps);
+  const double log_omega_step = (std::log(omega_max_radps) - log_omega_min) / (kOmegaPoints - 1);
   omega_grid_.resize(kOmegaPoints);
   lambda_grid_.resize(kLambdaPoints);
   mu_grid_.resize(kMuPoints);
   for (int i = 0; i < kOmegaPoints; ++i) {
-    omega_grid_[i] = std::exp(log_omega_min_ + i * log_omega_step_);
+    omega_grid_[i] = std::exp(log_omega_min + i * log_omega_step);
   }
   omega_grid_.back() = omega_max_radps;
   for (int j = 0; j < kLambdaPoints; ++j) {
@@ -516,23 +513,19 @@ RotorLoads RotorTable::loads(double omega_radps, double axial_speed_mps,
       std::abs(lambda) > max_lambda_ || mu > max_mu_) {
     return rotor_loads(model_, omega_radps, axial_speed_mps, vx, rho_);
   }
-  // Cell and fractional position along each axis.
-  const auto locate = [](double u, int n, int& cell, double& t) {
-    const double p = std::clamp(u, 0.0, static_cast<double>(n - 1));
-    cell = std::min(static_cast<int>(p), n - 2);
-    t = p - cell;
+  // The cell along each axis by bisection of its grid (no logarithm or asinh: this runs four
+  // times a step), then the fraction linear in the physical variable (exact for data linear in
+  // omega, lambda and mu).
+  const auto locate = [](const std::vector<double>& grid, double y, int& cell, double& t) {
+    const auto above = std::upper_bound(grid.begin() + 1, grid.end() - 1, y);
+    cell = static_cast<int>(above - grid.begin()) - 1;
+    t = std::clamp((y - grid[cell]) / (grid[cell + 1] - grid[cell]), 0.0, 1.0);
   };
   int i = 0, j = 0, k = 0;
   double ti = 0.0, tj = 0.0, tk = 0.0;
-  locate((std::log(omega_radps) - log_omega_min_) / log_omega_step_, kOmegaPoints, i, ti);
-  locate((sinh_coord(lambda, max_lambda_, kLambdaStretch) + 1.0) * 0.5 * (kLambdaPoints - 1),
-         kLambdaPoints, j, tj);
-  locate(sinh_coord(mu, max_mu_, kMuStretch) * (kMuPoints - 1), kMuPoints, k, tk);
-  // The sinh grid is not uniform in lambda / mu: interpolate linearly in the physical variable
-  // within the located cell (exact for data linear in lambda and mu).
-  tj = std::clamp((lambda - lambda_grid_[j]) / (lambda_grid_[j + 1] - lambda_grid_[j]), 0.0, 1.0);
-  tk = std::clamp((mu - mu_grid_[k]) / (mu_grid_[k + 1] - mu_grid_[k]), 0.0, 1.0);
-  ti = std::clamp((omega_radps - omega_grid_[i]) / (omega_grid_[i + 1] - omega_grid_[i]), 0.0, 1.0);
+  locate(omega_grid_, omega_radps, i, ti);
+  locate(lambda_grid_, lambda, j, tj);
+  locate(mu_grid_, mu, k, tk);
   std::array<double, 4> c{};
   for (int di = 0; di < 2; ++di) {
     const double wi = di ? ti : 1.0 - ti;

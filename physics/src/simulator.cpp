@@ -5,6 +5,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -161,6 +162,7 @@ struct Simulator::Impl {
   double reference_start_s = 0.0;  // simulator time of the reference's t = 0
   Eigen::Vector3d mean_wind_world_mps;
   bool turbulence_on;
+  double cos_crash_tilt;  // the body's z axis below this z component: tilted past the limit
   int control_every;
   Mixer mixer;
   std::array<MotorLag, 4> motors;  // table_fit
@@ -179,6 +181,7 @@ struct Simulator::Impl {
   std::array<RotorLoads, 4> loads{};
   std::array<Eigen::Vector3d, 4> rotor_position_body_m{};  // hubs, body frame
   std::array<Eigen::Vector3d, 4> v_hub_body{};             // hub air velocity of this step
+  std::array<double, 4> v_hub_edgewise_mps{};              // its in-plane magnitude
   double hover_thrust_n = 0.0;                             // per rotor, m g / 4
   BatteryState battery;
   double static_thrust_per_omega2 = 0.0;  // hover T / omega^2, to start the thrust -> speed map
@@ -190,6 +193,7 @@ struct Simulator::Impl {
         reference(std::move(ref)),
         mean_wind_world_mps(wind.mean_world_mps()),
         turbulence_on(wind.turbulence),
+        cos_crash_tilt(std::cos(std::min(m.crash_tilt_rad, std::numbers::pi))),
         control_every(controller_divider(m, gains)),
         mixer(m.arm_length_m(), yaw_coefficient_m(m), max_thrust_per_rotor_n(m)),
         motors{make_motor(m), make_motor(m), make_motor(m), make_motor(m)},
@@ -253,7 +257,9 @@ struct Simulator::Impl {
     for (int i = 0; i < 4; ++i) {
       const Eigen::Vector3d& v_hub = v_hub_body[i] =
           v_rel_body + omega_body.cross(rotor_position_body_m[i]);
-      loads[i] = table->loads(rotor[i].omega_radps, v_hub.z(), std::hypot(v_hub.x(), v_hub.y()));
+      // sqrt, not hypot: air speeds cannot overflow, and hypot's care costs a tenth of a step.
+      v_hub_edgewise_mps[i] = std::sqrt(v_hub.x() * v_hub.x() + v_hub.y() * v_hub.y());
+      loads[i] = table->loads(rotor[i].omega_radps, v_hub.z(), v_hub_edgewise_mps[i]);
     }
   }
 
@@ -395,7 +401,7 @@ struct Simulator::Impl {
       const Eigen::Vector3d& r_i = rotor_position_body_m[i];
       const Eigen::Vector3d& v_hub = v_hub_body[i];
       Eigen::Vector3d f_i(0.0, 0.0, loads[i].thrust_n);
-      const double vx = std::hypot(v_hub.x(), v_hub.y());
+      const double vx = v_hub_edgewise_mps[i];
       if (vx > 1e-9) {  // H-force opposes the hub's in-plane motion through the air
         f_i.x() -= loads[i].h_force_n * v_hub.x() / vx;
         f_i.y() -= loads[i].h_force_n * v_hub.y() / vx;
@@ -435,7 +441,7 @@ struct Simulator::Impl {
       return;
     }
     const Eigen::Vector3d b3 = state.q_world_body * Eigen::Vector3d::UnitZ();
-    if (std::acos(std::clamp(b3.z(), -1.0, 1.0)) > model.crash_tilt_rad) {
+    if (b3.z() < cos_crash_tilt) {  // tilt = acos(b3.z) > crash_tilt_rad
       end(FlightOutcome::crashed, state.t_s, CrashCause::tilt);
       return;
     }

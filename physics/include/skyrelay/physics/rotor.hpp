@@ -123,7 +123,6 @@ class RotorTable {
   std::vector<double> omega_grid_, lambda_grid_, mu_grid_;
   std::vector<Coefficients> coef_;
   double max_lambda_ = 0.0, max_mu_ = 0.0;
-  double log_omega_min_ = 0.0, log_omega_step_ = 1.0;
 };
 
 }  // namespace skyrelay::physics
