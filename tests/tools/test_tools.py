@@ -91,3 +91,21 @@ def test_plot_bands_never_go_below_zero(tmp_path):
     lows = [float(m) for m in re.findall(r"\[\s*(-?[0-9.]+),", table)]
     assert lows and min(lows) >= 0.0, table
     assert (tmp_path / "fig" / "bands.png").exists()
+
+
+def test_plot_overrides_draw_a_flown_sweep_planned_against_flown(tmp_path):
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text("name: flown\nscenario: {planner.algorithm: hover, physics.engine: kinematic, "
+                     "physics.step_s: 0.01, physics.log_rate_hz: 10, render.enabled: false}\n"
+                     "monte_carlo: 2\nseed: 3\ngrid:\n  payload.antennas: [8, 12]\n")
+    subprocess.run([BIN, "sweep", str(sweep), "--out", str(tmp_path / "out"), "--fly", "-q"],
+                   check=True, capture_output=True)
+    h5 = tmp_path / "out" / "sweep.h5"
+    plot = [sys.executable, os.path.join(TOOLS, "plot"), str(h5), "--out", str(tmp_path / "fig")]
+    table = subprocess.run(plot + ["--table", "--plot", "kind=planned_flown", "--plot",
+                                   "x=payload.antennas", "--name", "flown_vs_planned"],
+                           check=True, capture_output=True, text=True).stdout
+    assert "planned" in table and "flown" in table, table
+    assert (tmp_path / "fig" / "flown_vs_planned.png").exists()
+    bad = subprocess.run(plot + ["--plot", "kind"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "KEY=VALUE" in bad.stderr
