@@ -139,6 +139,9 @@ SweepAggregate aggregate_sweep(const SweepSpec& spec, const std::vector<Instance
         // one slot): nothing is delivered, so it enters the r_min statistics as 0.
         ++p.n_infeasible;
         ok_r.push_back(0.0);
+        // Nothing planned, nothing flown: 0 in the flown statistics too, so that the planned
+        // and flown means are over the same instances.
+        if (spec.fly) fr.push_back(0.0);
         continue;
       }
       if (r.status != InstanceStatus::ok) {
@@ -207,12 +210,15 @@ void write_sweep_h5(const fs::path& file, const SweepSpec& spec, const SweepAggr
   w.attr("/", "complete", static_cast<std::int64_t>(a.n_done == I));
   w.attr("/", "fly", static_cast<std::int64_t>(spec.fly));
   w.attr("/", "interval", std::string("student-t 95% two-sided of the mean"));
-  w.attr("/", "statistics",
-         std::string("per grid point over its Monte Carlo instances; r_min over ok instances "
-                     "(outages as 0) and plan_error instances (as 0: nothing delivered); "
-                     "scenario_error and failed instances left out; outage_fraction = "
-                     "(r_min == 0, plan_error or failed) / done; seed of (g, m) = "
-                     "derive_seed(seed, m): common random numbers"));
+  w.attr(
+      "/", "statistics",
+      std::string(
+          "per grid point over its Monte Carlo instances; r_min over ok instances "
+          "(outages as 0) and plan_error instances (as 0: nothing delivered), flown r_min over the "
+          "same instances; "
+          "scenario_error and failed instances left out; outage_fraction = "
+          "(r_min == 0, plan_error or failed) / done; seed of (g, m) = "
+          "derive_seed(seed, m): common random numbers"));
   std::vector<std::string> axis_names;
   for (const auto& ax : spec.axes) axis_names.push_back(ax.name);
   w.attr("/", "axes", join(axis_names, "\n"));
@@ -352,7 +358,7 @@ void write_sweep_h5(const fs::path& file, const SweepSpec& spec, const SweepAggr
   if (spec.fly) {
     put(
         "flown_r_min_bits_mean", [](const GridPointStats& p) { return p.flown_r_min_bits.mean; },
-        "bit", "mean flown r_min over ok instances");
+        "bit", "mean flown r_min over the instances of r_min_bits_mean (plan_error as 0)");
     put(
         "flown_r_min_bits_std", [](const GridPointStats& p) { return p.flown_r_min_bits.std; },
         "bit", "sample standard deviation of flown r_min");

@@ -599,6 +599,30 @@ TEST(SweepStats, AggregationIsPureAndFollowsTheStatisticsRules) {
                SweepError);
 }
 
+TEST(SweepStats, FlownMeansAreOverTheSameInstancesAsThePlannedOnes) {
+  TempDir dir("aggregate_fly");
+  SweepSpec s = tiny(dir.path(), "monte_carlo: 4\ngrid:\n  payload.antennas: [12]\n");
+  s.fly = true;
+  std::vector<InstanceResult> results(4);
+  const double planned[4] = {4e6, 2e6, 0.0, 0.0};
+  const double flown[4] = {3.9e6, 2.1e6, 0.0, 0.0};
+  for (std::size_t i = 0; i < 4; ++i) {
+    results[i].mc_index = static_cast<std::int32_t>(i);
+    results[i].r_min_bits = planned[i];
+    results[i].flown_r_min_bits = flown[i];
+    results[i].slots = 10;
+  }
+  // Unservable: nothing is planned or flown. Both means count it as 0 (it used to be left out
+  // of the flown mean only, which then exceeded the planned one by a factor n / n_ok).
+  results[2].status = InstanceStatus::plan_error;
+  results[3].status = InstanceStatus::plan_error;
+  const SweepAggregate a = aggregate_sweep(s, results, std::vector<char>(4, 1));
+  const GridPointStats& p = a.points[0];
+  EXPECT_DOUBLE_EQ(p.r_min_bits.mean, 6e6 / 4.0);
+  EXPECT_DOUBLE_EQ(p.flown_r_min_bits.mean, 6e6 / 4.0);
+  EXPECT_EQ(p.flown_r_min_bits.n, p.r_min_bits.n);
+}
+
 TEST(SweepStats, GridPointStatisticsMatchHandComputation) {
   TempDir dir("stats");
   // RIS at -84 dBm is in outage for almost every layout (the paper's closing remark);
