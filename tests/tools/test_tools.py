@@ -73,16 +73,21 @@ def test_plot_run_draws_a_figure(log, tmp_path):
     assert out.stat().st_size > 20000
 
 
+def run_sweep(tmp_path, text, *args):
+    """Runs the sweep file `text` into tmp_path/out; returns the sweep.h5 path."""
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(text)
+    subprocess.run([BIN, "sweep", str(sweep), "--out", str(tmp_path / "out")] + list(args),
+                   check=True, capture_output=True)
+    return tmp_path / "out" / "sweep.h5"
+
+
 def test_plot_bands_never_go_below_zero(tmp_path):
     # Hover at -88 dBm with 8 antennas: one of four layouts has every GN in reach, three do
     # not, so the t-interval of the mean r_min reaches below zero; the plotted band must not.
-    sweep = tmp_path / "s.yaml"
-    sweep.write_text("name: bands\nscenario: {planner.algorithm: hover, "
-                     "radio.noise_power_dbm: -88}\nmonte_carlo: 4\nseed: 3\n"
-                     "grid:\n  payload.antennas: [8, 12]\n")
-    subprocess.run([BIN, "sweep", str(sweep), "--out", str(tmp_path / "out"), "--jobs", "2"],
-                   check=True, capture_output=True)
-    h5 = tmp_path / "out" / "sweep.h5"
+    h5 = run_sweep(tmp_path, "name: bands\nscenario: {planner.algorithm: hover, "
+                   "radio.noise_power_dbm: -88}\nmonte_carlo: 4\nseed: 3\n"
+                   "grid:\n  payload.antennas: [8, 12]\n", "--jobs", "2")
     with h5py.File(h5, "r") as f:
         assert np.nanmin(f["/stats/r_min_bits_ci_low"][()]) < 0, "the case this test is for"
     table = subprocess.run([sys.executable, os.path.join(TOOLS, "plot"), str(h5), "--out",
@@ -94,13 +99,10 @@ def test_plot_bands_never_go_below_zero(tmp_path):
 
 
 def test_plot_overrides_draw_a_flown_sweep_planned_against_flown(tmp_path):
-    sweep = tmp_path / "s.yaml"
-    sweep.write_text("name: flown\nscenario: {planner.algorithm: hover, physics.engine: kinematic, "
-                     "physics.step_s: 0.01, physics.log_rate_hz: 10, render.enabled: false}\n"
-                     "monte_carlo: 2\nseed: 3\ngrid:\n  payload.antennas: [8, 12]\n")
-    subprocess.run([BIN, "sweep", str(sweep), "--out", str(tmp_path / "out"), "--fly", "-q"],
-                   check=True, capture_output=True)
-    h5 = tmp_path / "out" / "sweep.h5"
+    h5 = run_sweep(tmp_path, "name: flown\nscenario: {planner.algorithm: hover, "
+                   "physics.engine: kinematic, physics.step_s: 0.01, physics.log_rate_hz: 10, "
+                   "render.enabled: false}\nmonte_carlo: 2\nseed: 3\n"
+                   "grid:\n  payload.antennas: [8, 12]\n", "--fly", "-q")
     plot = [sys.executable, os.path.join(TOOLS, "plot"), str(h5), "--out", str(tmp_path / "fig")]
     table = subprocess.run(plot + ["--table", "--plot", "kind=planned_flown", "--plot",
                                    "x=payload.antennas", "--name", "flown_vs_planned"],
