@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <system_error>
 
 #include "commands.hpp"
 #include "render_job.hpp"
@@ -83,7 +84,12 @@ void refuse_log_that_faults_the_reader(const std::string& file, const std::funct
   std::error_code ec;
   const auto bytes = std::filesystem::file_size(file, ec);
   const std::chrono::milliseconds timeout{30'000 + (ec ? 0 : bytes / 20'000)};
-  const IsolatedOutcome probe = run_isolated(read, timeout);
+  IsolatedOutcome probe;
+  try {
+    probe = run_isolated(read, timeout);
+  } catch (const std::system_error&) {
+    return;  // no child process here (a process limit): read unguarded, as before the check
+  }
   if (probe.status == IsolatedStatus::completed) return;
   throw BadInput(file + ": not a log skyrelay can read: the HDF5 library " +
                  (probe.status == IsolatedStatus::crashed ? "crashed reading it ("

@@ -37,6 +37,7 @@ class BadInput : public std::runtime_error {
 /// command reads it itself: a file that crashes or hangs the HDF5 library (libhdf5 1.10 has
 /// such faults on malformed files) is refused as BadInput naming the file, instead of
 /// killing skyrelay. Costs one more read of the file. Call it before any thread starts.
+/// Where no child process can be started (a process limit), the file is read unguarded.
 void refuse_log_that_faults_the_reader(const std::string& file, const std::function<void()>& read);
 
 /// Refuses an empty --out: it would write into the current folder by accident.
