@@ -86,7 +86,17 @@ void refuse_log_that_faults_the_reader(const std::string& file, const std::funct
   const std::chrono::milliseconds timeout{30'000 + (ec ? 0 : bytes / 20'000)};
   IsolatedOutcome probe;
   try {
-    probe = run_isolated(read, timeout);
+    probe = run_isolated(
+        [&] {
+          try {
+            read();
+          } catch (...) {
+            // a refused file: the parent meets it again; the library's close still runs
+          }
+          // What the library does at exit: some files make it crash only there.
+          cosim::h5_close_library();
+        },
+        timeout);
   } catch (const std::system_error&) {
     return;  // no child process here (a process limit): read unguarded, as before the check
   }

@@ -971,4 +971,8 @@ std::vector<std::string> H5Reader::attr_names(const std::string& raw_path) const
   return names;
 }
 
+void h5_close_library() {
+  (void)H5close();
+}
+
 }  // namespace skyrelay::cosim

@@ -73,6 +73,13 @@ class H5Writer {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Closes every open HDF5 object and the library itself (H5close), which the library
+/// otherwise does at process exit. On some malformed files libhdf5 1.10 reads without fault
+/// but crashes there; a probe that reads such a file in a child process (app's
+/// refuse_log_that_faults_the_reader) calls this at its end so that the fault shows in the
+/// child. The library reopens on next use.
+void h5_close_library();
+
 /// Read access to any HDF5 file (ours, or one written by h5py/MATLAB).
 class H5Reader {
  public:
