@@ -24,8 +24,10 @@ TEST(RunIsolated, WorkThatReturnsOrThrowsCompletesInAChildAndLeavesTheParentAsIt
 TEST(RunIsolated, ACrashInTheChildIsReportedWithItsSignal) {
   const auto out = run_isolated([] { std::raise(SIGSEGV); }, 10s);
   ASSERT_EQ(out.status, IsolatedStatus::crashed);
-  // Under AddressSanitizer the child reports the SEGV and exits with status 1 instead.
-  EXPECT_TRUE(out.signal == SIGSEGV || out.exit_status != 0) << out.description;
+  // AddressSanitizer catches the SEGV itself: it then exits with status 1, or aborts
+  // (SIGABRT) where ASAN_OPTIONS has abort_on_error=1, as the asan test preset does.
+  EXPECT_TRUE(out.signal == SIGSEGV || out.signal == SIGABRT || out.exit_status != 0)
+      << out.description;
   const auto aborted = run_isolated([] { std::abort(); }, 10s);
   ASSERT_EQ(aborted.status, IsolatedStatus::crashed);
   EXPECT_TRUE(aborted.signal == SIGABRT || aborted.exit_status != 0) << aborted.description;
