@@ -21,6 +21,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
@@ -28,6 +29,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <optional>
 #include <string_view>
 #include <system_error>
@@ -660,23 +662,80 @@ void H5Writer::commit() {
 struct H5Reader::Impl {
   Where where;
   FileHandle file;
+  // Declared after `file`, so destroyed first: the objects close before the file.
+  //
+  // The file is open read-only, so what a path names cannot change while it is open: each
+  // path is resolved once (object_exists' walk, link by link, costs a few HDF5 lookups per
+  // component) and the last few objects stay open, because callers ask several things of
+  // one object in a row (`info`: its shape, then its units and description).
+  enum class Kind : std::uint8_t { missing, object, group };
+  mutable std::map<std::string, Kind, std::less<>> kinds;
+  struct Recent {
+    std::string path;
+    ObjectHandle object;
+  };
+  static constexpr std::size_t kRecentObjects = 4;
+  mutable std::array<Recent, kRecentObjects> recent;
+  mutable std::size_t next_recent = 0;
 
-  DatasetHandle open_dataset(const std::string& path) const {
-    if (!object_exists(file.get(), path)) where.fail(path, "no such dataset");
-    return DatasetHandle(
-        where.check(H5Dopen2(file.get(), path.c_str(), H5P_DEFAULT), path, "cannot open dataset"));
+  /// What a normalized path names, reached without an external link (as object_exists).
+  Kind kind(const std::string& path) const {
+    if (path == "/") return Kind::group;
+    if (const auto it = kinds.find(path); it != kinds.end()) return it->second;
+    const std::size_t slash = path.rfind('/');
+    const std::string parent = slash == 0 ? std::string("/") : path.substr(0, slash);
+    Kind k = Kind::missing;
+    const hid_t lapl = no_external_links();
+    // A dangling soft link, or an external one, exists as a link but names no object here.
+    if (kind(parent) == Kind::group && H5Lexists(file.get(), path.c_str(), lapl) > 0 &&
+        H5Oexists_by_name(file.get(), path.c_str(), lapl) > 0) {
+      ObjectHandle obj(H5Oopen(file.get(), path.c_str(), lapl));
+      if (obj.valid()) {
+        k = H5Iget_type(obj.get()) == H5I_GROUP ? Kind::group : Kind::object;
+        keep(path, std::move(obj));
+      }
+    }
+    kinds.emplace(path, k);
+    return k;
+  }
+
+  bool exists(const std::string& path) const { return kind(path) != Kind::missing; }
+
+  void keep(const std::string& path, ObjectHandle obj) const {
+    Recent& slot = recent[next_recent];
+    next_recent = (next_recent + 1) % kRecentObjects;
+    slot.object = std::move(obj);
+    slot.path = path;
+  }
+
+  /// The open object a normalized path names (owned by the reader, valid until its next
+  /// call); `missing` is the message if there is none.
+  hid_t object(const std::string& path, std::string_view missing) const {
+    if (!exists(path)) where.fail(path, missing);
+    for (const Recent& r : recent) {
+      if (r.object.valid() && r.path == path) return r.object.get();
+    }
+    ObjectHandle obj(where.check(H5Oopen(file.get(), path.c_str(), no_external_links()), path,
+                                 "cannot open object"));
+    const hid_t id = obj.get();
+    keep(path, std::move(obj));
+    return id;
+  }
+
+  hid_t open_dataset(const std::string& path) const {
+    const hid_t id = object(path, "no such dataset");
+    if (H5Iget_type(id) != H5I_DATASET) where.fail(path, "not a dataset");
+    return id;
   }
 
   AttributeHandle open_attr(const std::string& path, const std::string& name) const {
-    if (!object_exists(file.get(), path)) where.fail(path, "no such object");
-    const ObjectHandle obj(
-        where.check(H5Oopen(file.get(), path.c_str(), H5P_DEFAULT), path, "cannot open object"));
+    const hid_t obj = object(path, "no such object");
     const std::string what = "attribute '" + name + "'";
-    if (where.check(H5Aexists(obj.get(), name.c_str()), path, "cannot query " + what) <= 0) {
+    if (where.check(H5Aexists(obj, name.c_str()), path, "cannot query " + what) <= 0) {
       where.fail(path, "no " + what);
     }
     return AttributeHandle(
-        where.check(H5Aopen(obj.get(), name.c_str(), H5P_DEFAULT), path, "cannot open " + what));
+        where.check(H5Aopen(obj, name.c_str(), H5P_DEFAULT), path, "cannot open " + what));
   }
 
   /// Any integer or float dataset, converted by HDF5 to `mem_type` (out-of-range values
@@ -684,23 +743,23 @@ struct H5Reader::Impl {
   template <typename T>
   std::vector<T> read(const std::string& raw_path, hid_t mem_type) const {
     const std::string path = normalize(raw_path);
-    const DatasetHandle dset = open_dataset(path);
-    const DatatypeHandle type(where.check(H5Dget_type(dset.get()), path, "cannot get type"));
+    const hid_t dset = open_dataset(path);
+    const DatatypeHandle type(where.check(H5Dget_type(dset), path, "cannot get type"));
     if (!is_numeric(type.get())) where.fail(path, "dataset is not numeric");
-    const DataspaceHandle space(where.check(H5Dget_space(dset.get()), path, "cannot get space"));
+    const DataspaceHandle space(where.check(H5Dget_space(dset), path, "cannot get space"));
     const hssize_t n =
         where.check(H5Sget_simple_extent_npoints(space.get()), path, "cannot get size");
     // A crafted file can claim far more data than it holds (unwritten chunks read as fill
     // values): refuse before allocating. Deflate expands at most about 1032:1.
     const double claimed_bytes = static_cast<double>(n) * sizeof(T);
-    const auto stored_bytes = static_cast<double>(H5Dget_storage_size(dset.get()));
+    const auto stored_bytes = static_cast<double>(H5Dget_storage_size(dset));
     if (claimed_bytes > 64.0 * (1 << 20) && claimed_bytes > 1100.0 * stored_bytes) {
       where.fail(path, "claims " + std::to_string(n) + " values but stores only " +
                            std::to_string(static_cast<long long>(stored_bytes)) + " bytes");
     }
     std::vector<T> out(static_cast<std::size_t>(n));
     if (!out.empty()) {
-      where.check(H5Dread(dset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), path,
+      where.check(H5Dread(dset, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), path,
                   "cannot read dataset");
     }
     return out;
@@ -742,23 +801,20 @@ H5Reader::~H5Reader() {
 
 bool H5Reader::exists(const std::string& path) const {
   QuietErrors quiet;
-  return object_exists(impl_->file.get(), normalize(path));
+  return impl_->exists(normalize(path));
 }
 
 bool H5Reader::is_group(const std::string& raw_path) const {
   QuietErrors quiet;
-  const std::string path = normalize(raw_path);
-  if (!object_exists(impl_->file.get(), path)) return false;
-  const ObjectHandle obj(H5Oopen(impl_->file.get(), path.c_str(), H5P_DEFAULT));
-  return obj.valid() && H5Iget_type(obj.get()) == H5I_GROUP;
+  return impl_->kind(normalize(raw_path)) == Impl::Kind::group;
 }
 
 std::vector<std::uint64_t> H5Reader::dims(const std::string& raw_path) const {
   QuietErrors quiet;
   const Where& where = impl_->where;
   const std::string path = normalize(raw_path);
-  const DatasetHandle dset = impl_->open_dataset(path);
-  const DataspaceHandle space(where.check(H5Dget_space(dset.get()), path, "cannot get space"));
+  const DataspaceHandle space(
+      where.check(H5Dget_space(impl_->open_dataset(path)), path, "cannot get space"));
   const int rank = where.check(H5Sget_simple_extent_ndims(space.get()), path, "cannot get rank");
   std::vector<hsize_t> dims(static_cast<std::size_t>(rank));  // rank 0 (scalar) -> {}
   where.check(H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr), path,
@@ -792,10 +848,10 @@ std::vector<std::string> H5Reader::read_strings(const std::string& raw_path) con
   QuietErrors quiet;
   const Where& where = impl_->where;
   const std::string path = normalize(raw_path);
-  const DatasetHandle dset = impl_->open_dataset(path);
-  const DatatypeHandle type(where.check(H5Dget_type(dset.get()), path, "cannot get type"));
+  const hid_t dset = impl_->open_dataset(path);
+  const DatatypeHandle type(where.check(H5Dget_type(dset), path, "cannot get type"));
   if (H5Tget_class(type.get()) != H5T_STRING) where.fail(path, "dataset is not strings");
-  const DataspaceHandle space(where.check(H5Dget_space(dset.get()), path, "cannot get space"));
+  const DataspaceHandle space(where.check(H5Dget_space(dset), path, "cannot get space"));
   const auto n = static_cast<std::size_t>(
       where.check(H5Sget_simple_extent_npoints(space.get()), path, "cannot get size"));
   std::vector<std::string> out(n);
@@ -806,7 +862,7 @@ std::vector<std::string> H5Reader::read_strings(const std::string& raw_path) con
   if (where.check(H5Tis_variable_str(type.get()), path, "cannot get type") > 0) {
     where.check(H5Tset_size(mem.get(), H5T_VARIABLE), path, "cannot size string type");
     std::vector<char*> raw(n, nullptr);
-    where.check(H5Dread(dset.get(), mem.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()), path,
+    where.check(H5Dread(dset, mem.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()), path,
                 "cannot read dataset");
     try {
       for (std::size_t i = 0; i < n; ++i) out[i] = raw[i] != nullptr ? raw[i] : "";
@@ -822,7 +878,7 @@ std::vector<std::string> H5Reader::read_strings(const std::string& raw_path) con
   where.check(H5Tset_size(mem.get(), width), path, "cannot size string type");
   where.check(H5Tset_strpad(mem.get(), H5T_STR_NULLPAD), path, "cannot set string padding");
   std::vector<char> buf(n * width, '\0');
-  where.check(H5Dread(dset.get(), mem.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), path,
+  where.check(H5Dread(dset, mem.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), path,
               "cannot read dataset");
   for (std::size_t i = 0; i < n; ++i) {
     const char* p = buf.data() + i * width;
@@ -834,9 +890,12 @@ std::vector<std::string> H5Reader::read_strings(const std::string& raw_path) con
 bool H5Reader::has_attr(const std::string& raw_path, const std::string& name) const {
   QuietErrors quiet;
   const std::string path = normalize(raw_path);
-  if (!object_exists(impl_->file.get(), path)) return false;
-  const ObjectHandle obj(H5Oopen(impl_->file.get(), path.c_str(), H5P_DEFAULT));
-  return obj.valid() && H5Aexists(obj.get(), name.c_str()) > 0;
+  if (!impl_->exists(path)) return false;
+  try {
+    return H5Aexists(impl_->object(path, "no such object"), name.c_str()) > 0;
+  } catch (const H5Error&) {
+    return false;  // exists, but cannot be opened
+  }
 }
 
 double H5Reader::attr_double(const std::string& path, const std::string& name) const {
@@ -902,25 +961,32 @@ std::vector<std::string> H5Reader::list(const std::string& raw_path) const {
   QuietErrors quiet;
   const Where& where = impl_->where;
   const std::string path = normalize(raw_path);
-  if (!object_exists(impl_->file.get(), path)) where.fail(path, "no such group");
-  // By index rather than H5Literate: no callback, so no exception can cross HDF5.
+  if (!impl_->exists(path)) where.fail(path, "no such group");
   const GroupHandle group(
       where.check(H5Gopen2(impl_->file.get(), path.c_str(), H5P_DEFAULT), path, "not a group"));
-  H5G_info_t info{};
-  where.check(H5Gget_info(group.get(), &info), path, "cannot get group info");
-  std::vector<std::string> names;
-  names.reserve(static_cast<std::size_t>(info.nlinks));
-  for (hsize_t i = 0; i < info.nlinks; ++i) {
-    const ssize_t len = where.check(H5Lget_name_by_idx(group.get(), ".", H5_INDEX_NAME, H5_ITER_INC,
-                                                       i, nullptr, 0, H5P_DEFAULT),
-                                    path, "cannot get member name");
-    std::string name(static_cast<std::size_t>(len) + 1, '\0');
-    where.check(H5Lget_name_by_idx(group.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(),
-                                   name.size(), H5P_DEFAULT),
-                path, "cannot get member name");
-    name.resize(static_cast<std::size_t>(len));
-    names.push_back(std::move(name));
-  }
+  // One pass in the storage's own order, then sorted here. By index (H5Lget_name_by_idx)
+  // libhdf5 1.10 builds and frees a table of the group's links for every name, which costs
+  // n^2 and is where it crashes on some malformed groups (H5G__link_release_table).
+  struct Listing {
+    std::vector<std::string> names;
+    bool failed = false;
+  } listing;
+  const auto collect = [](hid_t, const char* name, const H5L_info_t*, void* data) noexcept {
+    auto* out = static_cast<Listing*>(data);
+    try {  // no exception may cross the C library
+      out->names.emplace_back(name);
+      return herr_t{0};
+    } catch (...) {
+      out->failed = true;
+      return herr_t{-1};
+    }
+  };
+  hsize_t index = 0;
+  const herr_t status =
+      H5Literate(group.get(), H5_INDEX_NAME, H5_ITER_NATIVE, &index, collect, &listing);
+  if (listing.failed) where.fail(path, "cannot list the members: out of memory");
+  if (status < 0) where.fail_h5(path, "cannot list the members");
+  std::vector<std::string> names = std::move(listing.names);
   std::sort(names.begin(), names.end());
   return names;
 }
@@ -929,7 +995,7 @@ std::string H5Reader::object_id(const std::string& raw_path) const {
   QuietErrors quiet;
   const Where& where = impl_->where;
   const std::string path = normalize(raw_path);
-  if (!object_exists(impl_->file.get(), path)) where.fail(path, "no such object");
+  if (!impl_->exists(path)) where.fail(path, "no such object");
 #if H5_VERSION_GE(1, 12, 0)
   H5O_info2_t info{};
   where.check(
@@ -950,18 +1016,16 @@ std::vector<std::string> H5Reader::attr_names(const std::string& raw_path) const
   QuietErrors quiet;
   const Where& where = impl_->where;
   const std::string path = normalize(raw_path);
-  if (!object_exists(impl_->file.get(), path)) where.fail(path, "no such object");
-  const ObjectHandle obj(
-      where.check(H5Oopen(impl_->file.get(), path.c_str(), H5P_DEFAULT), path, "cannot open"));
-  const int count = where.check(H5Aget_num_attrs(obj.get()), path, "cannot count attributes");
+  const hid_t obj = impl_->object(path, "no such object");
+  const int count = where.check(H5Aget_num_attrs(obj), path, "cannot count attributes");
   std::vector<std::string> names;
   for (int i = 0; i < count; ++i) {
     const auto idx = static_cast<hsize_t>(i);
-    const ssize_t len = where.check(H5Aget_name_by_idx(obj.get(), ".", H5_INDEX_NAME, H5_ITER_INC,
-                                                       idx, nullptr, 0, H5P_DEFAULT),
-                                    path, "cannot get attribute name");
+    const ssize_t len = where.check(
+        H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, idx, nullptr, 0, H5P_DEFAULT),
+        path, "cannot get attribute name");
     std::string name(static_cast<std::size_t>(len) + 1, '\0');
-    where.check(H5Aget_name_by_idx(obj.get(), ".", H5_INDEX_NAME, H5_ITER_INC, idx, name.data(),
+    where.check(H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, idx, name.data(),
                                    name.size(), H5P_DEFAULT),
                 path, "cannot get attribute name");
     name.resize(static_cast<std::size_t>(len));

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -489,6 +490,38 @@ TEST_F(H5Layer, ReaderListsGroupMembers) {
   EXPECT_FALSE(r.is_group("/a/zeta"));
   EXPECT_FALSE(r.is_group("/missing/deeper"));
   EXPECT_THROW(r.list("/missing"), H5Error);
+}
+
+TEST_F(H5Layer, ALargeGroupIsListedOnceSortedAndAsksOfItsMembersAnswerConsistently) {
+  // Over 8 members, the 1.8 format keeps a group's links in "dense" storage (a B-tree and a
+  // heap), listed in its own order: the reader sorts them, and one reader answers many
+  // questions about many objects (its objects stay open a while) without mixing them up.
+  const fs::path file = dir_ / "run.h5";
+  std::vector<std::string> names;
+  {
+    H5Writer w(file);
+    for (int i = 39; i >= 0; --i) {
+      const std::string name = "d" + std::to_string(i * 7 % 40);
+      const std::vector<double> x(static_cast<std::size_t>(i + 1), 1.0);
+      w.write("/many/" + name, x, spec({static_cast<std::uint64_t>(i + 1)}, "u" + name));
+      names.push_back(name);
+    }
+    w.commit();
+  }
+  std::sort(names.begin(), names.end());
+  H5Reader r(file);
+  EXPECT_EQ(r.list("/many"), names);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int i = 0; i < 40; ++i) {
+      const std::string name = "d" + std::to_string(i * 7 % 40);
+      const std::string path = "/many/" + name;
+      EXPECT_FALSE(r.is_group(path));
+      EXPECT_EQ(r.dims(path), std::vector<std::uint64_t>{static_cast<std::uint64_t>(i + 1)});
+      EXPECT_EQ(r.attr_string(path, "units"), "u" + name);
+      EXPECT_EQ(r.read_double(path).size(), static_cast<std::size_t>(i + 1));
+    }
+  }
+  EXPECT_THROW(r.dims("/many"), H5Error) << "a group is not a dataset";
 }
 
 TEST_F(H5Layer, ExistsHandlesMissingParentsSilently) {

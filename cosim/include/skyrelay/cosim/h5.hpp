@@ -80,7 +80,9 @@ class H5Writer {
 /// child. The library reopens on next use.
 void h5_close_library();
 
-/// Read access to any HDF5 file (ours, or one written by h5py/MATLAB).
+/// Read access to any HDF5 file (ours, or one written by h5py/MATLAB). Opened read-only, a
+/// file's objects are looked up once per path and the last few stay open, so one reader is
+/// for one thread at a time (as libhdf5 itself).
 class H5Reader {
  public:
   explicit H5Reader(const std::filesystem::path& path);
