@@ -70,19 +70,18 @@ IsolatedOutcome run_isolated(F&& fn, std::chrono::milliseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   bool timed_out = false;
   for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-        deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0) {
+    // Rounded up, and checked against the deadline again after poll gives up: a truncated
+    // wait would kill the child a fraction of a millisecond before its time.
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) {
       timed_out = true;
       break;
     }
+    const auto left = std::chrono::ceil<std::chrono::milliseconds>(deadline - now);
     pollfd p{fds[0], POLLIN, 0};
     const int r = ::poll(&p, 1, static_cast<int>(left.count()));
     if (r < 0 && errno == EINTR) continue;
-    if (r == 0) {
-      timed_out = true;
-      break;
-    }
+    if (r == 0) continue;
     char buf[64];
     const ssize_t n = ::read(fds[0], buf, sizeof buf);
     if (n < 0 && errno == EINTR) continue;
