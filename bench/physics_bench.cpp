@@ -111,7 +111,7 @@ BENCHMARK(BM_RotorTableLookup);
 
 void BM_BldcMotorStep(benchmark::State& state) {
   const auto model = bemt_vehicle();
-  const sp::BldcModel& m = model.rotorcraft.motor;
+  const sp::BldcConstants m(model.rotorcraft.motor);  // computed once, as the simulator does
   const auto table = sp::flight_rotor_table(model);
   sp::BldcState s;
   s.omega_radps = 400.0;

@@ -132,9 +132,23 @@ double battery_loaded_voltage_v(const BatteryModel& m, const BatteryState& s, do
   return pk.e_v - pk.r_ohm * i;
 }
 
+BatteryStepConstants battery_step_constants(const BatteryModel& m, double dt_s) {
+  BatteryStepConstants c;
+  c.dt_s = std::isfinite(dt_s) && dt_s > 0.0 ? dt_s : 0.0;
+  if (m.r1_ohm_per_cell > 0.0) {
+    c.rc_relaxed = -std::expm1(-c.dt_s / (m.r1_ohm_per_cell * m.c1_f_per_cell));
+  }
+  return c;
+}
+
 void battery_step(const BatteryModel& m, BatteryState& s, double p_w, double dt_s) {
+  battery_step(m, s, p_w, battery_step_constants(m, dt_s));
+}
+
+void battery_step(const BatteryModel& m, BatteryState& s, double p_w,
+                  const BatteryStepConstants& c) {
   p_w = finite_or_zero(p_w);
-  const double dt = std::isfinite(dt_s) && dt_s > 0.0 ? dt_s : 0.0;
+  const double dt = c.dt_s;
   const double n = static_cast<double>(m.cells_series);
   const PackNow pk = pack_now(m, s);
   bool overload = false;
@@ -148,8 +162,7 @@ void battery_step(const BatteryModel& m, BatteryState& s, double p_w, double dt_
   double v1_end = v_inf;
   double heat_rc_per_cell_j = 0.0;
   if (m.r1_ohm_per_cell > 0.0) {
-    const double tau = m.r1_ohm_per_cell * m.c1_f_per_cell;
-    const double one_minus_e1 = -std::expm1(-dt / tau);
+    const double one_minus_e1 = c.rc_relaxed;
     const double one_minus_e2 = one_minus_e1 * (2.0 - one_minus_e1);  // 1 - e^-2x, one expm1
     v1_end = v_inf + dv * (1.0 - one_minus_e1);
     heat_rc_per_cell_j = i * i * m.r1_ohm_per_cell * dt +

@@ -33,7 +33,11 @@ bool attitude_loop_stable(const ControllerGains& g, double tau) {
 GeometricController::GeometricController(const ControllerGains& gains, double mass_kg,
                                          const Eigen::Vector3d& inertia_diag_kgm2,
                                          double gravity_mps2)
-    : gains_(gains), mass_kg_(mass_kg), inertia_(inertia_diag_kgm2), gravity_mps2_(gravity_mps2) {}
+    : gains_(gains),
+      mass_kg_(mass_kg),
+      inertia_(inertia_diag_kgm2),
+      gravity_mps2_(gravity_mps2),
+      tan_max_tilt_(std::tan(gains.max_tilt_rad)) {}
 
 ControlCommand GeometricController::update(const ReferenceSample& ref,
                                            const Eigen::Vector3d& p_world_m,
@@ -52,8 +56,9 @@ ControlCommand GeometricController::update(const ReferenceSample& ref,
   // Never command the thrust downwards, and keep it within max_tilt of vertical: beyond that
   // altitude is lost faster than the position loop can win it back.
   a.z() = std::max(a.z(), 0.1 * gravity_mps2_);
-  const double horizontal = std::hypot(a.x(), a.y());
-  const double max_horizontal = a.z() * std::tan(gains_.max_tilt_rad);
+  // sqrt, not hypot: accelerations and forces cannot overflow here.
+  const double horizontal = std::sqrt(a.x() * a.x() + a.y() * a.y());
+  const double max_horizontal = a.z() * tan_max_tilt_;
   if (horizontal > max_horizontal) {
     a.x() *= max_horizontal / horizontal;
     a.y() *= max_horizontal / horizontal;
@@ -62,7 +67,8 @@ ControlCommand GeometricController::update(const ReferenceSample& ref,
   // Saturation: vertical first. Keep F_z (at most the limit), give the rest to horizontal.
   if (force_world.squaredNorm() > max_collective_n_ * max_collective_n_) {
     const double fz = std::min(force_world.z(), max_collective_n_);
-    const double h_now = std::hypot(force_world.x(), force_world.y());
+    const double h_now =
+        std::sqrt(force_world.x() * force_world.x() + force_world.y() * force_world.y());
     const double h_max = std::sqrt(std::max(0.0, max_collective_n_ * max_collective_n_ - fz * fz));
     const double scale = h_now > 0.0 ? std::min(1.0, h_max / h_now) : 0.0;
     force_world = {force_world.x() * scale, force_world.y() * scale, fz};
@@ -73,7 +79,11 @@ ControlCommand GeometricController::update(const ReferenceSample& ref,
   cmd.collective_n = std::max(0.0, force_world.dot(b3));
 
   const Eigen::Vector3d b3d = force_world.normalized();
-  const Eigen::Vector3d b1c(std::cos(ref.yaw_rad), std::sin(ref.yaw_rad), 0.0);
+  if (ref.yaw_rad != heading_yaw_rad_) {
+    heading_yaw_rad_ = ref.yaw_rad;
+    heading_world_ = {std::cos(ref.yaw_rad), std::sin(ref.yaw_rad), 0.0};
+  }
+  const Eigen::Vector3d& b1c = heading_world_;
   const Eigen::Vector3d b2d = b3d.cross(b1c).normalized();  // b3d is within max_tilt < 90 deg
   const Eigen::Vector3d b1d = b2d.cross(b3d);
   Eigen::Matrix3d R_d;

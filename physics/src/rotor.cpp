@@ -478,6 +478,13 @@ RotorTable::RotorTable(const RotorModel& model, double air_density_kgpm3, double
     const double u = static_cast<double>(k) / (kMuPoints - 1);
     mu_grid_[k] = max_mu_ * std::sinh(kMuStretch * u) / std::sinh(kMuStretch);
   }
+  const auto inverse_steps = [](const std::vector<double>& grid, std::vector<double>& inv) {
+    inv.resize(grid.size() - 1);
+    for (std::size_t c = 0; c + 1 < grid.size(); ++c) inv[c] = 1.0 / (grid[c + 1] - grid[c]);
+  };
+  inverse_steps(omega_grid_, omega_inv_step_);
+  inverse_steps(lambda_grid_, lambda_inv_step_);
+  inverse_steps(mu_grid_, mu_inv_step_);
   const std::size_t size = static_cast<std::size_t>(kOmegaPoints) * kLambdaPoints * kMuPoints;
   coef_.assign(size, {});
   const double area = kPi * r * r;
@@ -507,8 +514,9 @@ RotorLoads RotorTable::loads(double omega_radps, double axial_speed_mps,
   }
   const double r = model_.blade.radius_m;
   const double tip = omega_radps * r;
+  const double inv_tip = 1.0 / tip;
   const double vx = std::abs(edgewise_speed_mps);
-  const double lambda = axial_speed_mps / tip, mu = vx / tip;
+  const double lambda = axial_speed_mps * inv_tip, mu = vx * inv_tip;
   if (omega_radps < omega_grid_.front() || omega_radps > omega_grid_.back() ||
       std::abs(lambda) > max_lambda_ || mu > max_mu_) {
     return rotor_loads(model_, omega_radps, axial_speed_mps, vx, rho_);
@@ -516,23 +524,28 @@ RotorLoads RotorTable::loads(double omega_radps, double axial_speed_mps,
   // The cell along each axis by bisection of its grid (no logarithm or asinh: this runs four
   // times a step), then the fraction linear in the physical variable (exact for data linear in
   // omega, lambda and mu).
-  const auto locate = [](const std::vector<double>& grid, double y, int& cell, double& t) {
+  const auto locate = [](const std::vector<double>& grid, const std::vector<double>& inv_step,
+                         double y, std::size_t& cell, double& t) {
     const auto above = std::upper_bound(grid.begin() + 1, grid.end() - 1, y);
-    cell = static_cast<int>(above - grid.begin()) - 1;
-    t = std::clamp((y - grid[cell]) / (grid[cell + 1] - grid[cell]), 0.0, 1.0);
+    cell = static_cast<std::size_t>(above - grid.begin()) - 1;
+    t = std::clamp((y - grid[cell]) * inv_step[cell], 0.0, 1.0);
   };
-  int i = 0, j = 0, k = 0;
+  std::size_t i = 0, j = 0, k = 0;
   double ti = 0.0, tj = 0.0, tk = 0.0;
-  locate(omega_grid_, omega_radps, i, ti);
-  locate(lambda_grid_, lambda, j, tj);
-  locate(mu_grid_, mu, k, tk);
+  locate(omega_grid_, omega_inv_step_, omega_radps, i, ti);
+  locate(lambda_grid_, lambda_inv_step_, lambda, j, tj);
+  locate(mu_grid_, mu_inv_step_, mu, k, tk);
+  // Corner (i, j, k) and its neighbours one step along mu, lambda and omega in coef_.
+  constexpr std::size_t kStepLambda = kMuPoints;
+  constexpr std::size_t kStepOmega = static_cast<std::size_t>(kLambdaPoints) * kMuPoints;
+  const Coefficients* base = coef_.data() + (i * kLambdaPoints + j) * kMuPoints + k;
   std::array<double, 4> c{};
   for (int di = 0; di < 2; ++di) {
     const double wi = di ? ti : 1.0 - ti;
     for (int dj = 0; dj < 2; ++dj) {
       const double wij = wi * (dj ? tj : 1.0 - tj);
-      const Coefficients& c0 = coef_[index(i + di, j + dj, k)];
-      const Coefficients& c1 = coef_[index(i + di, j + dj, k + 1)];
+      const Coefficients& c0 = base[di * kStepOmega + dj * kStepLambda];
+      const Coefficients& c1 = base[di * kStepOmega + dj * kStepLambda + 1];
       for (int q = 0; q < 4; ++q) c[q] += wij * ((1.0 - tk) * c0[q] + tk * c1[q]);
     }
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -159,7 +160,9 @@ struct Simulator::Impl {
   VehicleModel model;
   bool bemt;
   Reference reference;
-  double reference_start_s = 0.0;  // simulator time of the reference's t = 0
+  double reference_start_s = 0.0;    // simulator time of the reference's t = 0
+  ReferenceSample reference_sample;  // reference_at's last answer, at reference_sample_t_s
+  double reference_sample_t_s = std::numeric_limits<double>::quiet_NaN();
   Eigen::Vector3d mean_wind_world_mps;
   bool turbulence_on;
   double cos_crash_tilt;  // the body's z axis below this z component: tilted past the limit
@@ -177,6 +180,8 @@ struct Simulator::Impl {
 
   // bemt
   std::shared_ptr<const RotorTable> table;
+  BldcConstants motor_constants;           // of model.rotorcraft.motor
+  BatteryStepConstants battery_constants;  // of model.rotorcraft.battery and the step
   std::array<BldcState, 4> rotor{};
   std::array<RotorLoads, 4> loads{};
   std::array<Eigen::Vector3d, 4> rotor_position_body_m{};  // hubs, body frame
@@ -201,7 +206,9 @@ struct Simulator::Impl {
         body(m.mass_kg(), m.inertia_kgm2(),
              Eigen::Vector3d(m.frame_side_m, m.frame_side_m, m.frame_height_m) / 2.0,
              m.gravity_mps2, reference.sample(0.0).p_world_m),
-        turbulence(wind, derive_seed(seed, 0)) {
+        turbulence(wind, derive_seed(seed, 0)),
+        motor_constants(model.rotorcraft.motor),
+        battery_constants(battery_step_constants(model.rotorcraft.battery, model.physics_step_s)) {
     body.add_ground(model.ground_height_m);
     controller.set_max_collective_n(max_collective_thrust_n(model));
     state.p_world_m = body.p_world_m();
@@ -304,6 +311,21 @@ struct Simulator::Impl {
 
   bool ended() const { return state.outcome != FlightOutcome::flying; }
 
+  // The reference at simulator time t. A step samples it at its end (p_ref, for the log and the
+  // ground check) and the next step's controller at the same time: the second is the first.
+  const ReferenceSample& reference_at(double t_s) {
+    if (t_s != reference_sample_t_s) {
+      reference_sample = reference.sample(t_s - reference_start_s);
+      reference_sample_t_s = t_s;
+    }
+    return reference_sample;
+  }
+  void set_reference(Reference r, double start_s) {
+    reference = std::move(r);
+    reference_start_s = start_s;
+    reference_sample_t_s = std::numeric_limits<double>::quiet_NaN();  // never equal: resample
+  }
+
   void step() {
     if (ended()) return;
     const double dt = model.physics_step_s;
@@ -312,9 +334,8 @@ struct Simulator::Impl {
     const Eigen::Vector3d v = state.v_world_mps;
 
     if (steps % static_cast<std::uint64_t>(control_every) == 0) {
-      const ControlCommand cmd =
-          controller.update(reference.sample(t0 - reference_start_s), state.p_world_m, v, R,
-                            state.omega_body_radps, control_every * dt);
+      const ControlCommand cmd = controller.update(reference_at(t0), state.p_world_m, v, R,
+                                                   state.omega_body_radps, control_every * dt);
       command_n = mixer.mix(cmd.collective_n, cmd.torque_body_nm);
     }
 
@@ -351,14 +372,14 @@ struct Simulator::Impl {
     state.q_world_body = body.q_world_body();
     state.omega_body_radps = body.omega_body_radps();
     state.wind_world_mps = wind;
-    state.p_ref_world_m = reference.sample(state.t_s - reference_start_s).p_world_m;
+    state.p_ref_world_m = reference_at(state.t_s).p_world_m;
 
     if (bemt) {
       // The load of this step was set before it (power held over the step): rectangle rule.
       const double payload_w = model.payload_power_w + model.navigation_power_w + external_power_w;
       double motors_w = 0.0;
       for (const BldcState& r : rotor) motors_w += r.mean_electrical_power_w;
-      battery_step(model.rotorcraft.battery, battery, motors_w + payload_w, dt);
+      battery_step(model.rotorcraft.battery, battery, motors_w + payload_w, battery_constants);
       state.energy_j = battery.energy_drawn_j;
       state.motor_energy_j += motors_w * dt;
       state.payload_energy_j += payload_w * dt;
@@ -393,7 +414,6 @@ struct Simulator::Impl {
 
   void step_rotors(const Eigen::Matrix3d& R, const Eigen::Vector3d& v_rel_world, double dt,
                    Eigen::Vector3d& force_world, Eigen::Vector3d& torque_body) {
-    const RotorcraftModel& rc = model.rotorcraft;
     const Eigen::Vector3d v_rel_body = R.transpose() * v_rel_world;
     evaluate_rotors(v_rel_body, state.omega_body_radps);
     Eigen::Vector3d f_body = Eigen::Vector3d::Zero();
@@ -403,29 +423,36 @@ struct Simulator::Impl {
       Eigen::Vector3d f_i(0.0, 0.0, loads[i].thrust_n);
       const double vx = v_hub_edgewise_mps[i];
       if (vx > 1e-9) {  // H-force opposes the hub's in-plane motion through the air
-        f_i.x() -= loads[i].h_force_n * v_hub.x() / vx;
-        f_i.y() -= loads[i].h_force_n * v_hub.y() / vx;
+        const double h_per_speed = loads[i].h_force_n / vx;
+        f_i.x() -= h_per_speed * v_hub.x();
+        f_i.y() -= h_per_speed * v_hub.y();
       }
       f_body += f_i;
       torque_body += r_i.cross(f_i);
       // The thrust that the command asks for, at this rotor's present inflow: thrust scales as
       // omega^2 at fixed advance ratios, so the needed speed is omega sqrt(T_cmd / T).
+      // The ESC's feed-forward estimates the torque at the commanded speed (Q ~ omega^2, so
+      // Q (omega_cmd / omega)^2 = Q T_cmd / T); the rotor is loaded by the present torque and
+      // its slope 2 Q / omega over the step.
       const double t_now = loads[i].thrust_n;
       const double t_cmd = std::max(command_n[i], 0.0);
-      double omega_cmd = 0.0;
+      const double q_now = loads[i].torque_nm;
+      const double inv_w = 1.0 / std::max(rotor[i].omega_radps, 1e-6);
+      double omega_cmd = 0.0, q_feedforward = 0.0;
       if (t_now > 1e-3 * hover_thrust_n) {
-        omega_cmd = rotor[i].omega_radps * std::sqrt(t_cmd / t_now);
+        const double thrust_ratio = t_cmd / t_now;
+        omega_cmd = rotor[i].omega_radps * std::sqrt(thrust_ratio);
+        q_feedforward = q_now * thrust_ratio;
       } else {
         omega_cmd = std::sqrt(t_cmd / static_thrust_per_omega2);
+        const double speed_ratio = omega_cmd * inv_w;
+        q_feedforward = q_now * speed_ratio * speed_ratio;
       }
-      // The ESC's feed-forward estimates the torque at the commanded speed (Q ~ omega^2); the
-      // rotor is loaded by the present torque and its slope 2 Q / omega over the step.
-      const double w = std::max(rotor[i].omega_radps, 1e-6);
       BldcLoad load;
-      load.q_load_nm = loads[i].torque_nm;
-      load.q_feedforward_nm = loads[i].torque_nm * (omega_cmd / w) * (omega_cmd / w);
-      load.dq_load_domega_nm_s = std::max(0.0, 2.0 * loads[i].torque_nm / w);
-      bldc_step_with_load(rc.motor, rotor[i], omega_cmd, load, battery.voltage_v, dt);
+      load.q_load_nm = q_now;
+      load.q_feedforward_nm = q_feedforward;
+      load.dq_load_domega_nm_s = std::max(0.0, 2.0 * q_now * inv_w);
+      bldc_step_with_load(motor_constants, rotor[i], omega_cmd, load, battery.voltage_v, dt);
       // The motor's shaft torque reacts on the frame, about the spin axis.
       torque_body.z() += mixer.reaction_sign(i) * rotor[i].shaft_torque_nm;
     }
@@ -440,8 +467,10 @@ struct Simulator::Impl {
       end(FlightOutcome::crashed, state.t_s, CrashCause::non_finite);
       return;
     }
-    const Eigen::Vector3d b3 = state.q_world_body * Eigen::Vector3d::UnitZ();
-    if (b3.z() < cos_crash_tilt) {  // tilt = acos(b3.z) > crash_tilt_rad
+    // The body's z axis in the world, z component: 1 - 2 (x^2 + y^2) of the unit quaternion.
+    const Eigen::Quaterniond& q = state.q_world_body;
+    const double b3_z = 1.0 - 2.0 * (q.x() * q.x() + q.y() * q.y());
+    if (b3_z < cos_crash_tilt) {  // tilt = acos(b3_z) > crash_tilt_rad
       end(FlightOutcome::crashed, state.t_s, CrashCause::tilt);
       return;
     }
@@ -484,8 +513,7 @@ const VehicleState& Simulator::state() const {
   return impl_->state;
 }
 void Simulator::set_reference(Reference reference, double start_s) {
-  impl_->reference = std::move(reference);
-  impl_->reference_start_s = start_s;
+  impl_->set_reference(std::move(reference), start_s);
 }
 
 double Simulator::reference_start_s() const {

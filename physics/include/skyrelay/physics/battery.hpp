@@ -74,4 +74,15 @@ double battery_loaded_voltage_v(const BatteryModel& m, const BatteryState& s, do
 /// inputs count as 0; never produces non-finite state.
 void battery_step(const BatteryModel& m, BatteryState& s, double p_w, double dt_s);
 
+/// The step length and the RC pair's relaxation over it, 1 - e^(-dt / (R_1 C_1)) (0 without
+/// R_1): the same every step of a fixed-step simulation, so a simulator computes it once.
+struct BatteryStepConstants {
+  double dt_s = 0.0;        ///< > 0, or 0 for a step that changes nothing
+  double rc_relaxed = 0.0;  ///< 1 - e^(-dt / tau), tau = R_1 C_1
+};
+BatteryStepConstants battery_step_constants(const BatteryModel& m, double dt_s);
+/// battery_step with its constants computed beforehand (battery_step_constants(m, dt_s)).
+void battery_step(const BatteryModel& m, BatteryState& s, double p_w,
+                  const BatteryStepConstants& c);
+
 }  // namespace skyrelay::physics

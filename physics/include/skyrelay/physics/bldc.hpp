@@ -37,6 +37,23 @@ struct BldcModel {
   void validate() const;
 };
 
+/// What a step needs of a BldcModel that is the same every step: the torque constant, the
+/// reciprocals of the model's parameters and the kinks fixed by the model alone. A simulator
+/// computes it once per motor model, so that a step multiplies where it would divide (four
+/// motors step at 1 kHz). Immutable.
+struct BldcConstants {
+  explicit BldcConstants(const BldcModel& m);
+  BldcModel model;
+  double k = 0.0;                  ///< torque constant K [N m/A]
+  double inv_k = 0.0;              ///< 1 / K
+  double inv_r = 0.0;              ///< 1 / R_w
+  double inv_eta = 1.0;            ///< 1 / eta_esc
+  double inv_j = 0.0;              ///< 1 / J
+  double inv_g = 0.0;              ///< 1 / g (0 without a governor)
+  double inv_g_plus_k = 0.0;       ///< 1 / (g + K)
+  double omega_limit_radps = 0.0;  ///< R_w i_max / K: where the current limit starts at u = 0
+};
+
 /// Mutable state of one motor.
 struct BldcState {
   double omega_radps = 0.0;
@@ -76,6 +93,10 @@ void bldc_step(const BldcModel& m, BldcState& s, double omega_command_radps, dou
 
 /// One step of dt with separate feed-forward and load torques (see BldcLoad).
 void bldc_step_with_load(const BldcModel& m, BldcState& s, double omega_command_radps,
+                         const BldcLoad& load, double v_bus_v, double dt_s);
+/// The same step with the model's constants computed beforehand (BldcConstants(m)): the same
+/// equations, for a caller that steps one model many times.
+void bldc_step_with_load(const BldcConstants& c, BldcState& s, double omega_command_radps,
                          const BldcLoad& load, double v_bus_v, double dt_s);
 
 /// Small-signal time constant [s] of the rotor speed about a steady operating point with the

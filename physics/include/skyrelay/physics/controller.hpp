@@ -65,6 +65,11 @@ class GeometricController {
   double gravity_mps2_;
   Eigen::Vector3d integral_ms_ = Eigen::Vector3d::Zero();
   double max_collective_n_ = 1e300;
+  double tan_max_tilt_;  // tan(gains_.max_tilt_rad)
+  // The heading axis (cos yaw, sin yaw, 0) of the last reference yaw: yaw rarely changes, and
+  // the controller runs at up to 1 kHz.
+  double heading_yaw_rad_ = 0.0;
+  Eigen::Vector3d heading_world_ = Eigen::Vector3d::UnitX();
 };
 
 }  // namespace skyrelay::physics

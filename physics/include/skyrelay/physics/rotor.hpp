@@ -119,8 +119,10 @@ class RotorTable {
   using Coefficients = std::array<double, 4>;  ///< C_T, C_Q, C_H, lambda_i = v_i / (omega R)
   static std::size_t index(int i_omega, int j_lambda, int k_mu);
 
-  // Grids: omega geometric; lambda_c and mu sinh-stretched (denser near 0).
+  // Grids: omega geometric; lambda_c and mu sinh-stretched (denser near 0). inv_step[c] is
+  // 1 / (grid[c + 1] - grid[c]), so that a lookup multiplies.
   std::vector<double> omega_grid_, lambda_grid_, mu_grid_;
+  std::vector<double> omega_inv_step_, lambda_inv_step_, mu_inv_step_;
   std::vector<Coefficients> coef_;
   double max_lambda_ = 0.0, max_mu_ = 0.0;
 };
