@@ -33,7 +33,8 @@ double sign(double x) {
 struct Moments {
   double phi, psi, chi;
 };
-Moments moments(double x) {
+// Inlined: these two run two or three times per motor per step.
+[[gnu::always_inline]] inline Moments moments(double x) {
   Moments m;
   if (x < 1e-3) {
     m.phi = x < 1e-8 ? 1.0 - 0.5 * x : -std::expm1(-x) / x;
@@ -83,7 +84,7 @@ struct Piece {
 
 // The linear piece containing `omega` (its regime read at omega, with the friction sign of
 // `friction_sign`, so that callers pick the side of a kink).
-Piece piece_at(const Context& x, double omega, double friction_sign) {
+[[gnu::always_inline]] inline Piece piece_at(const Context& x, double omega, double friction_sign) {
   // Phase voltage u = u0 + u1 omega, clamped to what the duty range allows.
   double u0 = 0.0, u1 = 0.0;
   int regime = friction_sign > 0.0 ? 1 : (friction_sign < 0.0 ? 2 : 0);
