@@ -197,14 +197,19 @@ hid_t no_external_links() {
 /// True if `path` names an existing object, reached without an external link. Walks the path
 /// one link at a time because H5Lexists fails (rather than answering false) when a parent is
 /// missing or not a group. Every reader and writer access by path checks this first.
+/// True if the link `path` (its parent a group) names an object in this file. A dangling soft
+/// link, or an external one, exists as a link but names no object here.
+bool link_names_object(hid_t file, const std::string& path) {
+  const hid_t lapl = no_external_links();
+  return H5Lexists(file, path.c_str(), lapl) > 0 && H5Oexists_by_name(file, path.c_str(), lapl) > 0;
+}
+
 bool object_exists(hid_t file, const std::string& path) {
   const hid_t lapl = no_external_links();
   const auto parts = split_path(path);
   for (std::size_t i = 1; i <= parts.size(); ++i) {
     const std::string prefix = join_path(parts, i);
-    if (H5Lexists(file, prefix.c_str(), lapl) <= 0) return false;
-    // A dangling soft link, or an external one, exists as a link but names no object here.
-    if (H5Oexists_by_name(file, prefix.c_str(), lapl) <= 0) return false;
+    if (!link_names_object(file, prefix)) return false;
     if (i < parts.size()) {
       ObjectHandle parent(H5Oopen(file, prefix.c_str(), lapl));
       if (!parent.valid() || H5Iget_type(parent.get()) != H5I_GROUP) return false;
@@ -685,11 +690,8 @@ struct H5Reader::Impl {
     const std::size_t slash = path.rfind('/');
     const std::string parent = slash == 0 ? std::string("/") : path.substr(0, slash);
     Kind k = Kind::missing;
-    const hid_t lapl = no_external_links();
-    // A dangling soft link, or an external one, exists as a link but names no object here.
-    if (kind(parent) == Kind::group && H5Lexists(file.get(), path.c_str(), lapl) > 0 &&
-        H5Oexists_by_name(file.get(), path.c_str(), lapl) > 0) {
-      ObjectHandle obj(H5Oopen(file.get(), path.c_str(), lapl));
+    if (kind(parent) == Kind::group && link_names_object(file.get(), path)) {
+      ObjectHandle obj(H5Oopen(file.get(), path.c_str(), no_external_links()));
       if (obj.valid()) {
         k = H5Iget_type(obj.get()) == H5I_GROUP ? Kind::group : Kind::object;
         keep(path, std::move(obj));

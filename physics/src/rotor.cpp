@@ -445,6 +445,10 @@ constexpr double kMuStretch = 2.5;
 
 }  // namespace
 
+inline std::size_t RotorTable::index(int i, int j, int k) {
+  return (static_cast<std::size_t>(i) * kLambdaPoints + j) * kMuPoints + k;
+}
+
 RotorTable::RotorTable(const RotorModel& model, double air_density_kgpm3, double omega_min_radps,
                        double omega_max_radps, double max_axial_mps, double max_edgewise_mps)
     : model_(model), rho_(air_density_kgpm3) {
@@ -503,10 +507,6 @@ RotorTable::RotorTable(const RotorModel& model, double air_density_kgpm3, double
   }
 }
 
-std::size_t RotorTable::index(int i, int j, int k) {
-  return (static_cast<std::size_t>(i) * kLambdaPoints + j) * kMuPoints + k;
-}
-
 RotorLoads RotorTable::loads(double omega_radps, double axial_speed_mps,
                              double edgewise_speed_mps) const {
   if (!(omega_radps > 0.0) || !finite(axial_speed_mps) || !finite(edgewise_speed_mps)) {
@@ -525,28 +525,27 @@ RotorLoads RotorTable::loads(double omega_radps, double axial_speed_mps,
   // times a step), then the fraction linear in the physical variable (exact for data linear in
   // omega, lambda and mu).
   const auto locate = [](const std::vector<double>& grid, const std::vector<double>& inv_step,
-                         double y, std::size_t& cell, double& t) {
+                         double y, int& cell, double& t) {
     const auto above = std::upper_bound(grid.begin() + 1, grid.end() - 1, y);
-    cell = static_cast<std::size_t>(above - grid.begin()) - 1;
+    cell = static_cast<int>(above - grid.begin()) - 1;
     t = std::clamp((y - grid[cell]) * inv_step[cell], 0.0, 1.0);
   };
-  std::size_t i = 0, j = 0, k = 0;
+  int i = 0, j = 0, k = 0;
   double ti = 0.0, tj = 0.0, tk = 0.0;
   locate(omega_grid_, omega_inv_step_, omega_radps, i, ti);
   locate(lambda_grid_, lambda_inv_step_, lambda, j, tj);
   locate(mu_grid_, mu_inv_step_, mu, k, tk);
   // Corner (i, j, k) and its neighbours one step along mu, lambda and omega in coef_.
-  constexpr std::size_t kStepLambda = kMuPoints;
-  constexpr std::size_t kStepOmega = static_cast<std::size_t>(kLambdaPoints) * kMuPoints;
-  const Coefficients* base = coef_.data() + (i * kLambdaPoints + j) * kMuPoints + k;
+  const std::size_t step_lambda = index(0, 1, 0), step_omega = index(1, 0, 0);
+  const Coefficients* base = coef_.data() + index(i, j, k);
   std::array<double, 4> c{};
   for (int di = 0; di < 2; ++di) {
     const double wi = di ? ti : 1.0 - ti;
     for (int dj = 0; dj < 2; ++dj) {
       const double wij = wi * (dj ? tj : 1.0 - tj);
-      const Coefficients& c0 = base[di * kStepOmega + dj * kStepLambda];
-      const Coefficients& c1 = base[di * kStepOmega + dj * kStepLambda + 1];
-      for (int q = 0; q < 4; ++q) c[q] += wij * ((1.0 - tk) * c0[q] + tk * c1[q]);
+      const Coefficients* c0 = base + di * step_omega + dj * step_lambda;
+      const Coefficients& c1 = c0[1];
+      for (int q = 0; q < 4; ++q) c[q] += wij * ((1.0 - tk) * (*c0)[q] + tk * c1[q]);
     }
   }
   const double norm = rho_ * kPi * r * r * tip * tip;
