@@ -60,8 +60,8 @@ std::vector<T> clamped_second_derivatives(const std::vector<double>& t, const st
 // than slot_s, and when neither end moves faster than the mean speed of a rest-to-rest move
 // (sqrt(a L / 6)) at most that move's time sqrt(6 L / a). Without this the spline is asked to
 // leave rest at cruise speed, and the local stretching that then fixes the acceleration leaves a
-// speed overshoot and dip behind. Plans that are flyable as timed keep their slot timing except
-// in the first and last slot (leaving and reaching rest).
+// speed overshoot and dip behind. The constructor paces the first and last segment (leaving and
+// reaching rest) this way, and an inner segment only where the plan as timed exceeds the limit.
 std::vector<double> initial_durations(const std::vector<Eigen::Vector3d>& q, double slot_s,
                                       double max_accel_mps2, double start_speed_mps = 0.0) {
   const std::size_t segments = q.size() - 1;
@@ -136,22 +136,48 @@ Reference::Reference(std::vector<Eigen::Vector3d> waypoints_world_m, double slot
 
   // Spline segments: every waypoint segment, with the first and last split in two halves (in
   // time) by the free knots; a single waypoint segment is split in three.
-  const std::vector<double> h =
+  const std::vector<double> paced =
       initial_durations(waypoint_p_, slot_s, max_accel_mps2, start_v_.norm());
-  const std::size_t w = h.size();  // waypoint segments
-  if (w == 1) {
-    segment_s_.assign(3, h[0] / 3.0);
-  } else {
-    segment_s_.assign(h.begin(), h.end());
-    segment_s_.insert(segment_s_.begin(), 0.5 * h.front());
-    segment_s_[1] = 0.5 * h.front();
-    segment_s_.push_back(0.5 * h.back());
-    segment_s_[w] = 0.5 * h.back();
-  }
-
+  const std::size_t w = paced.size();  // waypoint segments
+  auto set_segments = [&](const std::vector<double>& h) {
+    if (w == 1) {
+      segment_s_.assign(3, h[0] / 3.0);
+    } else {
+      segment_s_.assign(h.begin(), h.end());
+      segment_s_.insert(segment_s_.begin(), 0.5 * h.front());
+      segment_s_[1] = 0.5 * h.front();
+      segment_s_.push_back(0.5 * h.back());
+      segment_s_[w] = 0.5 * h.back();
+    }
+  };
+  // Inside the flight a waypoint segment keeps the plan's slot unless the spline as timed
+  // exceeds twice the limit at one of its knots; only there is it paced by the heuristic
+  // (initial_durations), and a smaller excess is left to the local stretching below (a stretch
+  // by s lowers accelerations by about s^2, so under 1.41 here, too little to leave a speed
+  // overshoot behind). Pacing every segment timed a short move between two hovering slots as
+  // half a rest-to-rest move at each end, up to twice its slot, and so stretched plans that were
+  // flyable as timed. The first and last segments, which leave and reach rest, are paced.
+  std::vector<double> h(w, slot_s);
+  h.front() = paced.front();
+  h.back() = paced.back();
   std::vector<double> per_knot;
+  set_segments(h);
   build();
   double peak = peak_knot_accel(per_knot);
+  for (std::size_t round = 0; round < w && peak > 2.0 * max_accel_mps2; ++round) {
+    bool changed = false;
+    for (std::size_t i = 1; i + 1 < w; ++i) {
+      // Waypoint segment i is spline segment i + 1 (the first is split in two), knots i + 1, i + 2.
+      if (h[i] < paced[i] && std::max(per_knot[i + 1], per_knot[i + 2]) > 2.0 * max_accel_mps2) {
+        h[i] = paced[i];
+        changed = true;
+      }
+    }
+    if (!changed) break;
+    set_segments(h);
+    build();
+    peak = peak_knot_accel(per_knot);
+  }
   for (int round = 0; round < kLocalRounds && peak > max_accel_mps2; ++round) {
     if (start) per_knot[0] = 0.0;  // given: stretching cannot change it
     // Stretch each segment by the larger excess of its two end knots.

@@ -92,6 +92,32 @@ TEST(Reference, GentlePlanKeepsItsSlotTimingBetweenTakeOffAndLanding) {
   EXPECT_LT(v_max, 2.0 * 1.01);
 }
 
+TEST(Reference, ShortMovesBetweenHoveringSlotsKeepTheirSlots) {
+  // What Algorithm 1 leaves where every node is in reach: hover, a move of up to 1.6 m in one
+  // slot, hover again. Each such step is within the planner's limit (2 m/s^2 as a second
+  // difference of 1 s slots) and the spline meets 4 m/s^2 through it as timed, so every slot
+  // after take-off and before landing keeps its 1 s.
+  std::vector<Vector3d> q(4, Vector3d(0, 0, 100));
+  for (const double step_m : {0.3, 0.9, 1.5, 1.6, 1.2, 0.6}) {
+    for (int n = 0; n < 4; ++n) q.push_back(q.back() + (n == 0 ? step_m : 0.0) * Vector3d::UnitX());
+  }
+  for (int n = 0; n < 8; ++n) q.push_back(q.back() - 0.8 * Vector3d::UnitX());  // cruise back
+  q.push_back(q.front());
+  const double a_max = 4.0;
+  const sp::Reference ref(q, 1.0, a_max);
+  const auto& t = ref.waypoint_times_s();
+  ASSERT_EQ(t.size(), q.size());
+  for (std::size_t n = 2; n + 1 < t.size(); ++n) {
+    EXPECT_NEAR(t[n] - t[n - 1], 1.0, 1e-12) << "slot " << n;
+  }
+  EXPECT_LE(ref.duration_s(), ref.planned_duration_s() + 2.0);  // first and last slot only
+  double peak = 0.0;
+  for (double s = 0.0; s <= ref.duration_s(); s += 1e-3) {
+    peak = std::max(peak, ref.sample(s).a_world_mps2.norm());
+  }
+  EXPECT_LE(peak, a_max * (1.0 + 1e-9));
+}
+
 TEST(Reference, OpenReferenceEndsAtRestAtItsLastWaypointAndHoldsIt) {
   const Vector3d a(0.0, 0.0, 100.0), b(3.0, -4.0, 100.0);
   const sp::Reference ref = sp::Reference::open({a, b}, 1.0, 4.0);

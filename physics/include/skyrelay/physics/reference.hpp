@@ -28,6 +28,11 @@ struct ReferenceSample {
 /// acceleration is linear on each segment, so its largest norm is at a knot and is checked
 /// exactly.
 ///
+/// Timing: the first and last segment (leaving and reaching rest) take the time a smooth start
+/// or stop at half the limit needs; every other segment keeps the plan's slot_s, and is paced
+/// the same way only where the spline as timed exceeds twice the limit (a smaller excess is
+/// left to the stretching below).
+///
 /// Acceleration limit: where a knot exceeds max_accel_mps2 the segments next to it are stretched
 /// (a local time scaling: accelerations there fall roughly as the square of the stretch) and the
 /// spline is rebuilt; if that has not converged after a fixed number of rounds, the whole
