@@ -81,6 +81,18 @@ std::vector<double> slot_speeds_mps(const std::vector<Eigen::Vector3d>& q_world_
   return v;
 }
 
+std::vector<double> slot_accelerations_mps2(const std::vector<Eigen::Vector3d>& q_world_m,
+                                            double slot_s) {
+  const std::size_t n = q_world_m.size();
+  std::vector<double> a(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d& prev = q_world_m[(i + n - 1) % n];
+    const Eigen::Vector3d& next = q_world_m[(i + 1) % n];
+    a[i] = (next - 2.0 * q_world_m[i] + prev).norm() / (slot_s * slot_s);
+  }
+  return a;
+}
+
 double kinematic_weight_kg(const PowerParams& p, const Eigen::Vector3d& a_world_mps2,
                            const Eigen::Vector3d& v_world_mps) {
   const double mass_kg = p.frame_weight_kg + p.payload_weight_kg;

@@ -666,6 +666,20 @@ std::string trajectory_violation(const Problem& problem,
       return "C2: speed " + std::to_string(v[n]) + " m/s in slot " + std::to_string(n);
     }
   }
+  // The acceleration rows: SLSQP can stop (evaluation limit, round-off) at a point outside
+  // them, and a step that is accepted there gives a plan the vehicle flies late.
+  if (pw.max_accel_mps2 < 1e300) {
+    const std::vector<double> a = slot_accelerations_mps2(q_world_m, pw.slot_s);
+    for (std::size_t n = 0; n < a.size(); ++n) {
+      if (a[n] > pw.max_accel_mps2 * (1.0 + 1e-6)) {
+        std::string why = "acceleration ";
+        why += std::to_string(a[n]);
+        why += " m/s^2 at waypoint ";
+        why += std::to_string(n);
+        return why;
+      }
+    }
+  }
   const double half = 0.5 * problem.area_side_m + 1e-6;
   for (const auto& q : q_world_m) {
     if (std::abs(q.x()) > half || std::abs(q.y()) > half) return "C6: outside the area";

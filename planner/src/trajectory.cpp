@@ -96,13 +96,22 @@ Profile speed_profile(const std::vector<Eigen::Vector2d>& p, const std::vector<d
   return out;
 }
 
-// Corner speed limits sqrt(a_n r) with r the shorter adjacent segment over the turning angle.
-std::vector<double> corner_speeds(const std::vector<Eigen::Vector2d>& p, double a_n) {
+// Corner speed limits: sqrt(a_n r) with r the shorter adjacent segment over the turning angle,
+// and the waypoints' own limit. Sampled on the polyline, a vertex turned by theta at speed v
+// changes the velocity at once by 2 v sin(theta / 2); a second difference over one slot adds
+// that step (at most) to the tangential part a_t delta_t, so it stays within a_max delta_t when
+// 2 v sin(theta / 2) <= (a_max - a_t) delta_t. Sharp corners are then near stops.
+std::vector<double> corner_speeds(const std::vector<Eigen::Vector2d>& p, double a_n,
+                                  const FlightLimits& limits) {
+  const double kink_step_mps = std::max(0.0, limits.max_accel_mps2 - a_n) * limits.slot_s;
   std::vector<double> v(p.size(), 1e300);
   for (std::size_t i = 1; i + 1 < p.size(); ++i) {
     const Eigen::Vector2d d0 = p[i] - p[i - 1], d1 = p[i + 1] - p[i];
     const double turn = std::atan2(std::abs(d0.x() * d1.y() - d0.y() * d1.x()), d0.dot(d1));
-    if (turn > 1e-12) v[i] = std::sqrt(a_n * std::min(d0.norm(), d1.norm()) / turn);
+    if (turn > 1e-12) {
+      v[i] = std::min(std::sqrt(a_n * std::min(d0.norm(), d1.norm()) / turn),
+                      kink_step_mps / (2.0 * std::sin(0.5 * turn)));
+    }
   }
   return v;
 }
@@ -119,7 +128,7 @@ double min_flight_time_s(const std::vector<Eigen::Vector2d>& path_xy_m,
   const std::vector<Eigen::Vector2d> p = resampled(path_xy_m);
   if (p.size() < 2) return 0.0;
   const double a = limits.max_accel_mps2 / std::sqrt(2.0);
-  return speed_profile(p, corner_speeds(p, a), limits.max_speed_mps, a).t_s.back();
+  return speed_profile(p, corner_speeds(p, a, limits), limits.max_speed_mps, a).t_s.back();
 }
 
 std::vector<Eigen::Vector2d> retime_path(const std::vector<Eigen::Vector2d>& path_xy_m, int moves,
@@ -134,7 +143,7 @@ std::vector<Eigen::Vector2d> retime_path(const std::vector<Eigen::Vector2d>& pat
   }
   if (moves == 0) return {};
   const double a = limits.max_accel_mps2 / std::sqrt(2.0);
-  const std::vector<double> v_corner = corner_speeds(p, a);
+  const std::vector<double> v_corner = corner_speeds(p, a, limits);
   const double duration_s = moves * slot_s;
   Profile prof = speed_profile(p, v_corner, limits.max_speed_mps, a);
   if (prof.t_s.back() > duration_s * (1.0 + 1e-9)) return {};

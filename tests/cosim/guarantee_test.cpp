@@ -53,17 +53,17 @@ TEST_P(Guarantee, CalmAirFlightNeverEmptiesTheBatteryAndDeliversThePlan) {
   if (algorithm != "hover") {
     EXPECT_GT(r.plan.summary.r_min_bits, 0.0);
   }
-  // The flown timeline is the plan's: within 2 % of N delta_t for the benchmark shapes. Not yet
-  // for Algorithm 1 on these layouts: where the SCA leaves sub-metre back-and-forth moves, the
-  // reference times each reversal as a rest-to-rest move and the flight runs up to 10 % long
-  // (docs/VALIDATION.md); printed, not asserted.
-  const double planned_s = (r.plan.summary.slots - 1) * r.plan.slot_s;
-  if (algorithm == "alg1") {
-    std::cout << "timeline " << algorithm << "/" << model << " seed " << seed << ": "
-              << r.flight_time_s << " s flown for " << planned_s << " s planned\n";
-  } else {
-    EXPECT_LE(r.flight_time_s, 1.02 * planned_s) << r.flight_time_s << " s for " << planned_s;
-  }
+  // The flown timeline is the plan's: within 2 % of N delta_t. The benchmark shapes keep it
+  // even against the (N - 1) delta_t between their first and last waypoint. Algorithm 1's plans
+  // may leave and reach rest within one slot (its acceleration rows bound second differences,
+  // which allow that); the reference takes up to a slot more for each, so they are held to the
+  // N delta_t of the issue.
+  const double moves_s = (r.plan.summary.slots - 1) * r.plan.slot_s;
+  const double slots_s = r.plan.summary.slots * r.plan.slot_s;
+  std::cout << "timeline " << algorithm << "/" << model << " seed " << seed << ": "
+            << r.flight_time_s << " s flown for " << r.plan.summary.slots << " slots\n";
+  EXPECT_LE(r.flight_time_s, 1.02 * (algorithm == "alg1" ? slots_s : moves_s))
+      << r.flight_time_s << " s for " << r.plan.summary.slots << " slots";
 }
 
 INSTANTIATE_TEST_SUITE_P(

@@ -67,16 +67,20 @@ TEST(ReplanRun, InWindAndTurbulenceReplanningDeliversAtLeastTheFairRateWithout) 
 }
 
 TEST(ReplanRun, ABatteryAheadOfPlanPullsTheRestTowardTheBsAndTheBodyFliesItSmoothly) {
-  // The paper's motor fit in the rigid body (physics.power: table_fit) draws what the planner
-  // prices, and the battery-exact plan runs ahead of it in the wind: the rest is pulled in and
-  // the Bullet engine flies the new waypoints from its reference's state.
+  // A plan priced by Zeng's aerodynamic P(V) underprices the paper's motor fit in the rigid
+  // body (physics.power: table_fit), so its battery runs ahead of plan: the rest is pulled in
+  // and the Bullet engine flies the new waypoints from its reference's state. (A plan priced
+  // by the fit itself no longer runs ahead: it is flown on its timeline.)
   std::vector<std::string> keys = windy(10);
   keys.push_back("physics.power=table_fit");
+  keys.push_back("planner.power_model=zeng");
   keys.push_back("physics.log_rate_hz=1000");
   const RunRecord r = run(scenarios::load_default_scenario(keys));
   ASSERT_FALSE(r.replans.empty());
-  EXPECT_LT(r.replans.front().scale, 1.0);
-  EXPECT_LT(r.replans.front().energy_left_j, r.initial_energy_j);
+  const auto pulled = std::find_if(r.replans.begin(), r.replans.end(),
+                                   [](const auto& rp) { return rp.scale < 1.0; });
+  ASSERT_NE(pulled, r.replans.end());
+  EXPECT_LT(pulled->energy_left_j, r.replans.front().energy_left_j);
   EXPECT_NE(r.outcome, physics::FlightOutcome::crashed);
   // The commanded path has no jump where it was re-planned (at most v dt per logged step),
   // and the flight ends above the BS.
@@ -149,14 +153,16 @@ TEST(ReplanRun, LogHasOneRowPerReplanUnderPlanReplans) {
   write_run_log(dir / "run.h5", r);
   const H5Reader rd(dir / "run.h5");
   const std::size_t count = r.replans.size();
-  EXPECT_EQ(rd.dims("/plan/replans/first_slot"), std::vector<std::uint64_t>{count});
-  EXPECT_EQ(rd.dims("/plan/replans/delivered_bits"), (std::vector<std::uint64_t>{count, k}));
-  EXPECT_EQ(rd.dims("/plan/replans/served_gn"), (std::vector<std::uint64_t>{count, n}));
-  const std::vector<std::int32_t> first = rd.read_int("/plan/replans/first_slot");
+  EXPECT_EQ(rd.dims(L::replans::first_slot.path()), std::vector<std::uint64_t>{count});
+  EXPECT_EQ(rd.dims(L::replans::delivered_bits.path()), (std::vector<std::uint64_t>{count, k}));
+  EXPECT_EQ(rd.dims(L::replans::served_gn.path()), (std::vector<std::uint64_t>{count, n}));
+  const std::vector<std::int32_t> first = rd.read_int(L::replans::first_slot.path());
   for (std::size_t j = 0; j < count; ++j) EXPECT_EQ(first[j], static_cast<int>(12 * (j + 1)));
-  EXPECT_EQ(rd.attr_int("/plan/replans", "every_slots"), 12);
-  EXPECT_EQ(rd.attr_string("/plan/replans/scale", "units"), "1");
-  EXPECT_EQ(rd.read_int("/plan/served_gn"),
+  EXPECT_EQ(rd.attr_int(L::replans_attr::every_slots.path(),
+                        std::string(L::replans_attr::every_slots.name)),
+            12);
+  EXPECT_EQ(rd.attr_string(L::replans::scale.path(), "units"), "1");
+  EXPECT_EQ(rd.read_int(L::plan::served_gn.path()),
             std::vector<std::int32_t>(r.plan.served_gn.begin(), r.plan.served_gn.end()));
   // Every entry of the layout that is in the log, and nothing the layout lacks.
   for (const L::Entry* e : L::entries()) {
@@ -165,7 +171,7 @@ TEST(ReplanRun, LogHasOneRowPerReplanUnderPlanReplans) {
     EXPECT_TRUE(e->is_attribute() ? rd.has_attr(object, std::string(e->name)) : rd.exists(object))
         << e->key;
   }
-  EXPECT_NE(describe_log(dir / "run.h5").find("/plan/replans/scale"), std::string::npos);
+  EXPECT_NE(describe_log(dir / "run.h5").find(L::replans::scale.path()), std::string::npos);
   EXPECT_NE(summary_text(r).find("replans"), std::string::npos);
   fs::remove_all(dir);
 }

@@ -290,6 +290,22 @@ TEST(Sca, GradientsMatchFiniteDifferencesPhysicsEnergyAndAccelerationRows) {
   check_gradients(pr, opt);
 }
 
+TEST(Sca, ATrajectoryOutsideTheAccelerationLimitIsNotFeasible) {
+  // The SCA accepts a step only where the true models hold it feasible; SLSQP can stop
+  // outside the acceleration rows (evaluation limit, round-off), so the check includes them.
+  Problem pr = testing::small_fdr_problem();
+  pr.power.max_accel_mps2 = 2.0;
+  std::vector<Eigen::Vector3d> q(12, Eigen::Vector3d(0.0, 0.0, pr.altitude_m));
+  for (std::size_t n = 4; n < 8; ++n) q[n].x() = 1.5;  // a 1.5 m step in one slot: 1.5 m/s^2
+  const std::vector<int> idle(q.size(), -1);
+  EXPECT_EQ(trajectory_violation(pr, q, idle), "");
+  for (std::size_t n = 4; n < 8; ++n) q[n].x() = 2.5;  // 2.5 m/s^2
+  const std::string why = trajectory_violation(pr, q, idle);
+  EXPECT_NE(why.find("acceleration"), std::string::npos) << why;
+  pr.power.max_accel_mps2 = 1e300;  // no limit set: only C1-C6
+  EXPECT_EQ(trajectory_violation(pr, q, idle), "");
+}
+
 TEST(Sca, PhysicsPowerModelStepsStayWithinItsBatteryAndTheAccelerationLimit) {
   Problem pr = testing::small_fdr_problem();
   pr.power.model = PowerModelKind::physics;

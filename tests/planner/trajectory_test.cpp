@@ -55,6 +55,33 @@ TEST(Trajectory, ShapesHaveThePapersGeometry) {
   EXPECT_GT(c[30].y(), 0.0);
 }
 
+TEST(Trajectory, BenchmarkShapesKeepTheAccelerationLimitAtEveryWaypoint) {
+  // Under uav.max_accel_mps2 every waypoint's second difference stays within the limit, also at
+  // the rhombus's corners, where the polyline turns the velocity at once: without the corner
+  // cap for that step they reached 2.56 m/s^2 of 2 (a 135 degree corner passed at 0.77 m/s).
+  const FlightLimits limits{17.2, 2.0, 1.0};
+  for (Shape s : {Shape::circle, Shape::rhombus, Shape::spiral}) {
+    for (const double size_m : {40.0, 75.0, 150.0, 375.0}) {
+      // From about the fastest flyable N to several times it (small shapes are limited by their
+      // corners, large ones by v_max).
+      const double length_m = benchmark_path_length_m(s, size_m, kOrigin);
+      int flown = 0;
+      for (const double slack : {1.2, 2.0, 3.5, 5.0, 8.0}) {
+        const int slots = static_cast<int>(std::ceil(slack * length_m / limits.max_speed_mps)) + 12;
+        const auto q = benchmark_trajectory(s, slots, size_m, kOrigin, 100.0, limits);
+        if (q.empty()) continue;  // not flyable in that many slots
+        ++flown;
+        const std::vector<double> a = slot_accelerations_mps2(q, limits.slot_s);
+        for (std::size_t n = 0; n < a.size(); ++n) {
+          EXPECT_LE(a[n], limits.max_accel_mps2 * (1.0 + 1e-9))
+              << to_string(s) << " R " << size_m << " N " << slots << " waypoint " << n;
+        }
+      }
+      EXPECT_GE(flown, 2) << to_string(s) << " R " << size_m;
+    }
+  }
+}
+
 TEST(Trajectory, SizeSpendsTheBatteryExactly) {
   const Problem pr = testing::small_fdr_problem();
   const int n = 20;

@@ -264,5 +264,10 @@ int min_slots(const PowerParams& p, double relay_power_w);
 /// with q[0] := q[N] (closed loop, C1). Since C1 forces q[1] = q[N], v[1] = 0: the
 /// first slot is the take-off slot spent at the start point.
 std::vector<double> slot_speeds_mps(const std::vector<Eigen::Vector3d>& q_world_m, double slot_s);
+/// Acceleration at each waypoint of a closed trajectory as its second difference,
+/// a[n] = |q[n+1] - 2 q[n] + q[n-1]| / delta_t^2 [m/s^2], indices cyclic (the flight starts
+/// and ends at rest above the BS): what uav.max_accel_mps2 bounds in every plan.
+std::vector<double> slot_accelerations_mps2(const std::vector<Eigen::Vector3d>& q_world_m,
+                                            double slot_s);
 
 }  // namespace skyrelay::planner

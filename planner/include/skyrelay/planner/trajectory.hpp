@@ -51,9 +51,11 @@ FlightLimits flight_limits(const PowerParams& power);
 /// moves + 1 points, the first and last at the path's ends. The speed along the path is the
 /// time-optimal profile under |a_tangential| <= a_max / sqrt 2, v^2 kappa <= a_max / sqrt 2
 /// (kappa: the turning angle at a vertex over the shorter adjacent segment, after the path is
-/// resampled at <= 1 m, so a sharp corner is a near stop) and v <= v_cap, with v_cap <= v_max
-/// chosen by bisection so that the flight takes exactly moves * slot_s. Empty if even v_max
-/// takes longer. Tangential and normal limits of a_max / sqrt 2 keep the total <= a_max.
+/// resampled at <= 1 m, so a sharp corner is a near stop), 2 v sin(theta / 2) <= (a_max -
+/// a_max / sqrt 2) delta_t at a vertex turned by theta (the step in velocity the polyline makes
+/// there, so that every waypoint's second difference stays within a_max) and v <= v_cap, with v_cap
+/// <= v_max chosen by bisection so that the flight takes exactly moves * slot_s. Empty if even
+/// v_max takes longer. Tangential and normal limits of a_max / sqrt 2 keep the total <= a_max.
 std::vector<Eigen::Vector2d> retime_path(const std::vector<Eigen::Vector2d>& path_xy_m, int moves,
                                          double slot_s, const FlightLimits& limits);
 /// Shortest rest-to-rest flight time of the path under the limits [s] (retime_path at v_max).
