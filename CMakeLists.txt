@@ -21,8 +21,9 @@ include(cmake/Dependencies.cmake)
 include(CTest)
 
 # One library per folder; the direction of dependency is
-# common <- radio <- planner <- scenarios <- cosim <- app, with physics and render
-# used only by cosim (see docs/ARCHITECTURE.md).
+# common <- radio <- planner <- scenarios <- cosim <- app, with physics and render's scene
+# types used by scenarios and cosim, and render's GL drawing only by app
+# (see docs/ARCHITECTURE.md).
 add_subdirectory(common)
 add_subdirectory(radio)
 add_subdirectory(planner)

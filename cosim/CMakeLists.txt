@@ -22,8 +22,10 @@ target_include_directories(skyrelay_cosim PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(skyrelay_cosim PRIVATE ${HDF5_DEFINITIONS}
   SKYRELAY_VERSION="${PROJECT_VERSION}")
 target_link_libraries(skyrelay_cosim
+  # physics is public: run.hpp, flight.hpp and validation.hpp expose its simulator types.
   PUBLIC skyrelay::scenarios skyrelay::planner skyrelay::radio skyrelay::render_scene
-  PRIVATE skyrelay::physics ${HDF5_C_HL_LIBRARIES} ${HDF5_C_LIBRARIES} Threads::Threads yaml-cpp
+  skyrelay::physics
+  PRIVATE ${HDF5_C_HL_LIBRARIES} ${HDF5_C_LIBRARIES} Threads::Threads yaml-cpp
   nlohmann_json::nlohmann_json
   skyrelay::common
   skyrelay::warnings)

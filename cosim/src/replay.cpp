@@ -6,6 +6,8 @@
 #include <numbers>
 #include <numeric>
 #include <optional>
+#include <string>
+#include <utility>
 
 #include "log_read.hpp"
 #include "skyrelay/cosim/h5.hpp"
@@ -77,6 +79,11 @@ void Replay::load(const H5Reader& rd, const std::string& file) {
   // skyrelay reads is refused: drawing it from made-up masses and sizes would mislead.
   std::optional<scenarios::Scenario> sc;
   const std::string yaml = attr_string(rd, L::root_attr::scenario);
+  // An empty text would load as the embedded default and so draw a vehicle the log never had.
+  if (yaml.find_first_not_of(" \t\r\n") == std::string::npos) {
+    throw H5Error(L::root_attr::scenario.where() +
+                  ": expected the resolved scenario, got an empty text");
+  }
   try {
     sc = scenarios::load_scenario(yaml, file);
   } catch (const scenarios::ScenarioError& e) {
@@ -100,7 +107,14 @@ void Replay::load(const H5Reader& rd, const std::string& file) {
   render::Scene& b = base_;
   const std::vector<double> gn = rd.read_double(L::scenario::gn_position_m.path());
   const std::vector<double> bs = rd.read_double(L::scenario::bs_position_m.path());
-  if (bs.size() != 3 || gn.size() % 3 != 0) throw H5Error("/scenario: bad shapes");
+  if (bs.size() != 3) {
+    throw H5Error(L::scenario::bs_position_m.where() + ": expected 3 values, got " +
+                  std::to_string(bs.size()));
+  }
+  if (gn.size() % 3 != 0) {
+    throw H5Error(L::scenario::gn_position_m.where() + ": expected (K, 3) values, got " +
+                  std::to_string(gn.size()));
+  }
   b.bs_position_m = {bs[0], bs[1], bs[2]};
   const std::size_t k = gn.size() / 3;
   const std::vector<double> gn_bits = column(rd, L::radio::gn_bits, k);
@@ -129,13 +143,21 @@ void Replay::load(const H5Reader& rd, const std::string& file) {
     u.fdr_antennas = sc->payload.antennas;
     u.fdr_antenna_spacing_m = wavelength_m / 2.0;
     payload_kg = sc->payload.antennas * sc->payload.antenna_weight_kg;
+  } else {
+    throw H5Error(L::root_attr::payload.where() + ": expected ris or fdr, got '" + payload + "'");
   }
   const double mass_kg = sc->uav.mass_kg + payload_kg;
   u.hover_thrust_n = mass_kg * sc->environment.gravity_mps2 / 4.0;
 
   // Plan: waypoints and the model's energy.
+  slots_ = static_cast<int>(attr_int(rd, L::plan_attr::slots));
   {
     const std::vector<double> q = rd.read_double(L::plan::position_m.path());
+    if (slots_ < 1 || q.size() != 3 * static_cast<std::size_t>(slots_)) {
+      throw H5Error(L::plan::position_m.where() + ": expected (" + std::to_string(slots_) +
+                    ", 3) values for " + L::plan_attr::slots.where() + " = " +
+                    std::to_string(slots_) + ", got " + std::to_string(q.size()));
+    }
     for (std::size_t i = 0; i + 2 < q.size(); i += 3) {
       const render::Vec3 p{q[i], q[i + 1], q[i + 2]};
       if (!b.planned_path_m.empty()) {
@@ -145,10 +167,16 @@ void Replay::load(const H5Reader& rd, const std::string& file) {
       b.planned_path_m.push_back(p);
     }
   }
-  slots_ = static_cast<int>(attr_int(rd, L::plan_attr::slots));
   slot_power_w_ = column(rd, L::plan::slot_power_w, static_cast<std::size_t>(slots_));
   slot_s_ = attr_double(rd, L::plan_attr::slot_s);
   battery_j_ = attr_double(rd, L::sim_attr::battery_j);
+  // Both divide what the overlay shows (the slot of a time, the battery's share left).
+  for (const auto& [entry, value] : {std::pair{&L::plan_attr::slot_s, slot_s_},
+                                     std::pair{&L::sim_attr::battery_j, battery_j_}}) {
+    if (!(std::isfinite(value) && value > 0.0)) {
+      throw H5Error(entry->where() + ": expected a finite value > 0, got " + std::to_string(value));
+    }
+  }
 
   // SNR colour scale: the logged range in 5 dB steps, threshold included, at least 10 dB.
   double lo = b.snr_threshold_db, hi = b.snr_threshold_db;

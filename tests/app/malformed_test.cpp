@@ -12,10 +12,13 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "skyrelay/cosim/log_layout.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+// Log entries by the layout; their names are literals, so data() ends in a NUL as Case needs.
+namespace L = skyrelay::cosim::run_log;
 using skyrelay::testing::Result;
 using skyrelay::testing::shell;
 
@@ -96,21 +99,24 @@ TEST_P(Malformed, ExitsTwoNamingFileAndKeyAndWritesNothing) {
       fs::resize_file(log, fs::file_size(log) / 2);
     }
     if (name == "log_no_energy") {
-      ASSERT_TRUE(h5py_edit(log, "del f['/sim/energy_j']"));
+      ASSERT_TRUE(h5py_edit(log, "del f['" + L::sim::energy_j.path() + "']"));
     }
     if (name == "log_no_scenario") {
-      ASSERT_TRUE(h5py_edit(log, "del f.attrs['scenario']"));
+      ASSERT_TRUE(
+          h5py_edit(log, "del f.attrs['" + std::string(L::root_attr::scenario.name) + "']"));
     }
     if (name == "log_bad_scenario") {
-      ASSERT_TRUE(h5py_edit(log, "f.attrs['scenario'] = 'uav: {mass_kg: heavy}'"));
+      ASSERT_TRUE(h5py_edit(log, "f.attrs['" + std::string(L::root_attr::scenario.name) +
+                                     "'] = 'uav: {mass_kg: heavy}'"));
     }
     if (name == "log_empty_time") {
-      ASSERT_TRUE(h5py_edit(log, "del f['/sim/time_s']\nf.create_dataset('/sim/time_s', (0,))"));
+      const std::string t = L::sim::time_s.path();
+      ASSERT_TRUE(h5py_edit(log, "del f['" + t + "']\nf.create_dataset('" + t + "', (0,))"));
     }
     if (name == "log_short_series") {
-      ASSERT_TRUE(h5py_edit(log,
-                            "d = f['/radio/snr_db'][:10]\ndel f['/radio/snr_db']\n"
-                            "f['/radio/snr_db'] = d"));
+      const std::string d = L::radio::snr_db.path();
+      ASSERT_TRUE(
+          h5py_edit(log, "d = f['" + d + "'][:10]\ndel f['" + d + "']\nf['" + d + "'] = d"));
     }
     if (name == "log_huge_claim") {
       // A file of a few MB whose series claim 10^9 samples (32 GB): refused before allocating.
@@ -125,9 +131,9 @@ TEST_P(Malformed, ExitsTwoNamingFileAndKeyAndWritesNothing) {
       ASSERT_TRUE(h5py_edit(log, "for k in list(f.keys()): del f[k]\nf.attrs['sweep_name'] = 'x'"));
     }
     if (name == "log_wrong_shape") {
-      ASSERT_TRUE(h5py_edit(log,
-                            "d = f['/sim/position_m'][:, :2]\ndel f['/sim/position_m']\n"
-                            "f['/sim/position_m'] = d"));
+      const std::string p = L::sim::position_m.path();
+      ASSERT_TRUE(
+          h5py_edit(log, "d = f['" + p + "'][:, :2]\ndel f['" + p + "']\nf['" + p + "'] = d"));
     }
   }
   std::set<std::string> before;
@@ -438,14 +444,29 @@ const Case kLog[] = {
     {"log_garbage", nullptr, "render {log} --out {out}", {"{log}"}},
     {"log_empty", nullptr, "info {log}", {"{log}"}},
     {"log_truncated", nullptr, "render {log} --out {out}", {"{log}"}},
-    {"log_no_energy", nullptr, "render {log} --out {out}", {"{log}", "/sim/energy_j"}},
-    {"log_no_scenario", nullptr, "render {log} --out {out}", {"{log}", "scenario"}},
+    {"log_no_energy",
+     nullptr,
+     "render {log} --out {out}",
+     {"{log}", L::sim::energy_j.object.data()}},
+    {"log_no_scenario",
+     nullptr,
+     "render {log} --out {out}",
+     {"{log}", L::root_attr::scenario.name.data()}},
     {"log_bad_scenario", nullptr, "render {log} --out {out}", {"{log}", "uav.mass_kg"}},
-    {"log_empty_time", nullptr, "render {log} --out {out}", {"{log}", "/sim/time_s"}},
-    {"log_short_series", nullptr, "render {log} --out {out}", {"{log}", "/radio/snr_db"}},
+    {"log_empty_time",
+     nullptr,
+     "render {log} --out {out}",
+     {"{log}", L::sim::time_s.object.data()}},
+    {"log_short_series",
+     nullptr,
+     "render {log} --out {out}",
+     {"{log}", L::radio::snr_db.object.data()}},
     {"log_huge_claim", nullptr, "render {log} --out {out}", {"{log}", "claims"}},
     {"log_sweep_file", nullptr, "render {log} --out {out}", {"{log}"}},
-    {"log_wrong_shape", nullptr, "render {log} --out {out}", {"{log}", "/sim/position_m"}},
+    {"log_wrong_shape",
+     nullptr,
+     "render {log} --out {out}",
+     {"{log}", L::sim::position_m.object.data()}},
     {"log_missing", nullptr, "info {dir}/missing.h5", {"missing.h5"}},
 };
 INSTANTIATE_TEST_SUITE_P(Log, Malformed, ::testing::ValuesIn(kLog), case_name);

@@ -3,12 +3,16 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "../common/temp_dir.hpp"
 #include "skyrelay/cosim/h5.hpp"
@@ -273,59 +277,103 @@ TEST(LogLayout, CommittedJsonExportMatchesTheTable) {
   EXPECT_EQ(text.str(), L::layout_json());
 }
 
-TEST(LogLayout, ReplayRefusesALogMissingAnEntryEveryLogHas) {
+// How rewritten() changes one entry of a log.
+enum class Edit {
+  drop,         ///< leave it out
+  blank,        ///< a text attribute as "", a number attribute as 0
+  negative,     ///< a number attribute as -1
+  one_row_less  ///< a dataset without its last row
+};
+
+// The log at `from` rewritten to `to` through the reader and writer of this layer, with one
+// entry changed; every other entry, attribute and dataset type comes from the layout.
+fs::path rewritten(const fs::path& from, const fs::path& to, const L::Entry& target, Edit edit) {
+  const H5Reader rd(from);
+  H5Writer w(to);
+  const auto entry_at = [](const std::string& object, const std::string& name) {
+    for (const L::Entry* x : L::entries()) {
+      if (x->object == object && x->name == name) return x;
+    }
+    return static_cast<const L::Entry*>(nullptr);
+  };
+  const bool target_attr = target.is_attribute();
+  std::function<void(const std::string&)> copy = [&](const std::string& group) {
+    for (const std::string& a : rd.attr_names(group)) {
+      const L::Entry* e = entry_at(group, a);
+      if (e == nullptr) continue;
+      const bool hit = target_attr && e == &target;
+      if (hit && edit == Edit::drop) continue;
+      if (e->type == L::Type::str) {
+        w.attr(group, a, hit ? std::string() : rd.attr_string(group, a));
+      } else if (e->type == L::Type::f64) {
+        w.attr(group, a, hit ? (edit == Edit::negative ? -1.0 : 0.0) : rd.attr_double(group, a));
+      } else {
+        w.attr(group, a,
+               hit ? std::int64_t{edit == Edit::negative ? -1 : 0} : rd.attr_int(group, a));
+      }
+    }
+    for (const std::string& m : rd.list(group)) {
+      const std::string path = (group == "/" ? "/" : group + "/") + m;
+      if (rd.is_group(path)) {
+        copy(path);
+        continue;
+      }
+      const bool hit = !target_attr && path == target.path();
+      if (hit && edit == Edit::drop) continue;
+      const L::Entry* e = entry_at(path, "");
+      DatasetSpec spec;
+      spec.dims = rd.dims(path);
+      spec.units = rd.attr_string(path, "units");
+      spec.missing_allowed = rd.has_attr(path, "_FillValue");
+      const auto cut = [&](auto values) {
+        if (hit && edit == Edit::one_row_less && !spec.dims.empty() && spec.dims[0] > 0) {
+          const std::size_t row = values.size() / spec.dims[0];
+          values.resize(values.size() - row);
+          --spec.dims[0];
+        }
+        return values;
+      };
+      if (e != nullptr && (e->type == L::Type::i32 || e->type == L::Type::i64)) {
+        w.write(path, cut(rd.read_int(path)), spec);
+      } else {
+        w.write(path, cut(rd.read_double(path)), spec);
+      }
+    }
+  };
+  copy("/");
+  w.commit();
+  return to;
+}
+
+TEST(LogLayout, ReplayRefusesALogMissingAnEntryEveryLogHasOrHoldingOneItCannotDraw) {
   // The replay reads what every log has and invents nothing: a log without /sim/energy_j or
-  // the plan's slot length is refused, naming the entry.
+  // the plan's slot length, or with a value it could only draw by making something up (an
+  // empty scenario would load as the default, an unknown payload would drop its mass, a slot
+  // length or battery of 0 divides the overlay), is refused, naming the entry.
   const fs::path dir = temp_dir("layout_replay");
   RunRecord r = full_record();
   write_run_log(dir / "run.h5", r);
   EXPECT_NO_THROW(Replay{dir / "run.h5"});
-  const auto without = [&](const std::string& object, const std::string& name) {
-    // Rewrite the log without one entry, through the reader and writer of this layer.
-    const H5Reader rd(dir / "run.h5");
-    H5Writer w(dir / "cut.h5");
-    std::function<void(const std::string&)> copy = [&](const std::string& group) {
-      for (const std::string& a : rd.attr_names(group)) {
-        if (group == object && a == name) continue;
-        const L::Entry* e = nullptr;
-        for (const L::Entry* x : L::entries()) {
-          if (x->object == group && x->name == a) e = x;
-        }
-        if (e == nullptr) continue;
-        if (e->type == L::Type::str) w.attr(group, a, rd.attr_string(group, a));
-        if (e->type == L::Type::f64) w.attr(group, a, rd.attr_double(group, a));
-        if (e->type == L::Type::i64) w.attr(group, a, rd.attr_int(group, a));
-      }
-      for (const std::string& m : rd.list(group)) {
-        const std::string path = (group == "/" ? "/" : group + "/") + m;
-        if (rd.is_group(path)) {
-          copy(path);
-          continue;
-        }
-        if (path == object && name.empty()) continue;
-        DatasetSpec spec;
-        spec.dims = rd.dims(path);
-        spec.units = rd.attr_string(path, "units");
-        spec.missing_allowed = rd.has_attr(path, "_FillValue");
-        if (path == "/plan/served_gn" || path == "/radio/served_gn" ||
-            path == "/plan/n_sweep_slots" || path == "/plan/replans/first_slot" ||
-            path == "/plan/replans/served_gn") {
-          w.write(path, rd.read_int(path), spec);
-        } else {
-          w.write(path, rd.read_double(path), spec);
-        }
-      }
-    };
-    copy("/");
-    w.commit();
-    return dir / "cut.h5";
+  const std::vector<std::pair<const L::Entry*, Edit>> cases = {
+      {&L::sim::energy_j, Edit::drop},
+      {&L::radio::snr_db, Edit::drop},
+      {&L::plan_attr::slot_s, Edit::drop},
+      {&L::sim_attr::battery_j, Edit::drop},
+      {&L::root_attr::scenario, Edit::drop},
+      {&L::root_attr::scenario, Edit::blank},
+      {&L::root_attr::payload, Edit::blank},
+      {&L::plan_attr::slot_s, Edit::blank},
+      {&L::plan_attr::slot_s, Edit::negative},
+      {&L::sim_attr::battery_j, Edit::blank},
+      {&L::plan::position_m, Edit::one_row_less},
+      {&L::scenario::bs_position_m, Edit::one_row_less},
   };
-  for (const L::Entry* e : {&L::sim::energy_j, &L::radio::snr_db, &L::plan_attr::slot_s,
-                            &L::sim_attr::battery_j, &L::root_attr::scenario}) {
-    const fs::path cut = without(std::string(e->object), std::string(e->name));
+  for (const auto& [e, edit] : cases) {
+    const fs::path cut = rewritten(dir / "run.h5", dir / "cut.h5", *e, edit);
     try {
       Replay replay(cut);
-      ADD_FAILURE() << "a log without " << e->where() << " was read";
+      ADD_FAILURE() << "a log with " << e->where() << " edited (" << static_cast<int>(edit)
+                    << ") was read";
     } catch (const H5Error& err) {
       EXPECT_NE(std::string(err.what()).find(e->where()), std::string::npos) << err.what();
     }
