@@ -69,15 +69,22 @@ std::vector<Eigen::Vector2d> resampled(const std::vector<Eigen::Vector2d>& path)
 struct Profile {
   std::vector<double> s_m, v_mps, t_s;
 };
-Profile speed_profile(const std::vector<Eigen::Vector2d>& p, const std::vector<double>& v_corner,
-                      double v_cap, double a_tan) {
+
+// Time of a segment of length ds flown at constant acceleration from v0 to v1 [s].
+double segment_time_s(double ds, double v0, double v1) {
+  const double v_sum = v0 + v1;
+  return v_sum > 0.0 ? 2.0 * ds / v_sum : 0.0;
+}
+
+// The profile without a cap (arc lengths and speeds; no times).
+Profile free_profile(const std::vector<Eigen::Vector2d>& p, const std::vector<double>& v_corner,
+                     double a_tan) {
   const std::size_t m = p.size();
   Profile out;
   out.s_m.assign(m, 0.0);
   out.v_mps.assign(m, 0.0);
-  out.t_s.assign(m, 0.0);
   for (std::size_t i = 1; i < m; ++i) out.s_m[i] = out.s_m[i - 1] + (p[i] - p[i - 1]).norm();
-  for (std::size_t i = 1; i + 1 < m; ++i) out.v_mps[i] = std::min(v_cap, v_corner[i]);
+  for (std::size_t i = 1; i + 1 < m; ++i) out.v_mps[i] = v_corner[i];
   for (std::size_t i = 1; i < m; ++i) {
     const double ds = out.s_m[i] - out.s_m[i - 1];
     out.v_mps[i] =
@@ -88,12 +95,35 @@ Profile speed_profile(const std::vector<Eigen::Vector2d>& p, const std::vector<d
     out.v_mps[i] =
         std::min(out.v_mps[i], std::sqrt(out.v_mps[i + 1] * out.v_mps[i + 1] + 2.0 * a_tan * ds));
   }
-  for (std::size_t i = 1; i < m; ++i) {
-    const double ds = out.s_m[i] - out.s_m[i - 1];
-    const double v_sum = out.v_mps[i - 1] + out.v_mps[i];
-    out.t_s[i] = out.t_s[i - 1] + (v_sum > 0.0 ? 2.0 * ds / v_sum : 0.0);
+  return out;
+}
+
+// The profile under a cap is the free one clipped at the cap: where the clip binds, each pass's
+// bound sqrt(v^2 + 2 a ds) of a clipped v is at least the cap, so clipping commutes with both
+// passes. The search over the cap (retime_path) thus runs the passes once, and each trial cap
+// costs one pass of divisions instead of three with square roots (the planner's exhaustive N
+// search spent 73 % of its time in those passes).
+Profile capped(const Profile& free, double v_cap) {
+  Profile out;
+  out.s_m = free.s_m;
+  out.v_mps.resize(free.v_mps.size());
+  out.t_s.assign(free.v_mps.size(), 0.0);
+  for (std::size_t i = 0; i < out.v_mps.size(); ++i) out.v_mps[i] = std::min(v_cap, free.v_mps[i]);
+  for (std::size_t i = 1; i < out.t_s.size(); ++i) {
+    out.t_s[i] = out.t_s[i - 1] +
+                 segment_time_s(out.s_m[i] - out.s_m[i - 1], out.v_mps[i - 1], out.v_mps[i]);
   }
   return out;
+}
+
+// capped(free, v_cap).t_s.back() without building the profile (the same sum, in the same order).
+double capped_duration_s(const Profile& free, double v_cap) {
+  double t_s = 0.0;
+  for (std::size_t i = 1; i < free.s_m.size(); ++i) {
+    t_s += segment_time_s(free.s_m[i] - free.s_m[i - 1], std::min(v_cap, free.v_mps[i - 1]),
+                          std::min(v_cap, free.v_mps[i]));
+  }
+  return t_s;
 }
 
 // Corner speed limits: sqrt(a_n r) with r the shorter adjacent segment over the turning angle,
@@ -128,7 +158,7 @@ double min_flight_time_s(const std::vector<Eigen::Vector2d>& path_xy_m,
   const std::vector<Eigen::Vector2d> p = resampled(path_xy_m);
   if (p.size() < 2) return 0.0;
   const double a = limits.max_accel_mps2 / std::sqrt(2.0);
-  return speed_profile(p, corner_speeds(p, a, limits), limits.max_speed_mps, a).t_s.back();
+  return capped_duration_s(free_profile(p, corner_speeds(p, a, limits), a), limits.max_speed_mps);
 }
 
 std::vector<Eigen::Vector2d> retime_path(const std::vector<Eigen::Vector2d>& path_xy_m, int moves,
@@ -145,15 +175,14 @@ std::vector<Eigen::Vector2d> retime_path(const std::vector<Eigen::Vector2d>& pat
   const double a = limits.max_accel_mps2 / std::sqrt(2.0);
   const std::vector<double> v_corner = corner_speeds(p, a, limits);
   const double duration_s = moves * slot_s;
-  Profile prof = speed_profile(p, v_corner, limits.max_speed_mps, a);
+  const Profile free = free_profile(p, v_corner, a);
+  Profile prof = capped(free, limits.max_speed_mps);
   if (prof.t_s.back() > duration_s * (1.0 + 1e-9)) return {};
   // The flight time falls as the cap rises (never below L / cap): find the cap of the exact
   // duration by regula falsi with the Illinois modification on [L / T, v_max], which converges
   // superlinearly where bisection needed ~50 full profiles.
   if (prof.t_s.back() < duration_s) {
-    auto excess = [&](double cap) {
-      return speed_profile(p, v_corner, cap, a).t_s.back() - duration_s;
-    };
+    auto excess = [&](double cap) { return capped_duration_s(free, cap) - duration_s; };
     double lo = prof.s_m.back() / duration_s, hi = limits.max_speed_mps;
     double f_lo = excess(lo), f_hi = prof.t_s.back() - duration_s;
     int side = 0;
@@ -175,7 +204,7 @@ std::vector<Eigen::Vector2d> retime_path(const std::vector<Eigen::Vector2d>& pat
         side = 1;
       }
     }
-    prof = speed_profile(p, v_corner, hi, a);
+    prof = capped(free, hi);
   }
   // Sample at t_n = n slot_s, scaled onto the profile's own duration (equal to within 1e-12).
   const double scale = prof.t_s.back() / duration_s;
