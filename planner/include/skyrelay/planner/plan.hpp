@@ -133,7 +133,9 @@ struct PlannerOptions {
   /// each solve stops after 20 branch-and-bound nodes: a limit that, unlike a time limit, gives
   /// the same schedule on any machine and load. The 10 s time limit is only a safety net.
   MilpOptions milp{10.0, 1e-3, 20};
-  ScaOptions sca;  ///< planner.sca.*
+  /// planner.sca.rate_bound and planner.sca.relay_power; the other fields (trust region,
+  /// control points, evaluations, tolerance, smoothing) are tuned values that only code sets.
+  ScaOptions sca;
   /// Alternation (iter_1 loop) stops when r_min improves by less than this fraction.
   double outer_tolerance = 1e-3;
   /// Threads of the search over N (alg1 and the benchmark shapes); 0: every core
