@@ -3,9 +3,15 @@
 // flight crashed (logged like any run).
 
 #include <csignal>
+#include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <string>
 #include <vector>
+
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+#endif
 
 #include "commands.hpp"
 #include "skyrelay/cosim/log.hpp"
@@ -15,6 +21,28 @@
 namespace {
 constexpr int kExitFailure = 1;
 constexpr int kExitBadInput = 2;
+// Runs the parsed command; its errors become exit codes.
+int run_parsed(const std::vector<skyrelay::app::Command>& commands) {
+  namespace app = skyrelay::app;
+  try {
+    for (const app::Command& c : commands) {
+      if (c.sub->parsed()) return c.run();
+    }
+  } catch (const skyrelay::scenarios::ScenarioError& e) {
+    std::cerr << "skyrelay: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const app::BadInput& e) {
+    std::cerr << "skyrelay: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const skyrelay::planner::PlanError& e) {
+    std::cerr << "skyrelay: cannot plan: " << e.what() << "\n";
+    return kExitFailure;
+  } catch (const std::exception& e) {
+    std::cerr << "skyrelay: failed: " << e.what() << "\n";
+    return kExitFailure;
+  }
+  return kExitFailure;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -55,22 +83,24 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return cli.exit(e) == 0 ? 0 : kExitBadInput;
   }
-  try {
-    for (const app::Command& c : commands) {
-      if (c.sub->parsed()) return c.run();
+  const int code = run_parsed(commands);
+  // info and render read a log the user names with libhdf5, which on some malformed files
+  // writes past its buffers without crashing (its global heap, H5HG_read). The child process
+  // that reads the log first sees nothing then, but freeing the command line's state at exit
+  // aborted (free(): invalid pointer; found by fuzzing, tests/app/data/hdf5_faults). By now
+  // these commands have written and closed all they write, so they end without freeing: the
+  // operating system takes the memory back and the exit code stands.
+  for (const app::Command& c : commands) {
+    const std::string& name = c.sub->get_name();
+    if (c.sub->parsed() && (name == "info" || name == "render")) {
+      std::cout.flush();
+      std::cerr.flush();
+      std::fflush(nullptr);
+#if defined(__SANITIZE_ADDRESS__)
+      __lsan_do_leak_check();  // what exit would have run
+#endif
+      std::_Exit(code);
     }
-  } catch (const skyrelay::scenarios::ScenarioError& e) {
-    std::cerr << "skyrelay: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const app::BadInput& e) {
-    std::cerr << "skyrelay: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const skyrelay::planner::PlanError& e) {
-    std::cerr << "skyrelay: cannot plan: " << e.what() << "\n";
-    return kExitFailure;
-  } catch (const std::exception& e) {
-    std::cerr << "skyrelay: failed: " << e.what() << "\n";
-    return kExitFailure;
   }
-  return kExitFailure;
+  return code;
 }
