@@ -235,7 +235,8 @@ Command add_info_command(CLI::App& app) {
       throw CLI::RequiredError(sub->get_name() + ": RUN_H5 (or --layout)");
     }
   });
-  return {sub, [o] {
+  return {sub,
+          [o] {
             if (o->layout) {
               std::cout << cosim::run_log::layout_json();
               return 0;
@@ -251,7 +252,8 @@ Command add_info_command(CLI::App& app) {
               throw BadInput(e.what());  // the file named is not a readable log
             }
             return 0;
-          }};
+          },
+          true};
 }
 
 }  // namespace skyrelay::app

@@ -67,7 +67,8 @@ Command add_render_command(CLI::App& app) {
                 "Keep the PNG frames (DIR/frames) beside the video (without a video they are "
                 "always written)");
   sub->add_flag("-q,--quiet", o->job.quiet, "Print nothing on success");
-  return {sub, [o, from, to, still] {
+  return {sub,
+          [o, from, to, still] {
             if (!render_available()) return run_render_job(o->job, std::cerr);
             int w = 0, h = 0;
             char tail = 0;
@@ -91,7 +92,8 @@ Command add_render_command(CLI::App& app) {
             refuse_log_that_faults_the_reader(job.log.string(),
                                               [&] { const cosim::Replay probe(job.log); });
             return run_render_job(job, std::cerr);
-          }};
+          },
+          true};
 }
 
 }  // namespace skyrelay::app

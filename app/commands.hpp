@@ -13,6 +13,9 @@ namespace skyrelay::app {
 struct Command {
   CLI::App* sub = nullptr;
   std::function<int()> run;  ///< returns the exit code; throws on failure
+  /// Reads a log the user names with libhdf5, which on some malformed files damages the heap
+  /// without crashing: main() then ends the process without freeing (see there).
+  bool reads_user_log = false;
 };
 
 Command add_run_command(CLI::App& app);

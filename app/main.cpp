@@ -84,15 +84,14 @@ int main(int argc, char** argv) {
     return cli.exit(e) == 0 ? 0 : kExitBadInput;
   }
   const int code = run_parsed(commands);
-  // info and render read a log the user names with libhdf5, which on some malformed files
-  // writes past its buffers without crashing (its global heap, H5HG_read). The child process
-  // that reads the log first sees nothing then, but freeing the command line's state at exit
-  // aborted (free(): invalid pointer; found by fuzzing, tests/app/data/hdf5_faults). By now
+  // info and render (Command::reads_user_log) read a log the user names with libhdf5, which on some
+  // malformed files writes past its buffers without crashing (its global heap, H5HG_read). The
+  // child process that reads the log first sees nothing then, but freeing the command line's state
+  // at exit aborted (free(): invalid pointer; found by fuzzing, tests/app/data/hdf5_faults). By now
   // these commands have written and closed all they write, so they end without freeing: the
   // operating system takes the memory back and the exit code stands.
   for (const app::Command& c : commands) {
-    const std::string& name = c.sub->get_name();
-    if (c.sub->parsed() && (name == "info" || name == "render")) {
+    if (c.sub->parsed() && c.reads_user_log) {
       std::cout.flush();
       std::cerr.flush();
       std::fflush(nullptr);
