@@ -62,12 +62,19 @@ struct Candidate {
   std::vector<Eigen::Vector3d> position_m;
 };
 
-// Q_init of planner.init at this N, in the order hover, circle, rhombus, spiral, tour; those
-// that do not fit N slots are left out (the tour is, when it cannot fly even at scale 0).
+// What Algorithm 1's initial trajectories need that is independent of N (computed once).
+struct InitData {
+  const Tour* tour = nullptr;
+  const Eigen::Vector3d* hover_point = nullptr;  ///< max_min_hover_point
+};
+
+// Q_init of planner.init at this N, in the order hover, circle, rhombus, spiral, tour, hover
+// point; those that do not fit N slots are left out (the tour is, when it cannot fly even at
+// scale 0).
 std::vector<Candidate> initial_trajectories(const Problem& problem, Init init, int slots,
-                                            const Tour* tour) {
+                                            const InitData& data) {
   std::vector<Shape> shapes;
-  bool with_tour = false;
+  bool with_tour = false, with_point = false;
   switch (init) {
     case Init::hover:
       shapes = {Shape::hover};
@@ -84,9 +91,12 @@ std::vector<Candidate> initial_trajectories(const Problem& problem, Init init, i
     case Init::tour:
       with_tour = true;
       break;
+    case Init::hover_point:
+      with_point = true;
+      break;
     case Init::best:
       shapes = {Shape::hover, Shape::circle, Shape::rhombus, Shape::spiral};
-      with_tour = true;
+      with_tour = with_point = true;
       break;
   }
   std::vector<Candidate> out;
@@ -98,18 +108,22 @@ std::vector<Candidate> initial_trajectories(const Problem& problem, Init init, i
                    benchmark_trajectory(s, slots, size_m, bs, problem.altitude_m,
                                         flight_limits(problem.power))});
   }
-  if (with_tour && tour) {
-    TourTrajectory t = tour_trajectory(problem, *tour, slots);
+  if (with_tour && data.tour) {
+    TourTrajectory t = tour_trajectory(problem, *data.tour, slots);
     if (!t.position_m.empty()) out.push_back({"tour", 0.0, std::move(t.position_m)});
+  }
+  if (with_point && data.hover_point) {
+    std::vector<Eigen::Vector3d> q = hover_point_trajectory(problem, *data.hover_point, slots);
+    if (!q.empty()) out.push_back({"hover_point", 0.0, std::move(q)});
   }
   return out;
 }
 
 // Algorithm 1 for one N: steps 3-13.
 Alg1Outcome alg1_for_slots(const Problem& problem, const PlannerOptions& options, int slots,
-                           const Tour* tour) {
+                           const InitData& data) {
   Alg1Outcome out;
-  std::vector<Candidate> cands = initial_trajectories(problem, options.init, slots, tour);
+  std::vector<Candidate> cands = initial_trajectories(problem, options.init, slots, data);
   if (cands.empty()) {
     std::ostringstream msg;
     msg << "alg1: " << slots << " slots do not fit the battery of "
@@ -463,7 +477,10 @@ Plan plan_alg1(const Problem& problem, const PlannerOptions& options) {
   int n_lo = 0, n_hi = 0;
   slot_range(problem, n_lo, n_hi);
   const bool with_tour = options.init == Init::tour || options.init == Init::best;
+  const bool with_point = options.init == Init::hover_point || options.init == Init::best;
   const Tour tour = with_tour ? make_tour(problem) : Tour{};
+  const Eigen::Vector3d point = with_point ? max_min_hover_point(problem) : Eigen::Vector3d::Zero();
+  const InitData data{with_tour ? &tour : nullptr, with_point ? &point : nullptr};
   std::map<int, Alg1Outcome> runs;
   std::map<int, double> trace;
   const int best = search_and_plan(
@@ -472,14 +489,19 @@ Plan plan_alg1(const Problem& problem, const PlannerOptions& options) {
         PlannerOptions o = options;
         o.cancel = cancel;
         o.progress = progress;
-        return alg1_for_slots(problem, o, n, with_tour ? &tour : nullptr);
+        return alg1_for_slots(problem, o, n, data);
       },
       runs, trace);
   Alg1Outcome& o = runs.at(best);
   Plan plan = std::move(o.plan);
   fill_sweep(plan, trace);
   plan.summary.iterations = o.outer;
-  plan.summary.termination = "alg1: " + o.termination + "; N by " + to_string(options.n_search) +
+  // A max-min rate of 0 is no convergence: some GN is out of reach of every plan tried.
+  const std::string how = plan.summary.r_min_bits > 0.0
+                              ? o.termination
+                              : "no plan tried serves every GN (r_min 0; initial trajectory " +
+                                    plan.summary.init + ")";
+  plan.summary.termination = "alg1: " + how + "; N by " + to_string(options.n_search) +
                              " search over [" + std::to_string(n_lo) + ", " + std::to_string(n_hi) +
                              "]";
   plan.summary.size_m = 0.0;

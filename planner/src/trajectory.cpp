@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "detail.hpp"
@@ -48,14 +49,19 @@ std::vector<Eigen::Vector2d> path_polyline(Shape shape, double size_m,
   return pts;
 }
 
-// The path resampled so that no segment is longer than kResampleM (vertices kept).
+// The path resampled so that no segment is longer than kResampleM (vertices kept). A path of one
+// segment is split in two at least: its ends are at rest, and a segment between two vertices at
+// rest would take no time in the profile (constant acceleration from 0 to 0).
 constexpr double kResampleM = 1.0;
 std::vector<Eigen::Vector2d> resampled(const std::vector<Eigen::Vector2d>& path) {
   std::vector<Eigen::Vector2d> out{path.front()};
+  std::size_t segments = 0;
+  for (std::size_t i = 1; i < path.size(); ++i) segments += (path[i] - path[i - 1]).norm() > 1e-12;
   for (std::size_t i = 1; i < path.size(); ++i) {
     const double len = (path[i] - path[i - 1]).norm();
     if (len <= 1e-12) continue;
-    const int pieces = std::max(1, static_cast<int>(std::ceil(len / kResampleM)));
+    const int pieces =
+        std::max(segments == 1 ? 2 : 1, static_cast<int>(std::ceil(len / kResampleM)));
     for (int j = 1; j < pieces; ++j) {
       out.push_back(path[i - 1] + (path[i] - path[i - 1]) * (static_cast<double>(j) / pieces));
     }
@@ -146,6 +152,20 @@ std::vector<double> corner_speeds(const std::vector<Eigen::Vector2d>& p, double 
   return v;
 }
 
+// Tangential acceleration limit of a resampled path: a_max / sqrt 2 where the path turns (the
+// normal part takes the rest), the whole a_max on a straight path, whose waypoints' second
+// differences are then purely tangential (|s(t + dt) - 2 s(t) + s(t - dt)| <= a_t dt^2).
+double tangential_limit_mps2(const std::vector<Eigen::Vector2d>& p, const FlightLimits& limits) {
+  for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+    const Eigen::Vector2d d0 = p[i] - p[i - 1], d1 = p[i + 1] - p[i];
+    if (std::abs(d0.x() * d1.y() - d0.y() * d1.x()) > 1e-9 * d0.norm() * d1.norm() ||
+        d0.dot(d1) < 0.0) {
+      return limits.max_accel_mps2 / std::sqrt(2.0);
+    }
+  }
+  return limits.max_accel_mps2;
+}
+
 }  // namespace
 
 FlightLimits flight_limits(const PowerParams& power) {
@@ -157,8 +177,10 @@ double min_flight_time_s(const std::vector<Eigen::Vector2d>& path_xy_m,
   if (path_xy_m.empty()) return 0.0;
   const std::vector<Eigen::Vector2d> p = resampled(path_xy_m);
   if (p.size() < 2) return 0.0;
-  const double a = limits.max_accel_mps2 / std::sqrt(2.0);
-  return capped_duration_s(free_profile(p, corner_speeds(p, a, limits), a), limits.max_speed_mps);
+  const double a_n = limits.max_accel_mps2 / std::sqrt(2.0);
+  return capped_duration_s(
+      free_profile(p, corner_speeds(p, a_n, limits), tangential_limit_mps2(p, limits)),
+      limits.max_speed_mps);
 }
 
 std::vector<Eigen::Vector2d> retime_path(const std::vector<Eigen::Vector2d>& path_xy_m, int moves,
@@ -172,10 +194,11 @@ std::vector<Eigen::Vector2d> retime_path(const std::vector<Eigen::Vector2d>& pat
     return out;
   }
   if (moves == 0) return {};
-  const double a = limits.max_accel_mps2 / std::sqrt(2.0);
-  const std::vector<double> v_corner = corner_speeds(p, a, limits);
+  // The corners' normal limit is a_max / sqrt 2 whatever the tangential one: a path that turns
+  // by less than the straightness test allows changes its velocity by a negligible step there.
+  const std::vector<double> v_corner = corner_speeds(p, limits.max_accel_mps2 / std::sqrt(2.0), limits);
   const double duration_s = moves * slot_s;
-  const Profile free = free_profile(p, v_corner, a);
+  const Profile free = free_profile(p, v_corner, tangential_limit_mps2(p, limits));
   Profile prof = capped(free, limits.max_speed_mps);
   if (prof.t_s.back() > duration_s * (1.0 + 1e-9)) return {};
   // The flight time falls as the cap rises (never below L / cap): find the cap of the exact
@@ -352,6 +375,7 @@ constexpr int kHoverScanPoints = 101;  // points on the BS -> GN segment
 constexpr double kStopMergeM = 1.0;    // hover points closer than this share a stop
 constexpr int kSpeedScan = 16;         // descending speed scan before the bisection
 constexpr int kBisections = 40;
+constexpr int kHoverGrid = 41;  // max_min_hover_point's grid per axis
 
 // Largest t in [0, 1] with a + t d inside the box [-half, half]^2 (a inside).
 double box_exit(const Eigen::Vector2d& a, const Eigen::Vector2d& d, double half) {
@@ -386,12 +410,14 @@ struct TourBuild {
   std::vector<double> rate_bps;  // per GN, at its stop
 };
 
-TourBuild tour_stops(const Problem& problem, const Tour& tour, double scale) {
+TourBuild tour_stops(const Problem& problem, const Tour& tour, double toward_reach,
+                     double scale) {
   TourBuild b;
   const Eigen::Vector2d bs = problem.bs_world_m.head<2>();
   for (int k : tour.order) {
-    const Eigen::Vector2d h =
-        bs + scale * (tour.hover_m[static_cast<std::size_t>(k)].head<2>() - bs);
+    const Eigen::Vector2d hk = tour.hover_m[static_cast<std::size_t>(k)].head<2>();
+    const Eigen::Vector2d rk = tour.reach_m[static_cast<std::size_t>(k)].head<2>();
+    const Eigen::Vector2d h = bs + scale * (hk + toward_reach * (rk - hk) - bs);
     if (!b.stops.empty() && (b.stops.back().xy - h).norm() < kStopMergeM) {
       b.stops.back().gns.push_back(k);
     } else {
@@ -544,14 +570,19 @@ Tour make_tour(const Problem& problem) {
     const Eigen::Vector2d d = g.head<2>() - bs;
     const double t_max = bs_inside ? box_exit(bs, d, half) : 1.0;
     double best_snr = -1.0;
+    const double reach_snr = problem.link.params.snr_threshold * db_to_linear(kTourReachMarginDb);
+    std::optional<Eigen::Vector2d> reach;
     for (int i = 0; i < kHoverScanPoints; ++i) {
       const Eigen::Vector2d p =
           (bs + d * (t_max * i / (kHoverScanPoints - 1))).cwiseMax(-half).cwiseMin(half);
       const radio::LinkSample s = radio::evaluate(
           problem.link, g, Eigen::Vector3d(p.x(), p.y(), problem.altitude_m), problem.bs_world_m);
       if (s.snr > best_snr) best_snr = s.snr, xy[k] = p;
+      if (!reach && s.snr >= reach_snr) reach = p;
     }
     t.hover_m.emplace_back(xy[k].x(), xy[k].y(), problem.altitude_m);
+    const Eigen::Vector2d r = reach.value_or(xy[k]);
+    t.reach_m.emplace_back(r.x(), r.y(), problem.altitude_m);
     t.hover_rate_bps.push_back(
         radio::evaluate(problem.link, g, t.hover_m.back(), problem.bs_world_m).rate_bps);
   }
@@ -598,14 +629,35 @@ Tour make_tour(const Problem& problem) {
 TourTrajectory tour_trajectory(const Problem& problem, const Tour& tour, int slots) {
   TourTrajectory out;
   if (slots < 1) return out;
-  if (fastest_flight(problem, tour_stops(problem, tour, 1.0), slots, out)) {
+  if (fastest_flight(problem, tour_stops(problem, tour, 0.0, 1.0), slots, out)) {
     out.scale = 1.0;
     return out;
   }
+  // The stops towards the reach points: each stays within reach of its GN, and the path
+  // shortens (a reach point is nearer the BS than its hover point). Bisect for the least move
+  // that flies.
+  if (fastest_flight(problem, tour_stops(problem, tour, 1.0, 1.0), slots, out)) {
+    out.scale = 1.0;
+    out.toward_reach = 1.0;
+    double lo = 0.0, hi = 1.0;
+    for (int it = 0; it < kBisections && hi - lo > 1e-4; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      TourTrajectory trial;
+      if (fastest_flight(problem, tour_stops(problem, tour, mid, 1.0), slots, trial)) {
+        trial.scale = 1.0;
+        trial.toward_reach = mid;
+        out = std::move(trial);
+        hi = mid;
+      } else {
+        lo = mid;
+      }
+    }
+    return out;
+  }
   // Scale 0 is hovering above the BS (every stop there). The energy and the path grow
-  // with the scale, so bisect for the largest scale that still flies.
+  // with the scale, so bisect for the largest scale of the reach points that still flies.
   TourTrajectory at_zero;
-  const TourBuild zero = tour_stops(problem, tour, 0.0);
+  const TourBuild zero = tour_stops(problem, tour, 1.0, 0.0);
   std::vector<int> hover;
   if (!fly_stops(problem, zero, problem.power.max_speed_mps, slots, at_zero.position_m, hover) ||
       energy_bound_j(problem, at_zero.position_m) > problem.power.battery_j) {
@@ -614,13 +666,15 @@ TourTrajectory tour_trajectory(const Problem& problem, const Tour& tour, int slo
   at_zero.hover_slots = hover;
   at_zero.speed_mps = 0.0;
   at_zero.scale = 0.0;
+  at_zero.toward_reach = 1.0;
   out = at_zero;
   double lo = 0.0, hi = 1.0;
   for (int it = 0; it < kBisections && hi - lo > 1e-4; ++it) {
     const double mid = 0.5 * (lo + hi);
     TourTrajectory trial;
-    if (fastest_flight(problem, tour_stops(problem, tour, mid), slots, trial)) {
+    if (fastest_flight(problem, tour_stops(problem, tour, 1.0, mid), slots, trial)) {
       trial.scale = mid;
+      trial.toward_reach = 1.0;
       out = std::move(trial);
       lo = mid;
     } else {
@@ -628,6 +682,84 @@ TourTrajectory tour_trajectory(const Problem& problem, const Tour& tour, int slo
     }
   }
   return out;
+}
+
+Eigen::Vector3d max_min_hover_point(const Problem& problem) {
+  const double half = 0.5 * problem.area_side_m;
+  const std::size_t k_count = problem.gn_world_m.size();
+  // Hovering at p for the whole flight with the best TDMA split, GN k gets the share
+  // (1 / R_k) / sum_j (1 / R_j) of the time: r_min is proportional to 1 / sum_k 1 / R_k(p).
+  auto fair = [&](const Eigen::Vector2d& xy) {
+    double inv = 0.0;
+    const Eigen::Vector3d q(xy.x(), xy.y(), problem.altitude_m);
+    for (std::size_t k = 0; k < k_count; ++k) {
+      const double r = radio::evaluate(problem.link, problem.gn_world_m[k], q, problem.bs_world_m)
+                           .rate_bps;
+      if (!(r > 0.0)) return 0.0;
+      inv += 1.0 / r;
+    }
+    return k_count > 0 ? 1.0 / inv : 0.0;
+  };
+  Eigen::Vector2d best = problem.bs_world_m.head<2>().cwiseMax(-half).cwiseMin(half);
+  double best_v = fair(best);
+  auto scan = [&](Eigen::Vector2d centre, double span, int points) {
+    for (int i = 0; i < points; ++i) {
+      for (int j = 0; j < points; ++j) {
+        const Eigen::Vector2d xy =
+            (centre + span * Eigen::Vector2d(2.0 * i / (points - 1) - 1.0,
+                                             2.0 * j / (points - 1) - 1.0))
+                .cwiseMax(-half)
+                .cwiseMin(half);
+        const double v = fair(xy);
+        if (v > best_v) best_v = v, best = xy;  // scan order breaks ties
+      }
+    }
+  };
+  scan(Eigen::Vector2d::Zero(), half, kHoverGrid);
+  const double cell = 2.0 * half / (kHoverGrid - 1);
+  scan(best, cell, kHoverGrid / 2);  // refine around the best cell
+  return {best.x(), best.y(), problem.altitude_m};
+}
+
+std::vector<Eigen::Vector3d> hover_point_trajectory(const Problem& problem,
+                                                    const Eigen::Vector3d& point_m, int slots) {
+  if (slots < 1) return {};
+  const Eigen::Vector2d bs = problem.bs_world_m.head<2>();
+  const std::size_t k_count = problem.gn_world_m.size();
+  auto build = [&](double scale) {
+    TourBuild b;
+    Stop st{bs + scale * (point_m.head<2>() - bs), {}};
+    for (std::size_t k = 0; k < k_count; ++k) st.gns.push_back(static_cast<int>(k));
+    const Eigen::Vector3d q(st.xy.x(), st.xy.y(), problem.altitude_m);
+    b.rate_bps.assign(k_count, 0.0);
+    for (std::size_t k = 0; k < k_count; ++k) {
+      b.rate_bps[k] =
+          radio::evaluate(problem.link, problem.gn_world_m[k], q, problem.bs_world_m).rate_bps;
+    }
+    if (!st.gns.empty()) b.stops.push_back(std::move(st));
+    return b;
+  };
+  TourTrajectory out;
+  if (fastest_flight(problem, build(1.0), slots, out)) return out.position_m;
+  // Towards the BS: the legs and their energy shrink with the scale.
+  double lo = 0.0, hi = 1.0;
+  std::vector<Eigen::Vector3d> best;
+  std::vector<int> hover;
+  if (!fly_stops(problem, build(0.0), problem.power.max_speed_mps, slots, best, hover) ||
+      energy_bound_j(problem, best) > problem.power.battery_j) {
+    return {};
+  }
+  for (int it = 0; it < kBisections && hi - lo > 1e-4; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    TourTrajectory trial;
+    if (fastest_flight(problem, build(mid), slots, trial)) {
+      best = std::move(trial.position_m);
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return best;
 }
 
 Plan tour_plan(const Problem& problem, const Tour& tour, int slots, ScheduleKind schedule,
@@ -645,8 +777,8 @@ Plan tour_plan(const Problem& problem, const Tour& tour, int slots, ScheduleKind
   detail::schedule_plan(problem, plan, schedule, milp);
   plan.summary.init = "tour";
   std::ostringstream term;
-  term << "tour: " << tour.order.size() << " stops at scale " << t.scale << ", " << t.speed_mps
-       << " m/s";
+  term << "tour: " << tour.order.size() << " stops at scale " << t.scale << ", "
+       << t.toward_reach << " of the way to the reach points, " << t.speed_mps << " m/s";
   plan.summary.termination = term.str();
   return plan;
 }

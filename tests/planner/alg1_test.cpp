@@ -196,7 +196,8 @@ TEST(Alg1, ImprovesOnItsInitialTrajectoriesAndFillsTheTraces) {
   }
   const Plan t = tour_plan(pr, p.summary.slots, ScheduleKind::optimal, o.milp);
   EXPECT_GE(p.summary.r_min_bits, t.summary.r_min_bits - 1e-6) << "tour";
-  EXPECT_TRUE(named || p.summary.init == "tour") << p.summary.init;
+  EXPECT_TRUE(named || p.summary.init == "tour" || p.summary.init == "hover_point")
+      << p.summary.init;
   EXPECT_FALSE(p.summary.termination.empty());
   EXPECT_GE(p.summary.wall_time_s, 0.0);
 

@@ -9,6 +9,7 @@
 
 #include "planner_fixture.hpp"
 #include "skyrelay/common/rng.hpp"
+#include "skyrelay/common/units.hpp"
 #include "skyrelay/planner/sca.hpp"
 #include "skyrelay/planner/trajectory.hpp"
 
@@ -174,8 +175,10 @@ TEST(Tour, SlowsDownAndThenShrinksTowardsTheBsAsTheBatteryTightens) {
   EXPECT_LT(tighter.speed_mps, roomy.speed_mps);
   EXPECT_EQ(tighter.scale, 1.0);
   ASSERT_EQ(shrunk.position_m.size(), 28u);
+  // The stops first move towards their reach points; only past them does the tour shrink.
+  EXPECT_GT(shrunk.toward_reach, 0.0);
   EXPECT_GT(shrunk.scale, 0.0);
-  EXPECT_LT(shrunk.scale, 1.0);
+  EXPECT_TRUE(shrunk.scale == 1.0 || shrunk.toward_reach == 1.0);
   // Still a feasible start for the SCA with the schedule it gets.
   const Plan p = tour_plan(tight, tour, 28, ScheduleKind::optimal);
   EXPECT_EQ(trajectory_violation(tight, p.position_m, p.served_gn), "");
@@ -219,6 +222,40 @@ TEST(Alg1, BestStartsFromTheTourWhereNoBenchmarkShapeReachesEveryGn) {
   EXPECT_EQ(p.summary.init, "tour");
   EXPECT_GT(p.summary.r_min_bits, 5e6);  // every shape alone gives 0 bits to some GN
   EXPECT_EQ(trajectory_violation(pr, p.position_m, p.served_gn), "");
+}
+
+
+TEST(Tour, ReachPointsKeepEveryGnServedWhereShrinkingTowardsTheBsWouldNot) {
+  const Problem pr = testing::small_fdr_problem();
+  const Tour tour = make_tour(pr);
+  const double reach_snr = pr.link.params.snr_threshold * db_to_linear(kTourReachMarginDb);
+  ASSERT_EQ(tour.reach_m.size(), pr.gn_world_m.size());
+  for (std::size_t k = 0; k < tour.reach_m.size(); ++k) {
+    const Eigen::Vector3d& g = pr.gn_world_m[k];
+    const double snr = radio::evaluate(pr.link, g, tour.reach_m[k], pr.bs_world_m).snr;
+    EXPECT_GE(snr, reach_snr * (1.0 - 1e-12)) << k;
+    // Nearer the BS than the hover point, on the same segment.
+    const Eigen::Vector2d bs = pr.bs_world_m.head<2>();
+    EXPECT_LE((tour.reach_m[k].head<2>() - bs).norm(),
+              (tour.hover_m[k].head<2>() - bs).norm() + 1e-9)
+        << k;
+  }
+  // A battery that cannot fly the whole tour: the tour moves its stops towards the reach points,
+  // so every GN still gets bits (r_min > 0).
+  int moved = 0;
+  for (double hover_slots : {80.0, 60.0, 45.0}) {
+    Problem tight = testing::small_fdr_problem(hover_slots);
+    tight.power.max_accel_mps2 = 2.0;
+    const int n = static_cast<int>(0.9 * hover_slots);
+    const TourTrajectory t = tour_trajectory(tight, tour, n);
+    ASSERT_EQ(t.position_m.size(), static_cast<std::size_t>(n)) << hover_slots;
+    if (t.scale < 1.0) continue;  // not even the reach points fit: shrunk, some GN may be lost
+    moved += t.toward_reach > 0.0;
+    const Plan p = tour_plan(tight, tour, n, ScheduleKind::optimal);
+    EXPECT_EQ(trajectory_violation(tight, p.position_m, p.served_gn), "") << n;
+    EXPECT_GT(p.summary.r_min_bits, 0.0) << n << " slots";
+  }
+  EXPECT_GT(moved, 0);  // the case this test is for occurred
 }
 
 }  // namespace

@@ -62,8 +62,10 @@ enum class ScheduleKind { benchmark, optimal };
 /// Initial trajectory Q_init of Algorithm 1 for each N (planner.init). `tour` visits
 /// every GN (see tour_trajectory in trajectory.hpp). `best` tries hover, the three
 /// benchmark shapes and the tour at that N, ranks them by a cheap schedule (LP rounding,
-/// schedule.hpp), and starts from the best with its optimal (MILP) schedule.
-enum class Init { hover, circle, rhombus, spiral, tour, best };
+/// schedule.hpp), and starts from the best with its optimal (MILP) schedule. `hover_point`
+/// flies to the max-min hover point (max_min_hover_point in trajectory.hpp), hovers and returns;
+/// `best` includes it.
+enum class Init { hover, circle, rhombus, spiral, tour, hover_point, best };
 /// How the slot count N in [N_min, N_max] is chosen (planner.n_search): every N, or a
 /// golden-section search on the integers (r_min(N) is close to unimodal) followed by
 /// a local refinement around the best N found.
@@ -89,11 +91,12 @@ inline constexpr NameTable<Algorithm, 5> kAlgorithmNames{{{"hover", Algorithm::h
                                                           {"alg1", Algorithm::alg1}}};
 inline constexpr NameTable<ScheduleKind, 2> kScheduleNames{
     {{"benchmark", ScheduleKind::benchmark}, {"optimal", ScheduleKind::optimal}}};
-inline constexpr NameTable<Init, 6> kInitNames{{{"hover", Init::hover},
+inline constexpr NameTable<Init, 7> kInitNames{{{"hover", Init::hover},
                                                 {"circle", Init::circle},
                                                 {"rhombus", Init::rhombus},
                                                 {"spiral", Init::spiral},
                                                 {"tour", Init::tour},
+                                                {"hover_point", Init::hover_point},
                                                 {"best", Init::best}}};
 inline constexpr NameTable<NSearch, 2> kNSearchNames{
     {{"fast", NSearch::fast}, {"exhaustive", NSearch::exhaustive}}};

@@ -55,7 +55,8 @@ FlightLimits flight_limits(const PowerParams& power);
 /// a_max / sqrt 2) delta_t at a vertex turned by theta (the step in velocity the polyline makes
 /// there, so that every waypoint's second difference stays within a_max) and v <= v_cap, with v_cap
 /// <= v_max chosen by bisection so that the flight takes exactly moves * slot_s. Empty if even
-/// v_max takes longer. Tangential and normal limits of a_max / sqrt 2 keep the total <= a_max.
+/// v_max takes longer. Tangential and normal limits of a_max / sqrt 2 keep the total <= a_max;
+/// a straight path (no vertex turns) needs no normal part and is flown at |a_tangential| <= a_max.
 std::vector<Eigen::Vector2d> retime_path(const std::vector<Eigen::Vector2d>& path_xy_m, int moves,
                                          double slot_s, const FlightLimits& limits);
 /// Shortest rest-to-rest flight time of the path under the limits [s] (retime_path at v_max).
@@ -96,11 +97,19 @@ struct Tour {
   /// nearest the BS on ties.
   std::vector<Eigen::Vector3d> hover_m;
   std::vector<double> hover_rate_bps;  ///< GN k's rate at hover_m[k] (K); 0 if in outage there
+  /// Reach point of GN k (K, world frame, z = altitude_m): of the same 101 points, the one
+  /// nearest the BS where GN k's SNR is at least kTourReachMarginDb above the threshold
+  /// (hover_m[k] if none is). A tour too long for N slots stops here instead, which keeps
+  /// every GN served where shrinking the tour towards the BS would leave the far ones in outage.
+  std::vector<Eigen::Vector3d> reach_m;
   /// Visiting order (K GN indices): nearest neighbour from the BS, then 2-opt on the closed
   /// path BS -> h_order[0] -> ... -> BS; deterministic (ties go to the lower index).
   std::vector<int> order;
   double length_m = 0.0;  ///< horizontal length of that closed path
 };
+
+/// SNR above the threshold [dB] that a tour's reach point keeps (Tour::reach_m).
+inline constexpr double kTourReachMarginDb = 1.0;
 
 /// The tour of the problem's GNs (independent of N).
 Tour make_tour(const Problem& problem);
@@ -111,9 +120,13 @@ struct TourTrajectory {
   /// Empty when not even hovering above the BS for N slots fits the battery.
   std::vector<Eigen::Vector3d> position_m;
   double speed_mps = 0.0;  ///< cruise speed v <= v_max (m/s) of the flying slots; 0 at scale 0
-  /// Hover points used: BS + scale (h_k - BS). 1 unless the full tour does not fit N
-  /// slots and the battery, then the largest scale in [0, 1) that does (to 1e-4).
+  /// Stops used: BS + scale (s_k - BS) with s_k = h_k + toward_reach (r_k - h_k) (h_k the
+  /// hover point, r_k the reach point). The full tour (scale 1, toward_reach 0) if it fits N
+  /// slots and the battery; else the stops move towards the reach points, the least that
+  /// fits (toward_reach in (0, 1], to 1e-4); only if the reach points do not fit either does
+  /// the tour shrink towards the BS, to the largest scale in [0, 1) that fits.
   double scale = 0.0;
+  double toward_reach = 0.0;
   /// Per GN (K): waypoints at its stop allotted to it, the arrival waypoint included (it
   /// counts for the first GN of a shared stop).
   std::vector<int> hover_slots;
@@ -128,6 +141,18 @@ struct TourTrajectory {
 /// FDR, so it holds for any schedule) fits the battery B_c; lower speeds need more flying
 /// slots and leave fewer to hover. If no speed fits, the tour shrinks towards the BS.
 TourTrajectory tour_trajectory(const Problem& problem, const Tour& tour, int slots);
+
+/// The point at the flight altitude where hovering for the whole flight gives the largest
+/// max-min rate, proportional to 1 / sum_k 1 / R_k(p) (0 where some GN is in outage): the best
+/// of a 41 x 41 grid over the area and the BS, refined on a finer grid around it.
+Eigen::Vector3d max_min_hover_point(const Problem& problem);
+
+/// N waypoints that fly from the BS straight to point_m (rest to rest, under the limits), hover
+/// there and fly back (C1), at the fastest speed whose energy fits the battery for any schedule
+/// (as tour_trajectory); if the legs do not fit, the point moves towards the BS (the largest
+/// fraction that fits, to 1e-4). Empty if not even hovering above the BS for N slots fits.
+std::vector<Eigen::Vector3d> hover_point_trajectory(const Problem& problem,
+                                                    const Eigen::Vector3d& point_m, int slots);
 
 /// The tour plan for a given N: tour_trajectory with the chosen schedule (optimal = PA.2
 /// by MILP), evaluated; summary.init = "tour". Throws PlanError if N slots do not fit the
