@@ -9,6 +9,7 @@ name: fig2_benchmark_trajectories
 description: Benchmark trajectories on one layout (paper Fig. 2)
 base: default
 scenario:
+  profile: paper  # every assumption of the paper (power model, its fit flown, no reserve, no acceleration limit)
   payload.type: fdr
   payload.antennas: 12
   radio.noise_power_dbm: -84

@@ -8,6 +8,7 @@ name: fig3_remark2_check
 description: Remark 2 (hover optimal for the RIS) checked with Algorithm 1
 base: default
 scenario:
+  profile: paper  # every assumption of the paper (power model, its fit flown, no reserve, no acceleration limit)
   payload.type: ris
   radio.noise_power_dbm: -114
   planner.schedule: optimal

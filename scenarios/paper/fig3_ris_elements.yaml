@@ -14,6 +14,7 @@ name: fig3_ris_elements
 description: RIS r_min vs M (paper Fig. 3)
 base: default
 scenario:
+  profile: paper  # every assumption of the paper (power model, its fit flown, no reserve, no acceleration limit)
   payload.type: ris
   radio.noise_power_dbm: -114
   planner.algorithm: hover

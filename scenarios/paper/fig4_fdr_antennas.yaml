@@ -12,6 +12,7 @@ name: fig4_fdr_antennas
 description: FDR r_min vs A_n (paper Fig. 4)
 base: default
 scenario:
+  profile: paper  # every assumption of the paper (power model, its fit flown, no reserve, no acceleration limit)
   payload.type: fdr
   radio.noise_power_dbm: -114
   planner.algorithm: hover

@@ -13,6 +13,7 @@ name: fig5_fdr_trajectories
 description: FDR r_min vs A_n, benchmark trajectories vs Algorithm 1 (paper Fig. 5)
 base: default
 scenario:
+  profile: paper  # every assumption of the paper (power model, its fit flown, no reserve, no acceleration limit)
   payload.type: fdr
   radio.noise_power_dbm: -84
   area.side_m: 750

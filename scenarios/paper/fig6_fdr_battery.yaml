@@ -10,6 +10,7 @@ name: fig6_fdr_battery
 description: FDR r_min vs A_n for 30/45/60 Wh, Algorithm 1 (paper Fig. 6)
 base: default
 scenario:
+  profile: paper  # every assumption of the paper (power model, its fit flown, no reserve, no acceleration limit)
   payload.type: fdr
   radio.noise_power_dbm: -84
   area.side_m: 750

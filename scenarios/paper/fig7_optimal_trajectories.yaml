@@ -9,6 +9,7 @@ name: fig7_optimal_trajectories
 description: Algorithm 1 trajectories for 30/45/60 Wh on one layout (paper Fig. 7)
 base: default
 scenario:
+  profile: paper  # every assumption of the paper (power model, its fit flown, no reserve, no acceleration limit)
   payload.type: fdr
   payload.antennas: 12
   radio.noise_power_dbm: -84

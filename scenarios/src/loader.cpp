@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
@@ -145,6 +146,23 @@ void check_parser_progress(const std::string& yaml_text) {
   }
 }
 
+}  // namespace
+
+Scenario profile_defaults(Profile profile) {
+  Scenario s;
+  s.profile = profile;
+  if (profile == Profile::paper) {
+    s.planner.power_model = planner::PowerModelKind::paper;
+    s.physics.power = PowerSource::table_fit;
+    s.planner.energy_reserve_fraction = 0.0;
+    s.uav.max_accel_mps2 = std::numeric_limits<double>::infinity();
+    s.mission.takeoff_landing = false;
+  }
+  return s;
+}
+
+namespace {
+
 class Loader {
  public:
   explicit Loader(std::string source_name) : file_(std::move(source_name)) {}
@@ -154,6 +172,16 @@ class Loader {
     read_file(yaml_text);
     for (const auto& o : overrides) read_override(o);
     throw_if_errors();
+    // A profile changes the defaults every other key starts from: read again over them, so
+    // a key the file or --set gives wins over the profile wherever it stands.
+    if (s_.profile != Profile::vehicle) {
+      s_ = profile_defaults(s_.profile);
+      origins_.clear();
+      assignments_ = 0;
+      read_file(yaml_text);
+      for (const auto& o : overrides) read_override(o);
+      throw_if_errors();
+    }
 
     // Each key on its own first, so relations are only judged between sane values.
     resolve_count();

@@ -106,7 +106,7 @@ planner::PowerParams nominal_power_params(const Scenario& s) {
   p.frame_weight_kg = s.uav.mass_kg;
   p.max_thrust_kg = s.uav.max_thrust_kg;
   p.max_speed_mps = kmh_to_mps(s.uav.max_speed_kmh);
-  p.max_accel_mps2 = s.uav.max_accel_mps2;
+  p.max_accel_mps2 = std::isinf(s.uav.max_accel_mps2) ? 1e300 : s.uav.max_accel_mps2;
   p.air_density_kgpm3 = s.environment.air_density_kgpm3;
   p.wind_speed_mps = s.environment.wind_speed_mps;
   p.drag_coefficient = s.uav.drag_coefficient;

@@ -6,6 +6,7 @@
 // rows (and its fields to Scenario). Checks that involve several keys are cross_checks().
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -161,6 +162,40 @@ inline Row positions_row() {
   return r;
 }
 
+/// `uav.max_accel_mps2`: a number in (0, 100], or `none` (stored as infinity: the paper's planner,
+/// whose velocity may jump at a slot boundary).
+inline Row max_accel_row() {
+  const Bound<double> bound = above_up_to(0.0, 100.0);
+  const std::string expected = bound.expected + " or none";
+  Row r{"uav.max_accel_mps2",
+        expected,
+        "acceleration limit of the planned waypoints, m/s^2 (at most "
+        "physics.max_reference_accel_mps2, so the flight follows the plan's timeline); none: "
+        "no limit (the paper)",
+        {},
+        {},
+        {}};
+  r.read = [expected](const YAML::Node& n, Scenario& s, ItemLines&) {
+    if (n.IsScalar() && n.Tag() != "!" && n.Scalar() == "none") {
+      s.uav.max_accel_mps2 = std::numeric_limits<double>::infinity();
+      return;
+    }
+    s.uav.max_accel_mps2 = read_finite(n, expected);
+  };
+  r.write = [](const Scenario& s) {
+    return written(std::isinf(s.uav.max_accel_mps2) ? "none" : format_double(s.uav.max_accel_mps2));
+  };
+  r.check = [bound](const Scenario& s) {
+    std::vector<Finding> out;
+    const double a = s.uav.max_accel_mps2;
+    if (!std::isinf(a) && !bound.ok(a)) {
+      out.push_back({"", "expected " + bound.expected + " or none, got " + format_double(a)});
+    }
+    return out;
+  };
+  return r;
+}
+
 /// choice() options from a choice's name table (common/names.hpp).
 template <class E, std::size_t N>
 std::vector<std::pair<std::string, E>> options_of(
@@ -174,6 +209,12 @@ std::vector<std::pair<std::string, E>> options_of(
 inline const std::vector<Row>& schema() {
   static const std::vector<Row> rows = [] {
     std::vector<Row> t;
+    t.push_back(choice<Profile>(
+        SKYRELAY_FIELD(profile), options_of(kProfileNames),
+        "the defaults every other key starts from: vehicle (the vehicle that flies: its own "
+        "power, first-principles physics, an energy reserve, dynamics limits) or paper (every "
+        "assumption of the paper: its power model flown as its fit, no reserve, no acceleration "
+        "limit, no take-off or landing); keys given here still override it"));
     t.push_back(unsigned64(SKYRELAY_FIELD(seed),
                            "seed of every random draw (GN placement: derive_seed(seed, 0))"));
 
@@ -199,10 +240,7 @@ inline const std::vector<Row>& schema() {
     t.push_back(real(SKYRELAY_FIELD(uav.battery_weight_kg), in_range(0.0, 1e3),
                      "B_w: battery, kg; informational, already part of mass_kg"));
     t.push_back(real(SKYRELAY_FIELD(uav.max_speed_kmh), above_up_to(0.0, 1e3), "v_max, km/h"));
-    t.push_back(
-        real(SKYRELAY_FIELD(uav.max_accel_mps2), above_up_to(0.0, 100.0),
-             "acceleration limit of the planned waypoints, m/s^2 (at most "
-             "physics.max_reference_accel_mps2, so the flight follows the plan's timeline)"));
+    t.push_back(max_accel_row());
     t.push_back(real(SKYRELAY_FIELD(uav.max_thrust_kg), above_up_to(0.0, 1e4), "T_max, kg"));
     // Up to 10 kWh: far beyond any multirotor's pack, small enough that no energy overflows.
     t.push_back(
@@ -620,7 +658,8 @@ inline const std::vector<CrossCheck>& cross_checks() {
       }},
       {[](const Scenario& s) {
         F out;
-        if (s.uav.max_accel_mps2 > s.physics.max_reference_accel_mps2) {
+        if (!std::isinf(s.uav.max_accel_mps2) &&
+            s.uav.max_accel_mps2 > s.physics.max_reference_accel_mps2) {
           out.push_back({{"uav.max_accel_mps2", "physics.max_reference_accel_mps2"},
                          "expected the planned acceleration limit no larger than the flight "
                          "reference's " +

@@ -71,7 +71,9 @@ TEST(Cli, RunWritesLogAndJsonSummary) {
   ASSERT_EQ(r.code, 0) << r.out;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j.contains("r_min_mbit")) << r.out;
-  EXPECT_EQ(j["slots"], 212) << r.out;  // 0.95 x 162 kJ / 725.65 W (the 5 % reserve)
+  // Hovering spends the whole budget: N = N_max (the usable pack energy less the 5 % reserve
+  // over the vehicle's own hover power).
+  EXPECT_EQ(j["slots"], j["max_slots"]) << r.out;
   EXPECT_EQ(j["log"], (dir / "run.h5").string());
   ASSERT_TRUE(fs::exists(dir / "run.h5"));
   const Result info = sh("info " + (dir / "run.h5").string());
@@ -81,7 +83,7 @@ TEST(Cli, RunWritesLogAndJsonSummary) {
   const Result info_json = sh("info --json " + (dir / "run.h5").string());
   ASSERT_EQ(info_json.code, 0) << info_json.out;
   const nlohmann::json ij = nlohmann::json::parse(info_json.out);
-  EXPECT_EQ(ij["attributes"]["plan_attr.slots"], 212);
+  EXPECT_EQ(ij["attributes"]["plan_attr.slots"], j["slots"]);
   EXPECT_EQ(ij["attributes"]["radio_attr.r_min_bits"], j["flown_r_min_bits"]) << info_json.out;
   fs::remove_all(dir);
 }

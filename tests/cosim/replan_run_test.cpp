@@ -32,6 +32,7 @@ std::vector<std::string> windy(int replan_every) {
           "environment.wind_speed_mps=8",
           "environment.turbulence=true",
           "uav.battery_wh=15",
+          "planner.power_model=paper",
           "physics.log_rate_hz=10",
           "render.enabled=false",
           "planner.replan_every_slots=" + std::to_string(replan_every)};

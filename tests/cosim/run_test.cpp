@@ -24,10 +24,12 @@ namespace {
 namespace fs = std::filesystem;
 namespace L = run_log;
 
+// Priced by the paper's model, whose slot counts the tests below know by hand.
 scenarios::Scenario small_scenario() {
   // Coarse steps keep the test fast; they divide the slot as the loop requires.
   return scenarios::load_default_scenario({"planner.algorithm=hover", "physics.engine=kinematic",
-                                           "physics.step_s=0.01", "physics.log_rate_hz=10"});
+                                           "physics.step_s=0.01", "physics.log_rate_hz=10",
+                                           "planner.power_model=paper"});
 }
 
 using skyrelay::testing::temp_dir;
@@ -76,7 +78,7 @@ TEST(Run, HoverFlightDeliversExactlyThePlannedBits) {
   EXPECT_LE(r.flown_energy_j, r.battery_j);
 }
 
-TEST(Run, DefaultScenarioIsFig5SettingWith223SlotsOr212AfterTheReserve) {
+TEST(Run, DefaultScenarioIsFig5SettingWith223SlotsOr212AfterTheReserveUnderThePapersModel) {
   scenarios::Scenario s = small_scenario();
   const RunRecord r = run(s);
   EXPECT_EQ(r.payload, "fdr");
@@ -84,6 +86,13 @@ TEST(Run, DefaultScenarioIsFig5SettingWith223SlotsOr212AfterTheReserve) {
   EXPECT_EQ(r.plan.summary.slots, 212);  // 0.95 x 162 kJ / 725.65 W
   s.planner.energy_reserve_fraction = 0.0;
   EXPECT_EQ(run(s).plan.summary.slots, 223);  // 162 kJ / 725.65 W, Table I
+  // By default the plan is priced for the vehicle that flies: the AT4130 hovers on less than
+  // the paper's Table I power, so the same pack holds more slots.
+  const RunRecord own = run(scenarios::load_default_scenario(
+      {"planner.algorithm=hover", "physics.engine=kinematic", "physics.step_s=0.01",
+       "physics.log_rate_hz=10"}));
+  EXPECT_GT(own.plan.summary.slots, 223);
+  EXPECT_EQ(own.plan.summary.slots, own.plan.summary.max_slots);
 }
 
 TEST(Run, StepThatDoesNotDivideTheSlotIsRejected) {
@@ -200,10 +209,18 @@ TEST(Run, RisScenarioOfTheIssueRuns) {
   const RunRecord r = run(scenarios::load_default_scenario(
       {"planner.algorithm=hover", "payload.type=ris", "payload.elements=1400",
        "radio.noise_power_dbm=-114", "physics.engine=kinematic", "physics.step_s=0.01",
-       "physics.log_rate_hz=10", "planner.energy_reserve_fraction=0"}));
+       "physics.log_rate_hz=10", "planner.energy_reserve_fraction=0",
+       "planner.power_model=paper"}));
   EXPECT_EQ(r.payload, "ris");
   EXPECT_EQ(r.plan.summary.slots, 174);  // 162 kJ / 930.74 W, Table I
   EXPECT_GT(r.flown_r_min_bits, 0.0);
+  // The README's example as written (the defaults: the vehicle's own power, a Bullet flight)
+  // runs and flies its plan within the pack.
+  const RunRecord own = run(scenarios::load_default_scenario(
+      {"payload.type=ris", "payload.elements=1400", "radio.noise_power_dbm=-114",
+       "physics.log_rate_hz=10", "render.enabled=false"}));
+  EXPECT_GT(own.flown_r_min_bits, 0.0);
+  EXPECT_EQ(own.outcome, physics::FlightOutcome::completed);
 }
 
 // The issue's heavy case: 16 kg in 15 m/s of wind with a high drag coefficient. Holding altitude
@@ -217,7 +234,9 @@ TEST(Run, HeavyVehicleInStrongWindHoldsAltitudeUntilItsBatteryEnds) {
                                           "environment.wind_speed_mps=15",
                                           "uav.drag_coefficient=0.4", "render.enabled=false"};
   try {
-    (void)run(scenarios::load_default_scenario(heavy));
+    std::vector<std::string> paper_planned = heavy;
+    paper_planned.push_back("planner.power_model=paper");
+    (void)run(scenarios::load_default_scenario(paper_planned));
     ADD_FAILURE() << "the paper's model was not refused";
   } catch (const scenarios::ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("planner.power_model: paper"), std::string::npos)

@@ -14,9 +14,11 @@ namespace skyrelay::cosim {
 namespace {
 
 // A 10 Wh battery keeps the hover flight to about 50 slots; -100 dBm puts every GN in reach.
+// Priced by the paper's model: a kinematic session that decides slot by slot cannot price the
+// physics model's acceleration at a waypoint before it knows the next one.
 scenarios::Scenario scenario(std::vector<std::string> extra = {}) {
   std::vector<std::string> sets{"planner.algorithm=hover", "uav.battery_wh=10",
-                                "radio.noise_power_dbm=-100"};
+                                "radio.noise_power_dbm=-100", "planner.power_model=paper"};
   sets.insert(sets.end(), extra.begin(), extra.end());
   return scenarios::load_default_scenario(sets);
 }

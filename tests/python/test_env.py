@@ -105,8 +105,11 @@ def test_replaying_the_hover_plan_flies_the_cli_run_bit_for_bit(tmp_path):
 
 
 def test_replaying_a_moving_plan_played_back_gives_the_cli_r_min(tmp_path):
+    # The paper's power model: a slot-by-slot episode cannot price the physics model's
+    # acceleration at a waypoint before it knows the next one.
     overrides = {**QUICK, "planner.algorithm": "alg1", "ground_nodes.count": "4",
-                 "area.side_m": "400", "physics.engine": "kinematic"}
+                 "area.side_m": "400", "physics.engine": "kinematic",
+                 "planner.power_model": "paper"}
     run_cli("run", "--quiet", "--out", str(tmp_path), *set_args(overrides))
     logged = skyrelay.read_run(tmp_path / "run.h5")
     env = RelayEnv(overrides=overrides, max_slots=logged.plan.slots)

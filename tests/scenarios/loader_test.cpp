@@ -232,7 +232,7 @@ TEST(ScenarioLoader, RejectsWrongTypes) {
             "frame_area_m2, "
             "navigation_power_w, vehicle), got 3");
   EXPECT_NE(error_of("- 1\n- 2\n")
-                .find("test.yaml:1: (top level): expected a map of keys (seed, "
+                .find("test.yaml:1: (top level): expected a map of keys (profile, seed, "
                       "area, ground_nodes"),
             std::string::npos);
 }
@@ -287,7 +287,7 @@ TEST(ScenarioLoader, ATokenNoDocumentConsumesIsASyntaxErrorNotAHang) {
 TEST(ScenarioLoader, AHugeUnknownKeyIsRefusedQuickly) {
   const auto start = std::chrono::steady_clock::now();
   const std::string e = error_of("? " + std::string(1'000'000, 'x') + "\n: 1\n");
-  EXPECT_NE(e.find(": unknown key; known at the top level: seed, area"), std::string::npos)
+  EXPECT_NE(e.find(": unknown key; known at the top level: profile, seed, area"), std::string::npos)
       << e.substr(0, 200);
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(2));
   // Suggestions are unchanged.
@@ -458,6 +458,33 @@ TEST(ScenarioLoader, LoadScenarioFileNamesTheFileInErrors) {
               path.string() + ":2: uav.altitude_m: expected a number in (0, 10000], got -5");
   }
   std::filesystem::remove(path);
+}
+
+TEST(ScenarioLoader, ThePaperProfileSetsEveryAssumptionOfThePaperAndGivenKeysStillWin) {
+  const Scenario vehicle = load_scenario("", "v.yaml");
+  EXPECT_EQ(vehicle.profile, Profile::vehicle);
+  EXPECT_EQ(vehicle.planner.power_model, planner::PowerModelKind::physics);
+  EXPECT_EQ(vehicle.physics.power, PowerSource::bemt);
+  EXPECT_GT(vehicle.planner.energy_reserve_fraction, 0.0);
+  EXPECT_FALSE(std::isinf(vehicle.uav.max_accel_mps2));
+  for (const auto& [yaml, sets] :
+       std::vector<std::pair<std::string, std::vector<std::string>>>{
+           {"profile: paper\n", {}}, {"", {"profile=paper"}}, {"uav: {battery_wh: 30}\nprofile: paper\n", {}}}) {
+    const Scenario p = load_scenario(yaml, "p.yaml", sets);
+    EXPECT_EQ(p.profile, Profile::paper) << yaml;
+    EXPECT_EQ(p.planner.power_model, planner::PowerModelKind::paper) << yaml;
+    EXPECT_EQ(p.physics.power, PowerSource::table_fit) << yaml;
+    EXPECT_EQ(p.planner.energy_reserve_fraction, 0.0) << yaml;
+    EXPECT_TRUE(std::isinf(p.uav.max_accel_mps2)) << yaml;
+    EXPECT_FALSE(p.mission.takeoff_landing) << yaml;
+  }
+  // A key given in the file wins over the profile, wherever it stands.
+  const Scenario given =
+      load_scenario("planner: {power_model: zeng}\nprofile: paper\n", "p.yaml", {"uav.max_accel_mps2=1.5"});
+  EXPECT_EQ(given.planner.power_model, planner::PowerModelKind::zeng);
+  EXPECT_EQ(given.uav.max_accel_mps2, 1.5);
+  EXPECT_EQ(given.physics.power, PowerSource::table_fit);
+  EXPECT_NE(error_of("profile: papers\n").find("did you mean `paper`"), std::string::npos);
 }
 
 }  // namespace

@@ -31,7 +31,8 @@ TEST(ScenarioModel, MotorFitReachesThePlannerUnchanged) {
   const planner::PowerParams p = power_params(s);
   EXPECT_EQ(p.motor.name, "AT4130_KV230");
   EXPECT_EQ(p.motor.power_w(3.346), s.uav.motor.power_w(3.346));
-  EXPECT_EQ(p.model, planner::PowerModelKind::paper);
+  EXPECT_EQ(p.model, planner::PowerModelKind::physics);  // the default: the vehicle's own power
+  EXPECT_EQ(power_params(profile_defaults(Profile::paper)).model, planner::PowerModelKind::paper);
 }
 
 TEST(ScenarioModel, ZengPowerModelUsesTheScenariosWeightAndAir) {

@@ -313,7 +313,8 @@ TEST(ScenarioRoundTrip, PlacedPositionsStayDerivedFromSeed) {
 
 TEST(ScenarioRoundTrip, ToYamlWritesEveryKeyInNestedSections) {
   const YAML::Node root = YAML::Load(to_yaml(every_field_changed()));
-  const std::vector<std::string> keys = {"seed",
+  const std::vector<std::string> keys = {"profile",
+                                         "seed",
                                          "area.side_m",
                                          "ground_nodes.count",
                                          "ground_nodes.positions_m",
@@ -464,6 +465,15 @@ TEST(ScenarioRoundTrip, MotorWrittenAsNameMapOrAuto) {
   const std::string automatic = motor_lines("");
   EXPECT_NE(automatic.find("\n  motor: auto"), std::string::npos) << automatic;
   EXPECT_NE(automatic.find("resolved: AT4130_KV230"), std::string::npos) << automatic;
+}
+
+TEST(ScenarioRoundTrip, APaperProfileScenarioReloadsToItself) {
+  const Scenario a = load_scenario("profile: paper\nplanner: {energy_reserve_fraction: 0.1}\n", "p.yaml");
+  const Scenario b = load_scenario(to_yaml(a), "again.yaml");
+  EXPECT_EQ(to_yaml(b), to_yaml(a));
+  EXPECT_EQ(b.profile, Profile::paper);
+  EXPECT_TRUE(std::isinf(b.uav.max_accel_mps2));
+  EXPECT_EQ(b.planner.energy_reserve_fraction, 0.1);
 }
 
 TEST(ScenarioRoundTrip, ToYamlStartsWithAComment) {

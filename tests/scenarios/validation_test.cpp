@@ -94,7 +94,8 @@ TEST(ScenarioValidation, WorkThatWouldRunForHoursIsRefusedAtLoadStatingTheLimit)
           "at most 1e+08 physics steps");
   refused({"uav.battery_wh=10000", "physics.log_rate_hz=1000"}, "physics.log_rate_hz",
           "at most 5e+06 logged samples");
-  EXPECT_TRUE(loads("", {"uav.battery_wh=10000"}));  // long, but within every bound
+  // Long, but within every bound (the vehicle's own power hovers 10 kWh for about 10 h).
+  EXPECT_TRUE(loads("", {"uav.battery_wh=4000"}));
 }
 
 TEST(ScenarioValidation, RejectsTooManyRisElements) {

@@ -38,11 +38,19 @@ inline constexpr NameTable<GainsMode, 2> kGainsModeNames{
     {{"auto", GainsMode::automatic}, {"manual", GainsMode::manual}}};
 inline constexpr NameTable<Engine, 2> kEngineNames{
     {{"kinematic", Engine::kinematic}, {"bullet", Engine::bullet}}};
+/// profile: the defaults a scenario starts from. `vehicle`: the vehicle that flies (its own
+/// power, first-principles physics, an energy reserve, dynamics limits). `paper`: every
+/// assumption of the paper (profile_defaults in model.hpp lists them); keys a file or --set
+/// gives still override either.
+enum class Profile { vehicle, paper };
+inline constexpr NameTable<Profile, 2> kProfileNames{
+    {{"vehicle", Profile::vehicle}, {"paper", Profile::paper}}};
 
 /// Motor fit of eq. (17), P_th = c1 W^2 + c2 W + c3 with W in kg (common/thrust_power_fit.hpp).
 using MotorSpec = ThrustPowerFit;
 
 struct Scenario {
+  Profile profile = Profile::vehicle;  ///< the defaults the other keys start from
   std::uint64_t seed = 1;
 
   struct Area {
@@ -69,7 +77,7 @@ struct Scenario {
     /// a_max delta_t^2); at most physics.max_reference_accel_mps2. Half of the reference's
     /// 4 m/s^2 by default: a cubic spline through waypoints whose second differences sit at
     /// the limit overshoots it (up to 3x where they alternate), and the reference would then
-    /// stretch the timeline.
+    /// stretch the timeline. Infinite (`none` in a file): no limit, the paper's planner.
     double max_accel_mps2 = 2.0;
     double max_thrust_kg = 17.0;  ///< T_max
     double battery_wh = 45.0;     ///< B_c
@@ -147,7 +155,9 @@ struct Scenario {
   struct Planner {
     planner::Algorithm algorithm = planner::Algorithm::alg1;
     planner::ScheduleKind schedule = planner::ScheduleKind::optimal;
-    planner::PowerModelKind power_model = planner::PowerModelKind::paper;
+    /// The vehicle's own steady-flight power by default, so the plan is priced for the
+    /// vehicle that flies it; the paper profile uses eqs. (17)-(20).
+    planner::PowerModelKind power_model = planner::PowerModelKind::physics;
     double slot_s = 1.0;  ///< delta_t
     /// Share of the battery no plan may use (a margin for what the plan's model misses).
     double energy_reserve_fraction = 0.05;
@@ -244,6 +254,13 @@ class ScenarioError : public std::runtime_error {
 /// Where each key that a scenario file or --set gave got its value: key -> "file:line" or
 /// "--set" (a later --set of a key wins over the file).
 using KeyOrigins = std::map<std::string, std::string>;
+
+/// The defaults of a profile, before any key of a file or --set. `vehicle` is the Scenario's
+/// own initialisers. `paper` sets every assumption of the paper over them:
+/// planner.power_model paper (eqs. (17)-(20)), physics.power table_fit (the same fit flown),
+/// planner.energy_reserve_fraction 0, uav.max_accel_mps2 none (the paper's velocity may jump
+/// at a slot boundary) and mission.takeoff_landing false (the flight starts and ends at altitude).
+Scenario profile_defaults(Profile profile);
 
 /// Resolves a scenario from YAML text over the built-in defaults, then applies `overrides`
 /// ("dotted.key=value", value parsed as YAML) and validates. The built-in defaults are the
