@@ -324,6 +324,21 @@ void visit_run_log(const RunRecord& r, RunLogVisitor& visitor) {
   w.put(L::validation_attr::rel_error,
         ps.energy_j > 0 ? (r.flown_energy_j - ps.energy_j) / ps.energy_j : 0.0);
   w.put(L::validation_attr::power_model, r.power_model);
+  w.put(L::validation_attr::slot_energy_drawn_j, r.slot_energy_drawn_j);
+  for (const ModelEnergy& m : r.model_energies) {
+    using P = planner::PowerModelKind;
+    const bool paper = m.model == P::paper, kin = m.model == P::kinematic, zeng = m.model == P::zeng;
+    w.put(paper ? L::validation_attr::energy_paper_j
+          : kin ? L::validation_attr::energy_kinematic_j
+          : zeng ? L::validation_attr::energy_zeng_j
+                 : L::validation_attr::energy_physics_j,
+          m.energy_j);
+    w.put(paper ? L::validation_attr::rel_error_paper
+          : kin ? L::validation_attr::rel_error_kinematic
+          : zeng ? L::validation_attr::rel_error_zeng
+                 : L::validation_attr::rel_error_physics,
+          m.rel_error);
+  }
 
   w.view(L::radio::served_gn, ints(tr.served_gn));
   w.put(L::gn_id_attr::radio_index_base, i64(0));

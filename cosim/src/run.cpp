@@ -266,6 +266,24 @@ namespace {
 RunRecord fly_problem_plan(const scenarios::Scenario& s, const planner::Problem& problem,
                            planner::Plan plan, const CancelCheck& cancel,
                            const ProgressReport& progress);
+
+// The flown plan priced by every analytic model beside what the flight drew in its slots. The
+// physics model's steady-flight table is built here if the plan was priced otherwise.
+void price_by_every_model(const scenarios::Scenario& s, const planner::Problem& problem,
+                          RunRecord& r) {
+  r.slot_energy_drawn_j = 0.0;
+  for (double e : r.slot_energy_flown_j) r.slot_energy_drawn_j += e;
+  planner::Problem priced = problem;
+  if (priced.power.steady.empty()) priced.power.steady = scenarios::steady_power_table(s);
+  r.model_energies.clear();
+  for (const auto& [name, kind] : planner::kPowerModelNames) {
+    priced.power.model = kind;
+    planner::Plan p = r.plan;
+    planner::evaluate_plan(priced, p);
+    const double e = p.summary.energy_j;
+    r.model_energies.push_back({kind, e, e > 0.0 ? (r.slot_energy_drawn_j - e) / e : 0.0});
+  }
+}
 }  // namespace
 
 RunRecord run(const scenarios::Scenario& s, const CancelCheck& cancel,
@@ -298,6 +316,13 @@ namespace {
 RunRecord fly_problem_plan(const scenarios::Scenario& s, const planner::Problem& problem,
                            planner::Plan plan, const CancelCheck& cancel,
                            const ProgressReport& progress) {
+  // Every plan, the planner's or a given one, is checked before it flies: a plan the vehicle
+  // cannot keep to is bad input, named by its slot and margin, not a flight that ends early.
+  if (const auto bad = planner::check_plan(problem, plan); !bad.empty()) {
+    std::string msg = "plan outside the vehicle's limits:";
+    for (const planner::PlanViolation& v : bad) msg += "\n  " + v.message;
+    throw scenarios::ScenarioError(msg);
+  }
   RunRecord r = detail::begin_record(s, problem, std::move(plan));
 
   // Fly: the radio is evaluated at every step for the GN of the slot being flown, from the
@@ -337,6 +362,7 @@ RunRecord fly_problem_plan(const scenarios::Scenario& s, const planner::Problem&
   }
   loop.end(i == total_steps);
   r.wall_time_fly_s = seconds_since(t_fly);
+  price_by_every_model(s, problem, r);
   return r;
 }
 
@@ -399,7 +425,17 @@ std::string summary_text(const RunRecord& r) {
   if (r.takeoff_landing_energy_j > 0.0) {
     o << ", take-off and landing " << r.takeoff_landing_energy_j / 1e3 << " kJ";
   }
-  o << "\n" << std::setprecision(3);
+  o << "\n";
+  if (!r.model_energies.empty()) {
+    o << "energy check     flown slots " << r.slot_energy_drawn_j / 1e3 << " kJ; priced";
+    for (const ModelEnergy& m : r.model_energies) {
+      o << (&m == &r.model_energies.front() ? " " : ", ") << name_of(planner::kPowerModelNames, m.model)
+        << " " << m.energy_j / 1e3 << " kJ (" << std::showpos << 100.0 * m.rel_error
+        << std::noshowpos << " %)";
+    }
+    o << "\n";
+  }
+  o << std::setprecision(3);
   o << "wall time        plan " << r.wall_time_plan_s << " s, fly " << r.wall_time_fly_s << " s\n";
   return o.str();
 }
@@ -441,6 +477,14 @@ std::string summary_json(const RunRecord& r, const std::filesystem::path& log_pa
   j["outage_gns"] = p.outage_gns;
   j["replans"] = r.replans.size();
   j["initial_r_min_bits"] = num(r.replans.empty() ? p.r_min_bits : r.initial_r_min_bits);
+  // The flown plan priced by every analytic model, against what the flight drew in its slots.
+  nlohmann::ordered_json v;
+  v["slot_energy_drawn_j"] = num(r.slot_energy_drawn_j);
+  for (const ModelEnergy& m : r.model_energies) {
+    v[std::string(name_of(planner::kPowerModelNames, m.model))] = {
+        {"energy_j", num(m.energy_j)}, {"rel_error", num(m.rel_error)}};
+  }
+  j["validation"] = v;
   j["wall_time_plan_s"] = num(r.wall_time_plan_s);
   j["wall_time_fly_s"] = num(r.wall_time_fly_s);
   // Invalid UTF-8 in a name is replaced, never an exception out of a summary.

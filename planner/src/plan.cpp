@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <sstream>
 
 #include "detail.hpp"
@@ -139,6 +140,92 @@ void evaluate_plan(const Problem& problem, Plan& plan) {
   for (Eigen::Index k = 0; k < k_count; ++k) {
     if (!(plan.gn_bits[k] > 0.0)) sum.outage_gns.push_back(static_cast<int>(k));
   }
+}
+
+std::vector<PlanViolation> check_plan(const Problem& problem, const Plan& plan,
+                                      std::size_t max_reported) {
+  std::vector<PlanViolation> out;
+  std::map<PlanLimit, std::size_t> count;
+  auto add = [&](PlanLimit limit, int slot, double value, double bound, const std::string& what,
+                 const std::string& unit) {
+    if (count[limit]++ >= max_reported) return;
+    std::ostringstream m;
+    m.precision(4);
+    if (slot >= 0) m << "slot " << slot << ": ";
+    m << what << " " << value << " " << unit << " above " << bound << " " << unit << " by "
+      << value - bound << " " << unit;
+    out.push_back({limit, slot, value, bound, m.str()});
+  };
+  const std::size_t n_count = plan.position_m.size();
+  const std::size_t k_count = problem.gn_world_m.size();
+  if (n_count == 0 || plan.served_gn.size() != n_count || !(plan.slot_s > 0.0)) {
+    out.push_back({PlanLimit::finite, -1, double(n_count), 0.0,
+                   "expected N >= 1 waypoints, one schedule entry each and a slot length > 0"});
+    return out;
+  }
+  for (std::size_t n = 0; n < n_count; ++n) {
+    const int k = plan.served_gn[n];
+    if (!plan.position_m[n].allFinite() || k < -1 || k >= static_cast<int>(k_count)) {
+      if (count[PlanLimit::finite]++ < max_reported) {
+        out.push_back({PlanLimit::finite, static_cast<int>(n), 0.0, 0.0,
+                       "slot " + std::to_string(n) +
+                           ": expected a finite waypoint served by a GN in [-1, " +
+                           std::to_string(k_count) + ")"});
+      }
+    }
+  }
+  if (!out.empty()) return out;  // nothing else can be judged on non-finite input
+  const PowerParams& pw = problem.power;
+  const double closure_m = (plan.position_m.front() - plan.position_m.back()).norm();
+  if (closure_m > 1e-6) {
+    add(PlanLimit::closure, static_cast<int>(n_count) - 1, closure_m, 0.0,
+        "distance from the first waypoint (the flight ends where it starts, C1)", "m");
+  }
+  const std::vector<double> v = slot_speeds_mps(plan.position_m, plan.slot_s);
+  for (std::size_t n = 0; n < v.size(); ++n) {
+    if (v[n] > pw.max_speed_mps * (1.0 + 1e-9)) {
+      add(PlanLimit::speed, static_cast<int>(n), v[n], pw.max_speed_mps, "speed", "m/s");
+    }
+  }
+  if (pw.max_accel_mps2 < 1e300) {
+    const std::vector<double> a = slot_accelerations_mps2(plan.position_m, plan.slot_s);
+    for (std::size_t n = 0; n < a.size(); ++n) {
+      if (a[n] > pw.max_accel_mps2 * (1.0 + 1e-6)) {
+        add(PlanLimit::acceleration, static_cast<int>(n), a[n], pw.max_accel_mps2, "acceleration",
+            "m/s^2");
+      }
+    }
+  }
+  const double half = 0.5 * problem.area_side_m;
+  for (std::size_t n = 0; n < n_count; ++n) {
+    const double out_m = plan.position_m[n].head<2>().cwiseAbs().maxCoeff();
+    if (out_m > half * (1.0 + 1e-9)) {
+      add(PlanLimit::area, static_cast<int>(n), out_m, half, "distance from the area's centre line",
+          "m");
+    }
+    const double dz = std::abs(plan.position_m[n].z() - problem.altitude_m);
+    if (dz > 1e-6 * std::max(1.0, problem.altitude_m)) {
+      add(PlanLimit::altitude, static_cast<int>(n), dz, 0.0,
+          "distance from the flight altitude " + std::to_string(problem.altitude_m) + " m", "m");
+    }
+  }
+  Plan priced = plan;
+  evaluate_plan(problem, priced);
+  if (priced.summary.energy_j > pw.battery_j * (1.0 + 1e-9)) {
+    // The first slot at which the running total passes the budget.
+    double e_j = 0.0;
+    int at = static_cast<int>(n_count) - 1;
+    for (std::size_t n = 0; n < n_count; ++n) {
+      e_j += priced.slot_power_w[n] * priced.slot_s;
+      if (e_j > pw.battery_j) {
+        at = static_cast<int>(n);
+        break;
+      }
+    }
+    add(PlanLimit::energy, at, priced.summary.energy_j, pw.battery_j,
+        "energy (runs past the usable budget from this slot on)", "J");
+  }
+  return out;
 }
 
 namespace detail {

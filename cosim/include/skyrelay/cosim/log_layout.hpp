@@ -528,6 +528,34 @@ inline constexpr Entry rel_error{
 inline constexpr Entry power_model{
     "validation_attr.power_model", "/validation", "power_model", Type::str, "", "",
     "planner.power_model"};
+// The flown plan priced by every analytic model against what the flight drew in its slots.
+inline constexpr Entry slot_energy_drawn_j{
+    "validation_attr.slot_energy_drawn_j", "/validation", "slot_energy_drawn_j", Type::f64, "",
+    "J", "energy the flight drew in its slots (take-off and landing excluded)"};
+inline constexpr Entry energy_paper_j{
+    "validation_attr.energy_paper_j", "/validation", "energy_paper_j", Type::f64, "", "J",
+    "the flown plan priced by the paper's eqs. (17)-(20)"};
+inline constexpr Entry rel_error_paper{
+    "validation_attr.rel_error_paper", "/validation", "rel_error_paper", Type::f64, "", "1",
+    "(slot_energy_drawn_j - energy_paper_j) / energy_paper_j"};
+inline constexpr Entry energy_kinematic_j{
+    "validation_attr.energy_kinematic_j", "/validation", "energy_kinematic_j", Type::f64, "", "J",
+    "the flown plan priced by the kinematic model"};
+inline constexpr Entry rel_error_kinematic{
+    "validation_attr.rel_error_kinematic", "/validation", "rel_error_kinematic", Type::f64, "",
+    "1", "(slot_energy_drawn_j - energy_kinematic_j) / energy_kinematic_j"};
+inline constexpr Entry energy_zeng_j{
+    "validation_attr.energy_zeng_j", "/validation", "energy_zeng_j", Type::f64, "", "J",
+    "the flown plan priced by Zeng et al.'s P(V)"};
+inline constexpr Entry rel_error_zeng{
+    "validation_attr.rel_error_zeng", "/validation", "rel_error_zeng", Type::f64, "", "1",
+    "(slot_energy_drawn_j - energy_zeng_j) / energy_zeng_j"};
+inline constexpr Entry energy_physics_j{
+    "validation_attr.energy_physics_j", "/validation", "energy_physics_j", Type::f64, "", "J",
+    "the flown plan priced by the vehicle's own steady-flight power"};
+inline constexpr Entry rel_error_physics{
+    "validation_attr.rel_error_physics", "/validation", "rel_error_physics", Type::f64, "", "1",
+    "(slot_energy_drawn_j - energy_physics_j) / energy_physics_j"};
 }  // namespace validation_attr
 
 namespace radio {

@@ -51,6 +51,14 @@ struct ReplanRecord {
   std::vector<int> served_gn;       ///< the whole schedule after (N)
 };
 
+/// The flown plan priced by one analytic power model, against the energy the flight drew in
+/// its slots (take-off and landing excluded): the physics-versus-model check of every run.
+struct ModelEnergy {
+  planner::PowerModelKind model = planner::PowerModelKind::paper;
+  double energy_j = 0.0;  ///< sum P_d[n] delta_t of the flown plan (its last re-solve) under it
+  double rel_error = 0.0;  ///< (drawn - energy_j) / energy_j
+};
+
 /// Everything one run produced; what the log holds.
 struct RunRecord {
   std::string scenario_yaml;  ///< fully resolved
@@ -95,6 +103,10 @@ struct RunRecord {
   std::vector<ReplanRecord> replans;  ///< in flight order
   double initial_r_min_bits = 0.0;    ///< the planner's r_min before any replan
   double initial_energy_j = 0.0;      ///< the planner's energy before any replan, J
+  /// Every analytic model (paper, kinematic, zeng, physics in that order) pricing the flown
+  /// plan, against slot_energy_flown_j's sum.
+  std::vector<ModelEnergy> model_energies;
+  double slot_energy_drawn_j = 0.0;  ///< sum of slot_energy_flown_j
 };
 
 /// Runs a scenario end to end. Throws planner::PlanError if it cannot be planned, Cancelled

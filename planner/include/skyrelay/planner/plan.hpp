@@ -212,6 +212,34 @@ void link_tables(const Problem& problem, const std::vector<Eigen::Vector3d>& q_w
 /// r_min and energy from its positions and schedule.
 void evaluate_plan(const Problem& problem, Plan& plan);
 
+/// One limit a plan breaks (check_plan).
+enum class PlanLimit { finite, closure, speed, acceleration, area, altitude, energy };
+inline constexpr NameTable<PlanLimit, 7> kPlanLimitNames{{{"finite", PlanLimit::finite},
+                                                          {"closure", PlanLimit::closure},
+                                                          {"speed", PlanLimit::speed},
+                                                          {"acceleration", PlanLimit::acceleration},
+                                                          {"area", PlanLimit::area},
+                                                          {"altitude", PlanLimit::altitude},
+                                                          {"energy", PlanLimit::energy}}};
+struct PlanViolation {
+  PlanLimit limit = PlanLimit::finite;
+  int slot = -1;        ///< slot (or waypoint) index n where it is broken; -1: the whole plan
+  double value = 0.0;   ///< what the plan has there (m/s, m/s^2, m, J)
+  double bound = 0.0;   ///< the limit
+  std::string message;  ///< "slot 12: speed 90.1 m/s above v_max 17.2 m/s by 72.9 m/s"
+};
+
+/// Every limit the vehicle must keep to fly plan on its timeline, checked on the plan as given
+/// (its positions and schedule; the columns are re-evaluated under problem's power model):
+/// finite waypoints and a schedule of N entries in [-1, K); C1 closure q[0] = q[N-1]; C2 speed
+/// |q[n] - q[n-1]| / delta_t <= v_max; acceleration |q[n+1] - 2 q[n] + q[n-1]| / delta_t^2 <=
+/// a_max (cyclic); C6 the area box; the flight altitude; C4 energy sum P_d[n] delta_t <= the
+/// usable budget (power.battery_j). Relative tolerances 1e-9 (1e-6 for the acceleration, as the
+/// SCA accepts). At most `max_reported` violations per limit are listed (the worst first is not
+/// guaranteed: in slot order). Empty: the plan can be flown.
+std::vector<PlanViolation> check_plan(const Problem& problem, const Plan& plan,
+                                      std::size_t max_reported = 3);
+
 /// Plans a flight. Throws PlanError when it cannot (with a message saying why), Cancelled when
 /// options.cancel asks it to stop.
 Plan make_plan(const Problem& problem, const PlannerOptions& options);
