@@ -147,6 +147,9 @@ RunRecord begin_record(const scenarios::Scenario& s, const planner::Problem& pro
   r.payload_size =
       s.payload.type == scenarios::PayloadType::ris ? s.payload.elements : s.payload.antennas;
   r.battery_j = problem.power.battery_nominal_j;
+  r.budget_j = problem.power.battery_j;
+  r.takeoff_landing_budget_j = scenarios::takeoff_landing_energy_j(s, problem.power);
+  r.usable_j = (r.budget_j + r.takeoff_landing_budget_j) / (1.0 - s.planner.energy_reserve_fraction);
   r.plan = std::move(plan);
   return r;
 }
@@ -265,10 +268,9 @@ void RunLoop::end(bool reached_end) {
 namespace {
 RunRecord fly_problem_plan(const scenarios::Scenario& s, const planner::Problem& problem,
                            planner::Plan plan, const CancelCheck& cancel,
-                           const ProgressReport& progress);
+                           const ProgressReport& progress, PlanCheck check);
+}  // namespace
 
-// The flown plan priced by every analytic model beside what the flight drew in its slots. The
-// physics model's steady-flight table is built here if the plan was priced otherwise.
 void price_by_every_model(const scenarios::Scenario& s, const planner::Problem& problem,
                           RunRecord& r) {
   r.slot_energy_drawn_j = 0.0;
@@ -284,7 +286,6 @@ void price_by_every_model(const scenarios::Scenario& s, const planner::Problem& 
     r.model_energies.push_back({kind, e, e > 0.0 ? (r.slot_energy_drawn_j - e) / e : 0.0});
   }
 }
-}  // namespace
 
 RunRecord run(const scenarios::Scenario& s, const CancelCheck& cancel,
               const ProgressReport& progress, int planner_threads) {
@@ -298,15 +299,16 @@ RunRecord run(const scenarios::Scenario& s, const CancelCheck& cancel,
   options.threads = planner_threads;
   planner::Plan plan = planner::make_plan(problem, options);
   const double wall_plan_s = seconds_since(t_plan);
-  RunRecord r = fly_problem_plan(s, problem, std::move(plan), cancel, progress);
+  RunRecord r = fly_problem_plan(s, problem, std::move(plan), cancel, progress, PlanCheck::enforce);
   r.wall_time_plan_s = wall_plan_s;
   return r;
 }
 
 RunRecord fly_plan(const scenarios::Scenario& s, planner::Plan plan, const CancelCheck& cancel,
-                   const ProgressReport& progress) {
+                   const ProgressReport& progress, PlanCheck check) {
   detail::check_steps_divide_slot(s);
-  return fly_problem_plan(s, scenarios::planner_problem(s), std::move(plan), cancel, progress);
+  return fly_problem_plan(s, scenarios::planner_problem(s), std::move(plan), cancel, progress,
+                          check);
 }
 
 namespace {
@@ -315,10 +317,12 @@ namespace {
 // would tabulate the physics power model twice).
 RunRecord fly_problem_plan(const scenarios::Scenario& s, const planner::Problem& problem,
                            planner::Plan plan, const CancelCheck& cancel,
-                           const ProgressReport& progress) {
+                           const ProgressReport& progress, PlanCheck check) {
   // Every plan, the planner's or a given one, is checked before it flies: a plan the vehicle
   // cannot keep to is bad input, named by its slot and margin, not a flight that ends early.
-  if (const auto bad = planner::check_plan(problem, plan); !bad.empty()) {
+  if (const auto bad = check == PlanCheck::enforce ? planner::check_plan(problem, plan)
+                                                    : std::vector<planner::PlanViolation>{};
+      !bad.empty()) {
     std::string msg = "plan outside the vehicle's limits:";
     for (const planner::PlanViolation& v : bad) msg += "\n  " + v.message;
     throw scenarios::ScenarioError(msg);
@@ -410,8 +414,13 @@ std::string summary_text(const RunRecord& r) {
     o << " receive no bits\n";
   }
   o << std::setprecision(1);
-  o << "energy           planned " << p.energy_j / 1e3 << " kJ, flown " << r.flown_energy_j / 1e3
-    << " kJ of " << r.battery_j / 1e3 << " kJ battery\n";
+  o << "energy           planned " << p.energy_j / 1e3 << " kJ of a " << r.budget_j / 1e3
+    << " kJ budget, flown " << r.flown_energy_j / 1e3 << " kJ of " << r.battery_j / 1e3
+    << " kJ battery (" << r.usable_j / 1e3 << " kJ usable";
+  if (r.takeoff_landing_budget_j > 0.0) {
+    o << ", " << r.takeoff_landing_budget_j / 1e3 << " kJ budgeted for take-off and landing";
+  }
+  o << ")\n";
   o << "flight           " << r.flight_time_s << " s";
   if (r.battery_depleted_at_s >= 0)
     o << " (battery depleted at " << r.battery_depleted_at_s << " s)";
@@ -465,6 +474,9 @@ std::string summary_json(const RunRecord& r, const std::filesystem::path& log_pa
   j["planned_energy_j"] = num(p.energy_j);
   j["flown_energy_j"] = num(r.flown_energy_j);
   j["battery_j"] = num(r.battery_j);
+  j["usable_battery_j"] = num(r.usable_j);
+  j["budget_j"] = num(r.budget_j);
+  j["takeoff_landing_budget_j"] = num(r.takeoff_landing_budget_j);
   j["flight_time_s"] = num(r.flight_time_s);
   j["engine"] = r.engine;
   j["steps"] = r.steps;

@@ -175,6 +175,7 @@ RunRecord FlightSession::finish() {
   }
   r.wall_time_fly_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - m.t0).count();
+  if (!r.plan.position_m.empty()) price_by_every_model(m.scenario, m.problem, r);
   return std::move(r);
 }
 

@@ -255,7 +255,9 @@ ManoeuvreResult fly_manoeuvre(const Manoeuvre& m) {
   r.zeng_applies = m.climb_height_m == 0.0 && r.wind_mps <= 2.5;
   const std::vector<double> speed = plan.slot_speed_mps;
 
-  const RunRecord run = fly_plan(m.scenario, std::move(plan));
+  // A manoeuvre is a flight, not a mission: its climbs leave the flight altitude and its
+  // energy is not budgeted.
+  const RunRecord run = fly_plan(m.scenario, std::move(plan), {}, {}, PlanCheck::skip);
   r.power_source = run.power_source;
   r.vehicle = run.vehicle.empty() ? m.scenario.uav.motor.name : run.vehicle;
   r.flown_s = run.flight_time_s;
@@ -655,6 +657,9 @@ ValidationReport run_validation(const std::vector<std::string>& overrides) {
       sets.push_back(s);
     }
   }
+  // The manoeuvres' "paper" column is eq. (14): priced by the paper's model unless --set says
+  // otherwise (a later --set wins).
+  sets.insert(sets.begin(), "planner.power_model=paper");
   const scenarios::Scenario base = scenarios::load_default_scenario(sets);
   ValidationReport report;
   report.manoeuvres = validate(canonical_manoeuvres(base));

@@ -146,7 +146,31 @@ planner::PowerParams power_params(const Scenario& s) {
         std::min(p.battery_j, physics::usable_battery_energy_j(vehicle_model(s), hover_w, 0.1));
   }
   p.battery_j = usable_j * (1.0 - s.planner.energy_reserve_fraction);
+  // The climb from the pad and the descent to it come out of the same pack: the plan gets
+  // what is left of its budget after them.
+  if (s.mission.takeoff_landing) p.battery_j = std::max(0.0, p.battery_j - takeoff_landing_energy_j(s, p));
   return p;
+}
+
+double takeoff_landing_energy_j(const Scenario& s, const planner::PowerParams& p) {
+  if (!s.mission.takeoff_landing) return 0.0;
+  // The flight's climb (cosim's physics waypoints): from the pad at ground level to the
+  // altitude at climb_speed_mps, one waypoint per slot, then a one-slot hop to the start; the
+  // descent reverses it.
+  const double climb_m = s.uav.altitude_m - 0.5 * s.physics.frame_height_m;
+  const double step_m = s.mission.climb_speed_mps * s.planner.slot_s;
+  const int moves = std::max(1, static_cast<int>(std::ceil(climb_m / step_m)));
+  const double v_mps = climb_m / (moves * s.planner.slot_s);
+  const double relay_w =
+      s.payload.type == PayloadType::fdr ? dbm_to_w(s.payload.relay_max_power_dbm) : 0.0;
+  // A slot at the vertical speed priced as flight at that airspeed, plus, climbing, the rate of
+  // work against gravity m g v (a lower bound of what lifting costs); descending gets no credit
+  // for it. The hop prices as a hover slot each way.
+  const double mass_kg = p.frame_weight_kg + p.payload_weight_kg;
+  const double moving_w = planner::slot_power_w(p, v_mps, relay_w);
+  const double climb_w = moving_w + mass_kg * p.gravity_mps2 * v_mps;
+  const double hover_w = planner::slot_power_w(p, 0.0, relay_w);
+  return (moves * (climb_w + moving_w) + 2.0 * hover_w) * s.planner.slot_s;
 }
 
 void check_power_model_covers_flight(const Scenario& s) {

@@ -78,6 +78,8 @@ RunRecord full_record() {
   r.engine = "bullet";
   r.power_model = "paper";
   r.rigid_body = true;
+  r.slot_energy_drawn_j = 2700.0;
+  for (const auto& [name, kind] : planner::kPowerModelNames) r.model_energies.push_back({kind, 2800.0, -0.036});
   Trace& tr = r.trace;
   for (int s = 0; s < 5; ++s) {
     tr.time_s.push_back(s);

@@ -252,5 +252,21 @@ TEST(Run, HeavyVehicleInStrongWindHoldsAltitudeUntilItsBatteryEnds) {
   EXPECT_GT(z_min, r.altitude_m - 1.0);
 }
 
+// A given plan is checked like the planner's before anything flies: one that needs 90 m/s in a
+// slot is bad input naming the slot, not a flight that ends early.
+TEST(Run, AGivenPlanOutsideTheVehiclesLimitsIsRefusedBeforeItFliesNamingTheSlot) {
+  const scenarios::Scenario s = small_scenario();
+  planner::Plan p = run(s).plan;
+  p.position_m[10].x() += 90.0;
+  try {
+    (void)fly_plan(s, p);
+    ADD_FAILURE() << "flown";
+  } catch (const scenarios::ScenarioError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("slot 10: speed"), std::string::npos) << what;
+    EXPECT_NE(what.find("by "), std::string::npos) << what;
+  }
+}
+
 }  // namespace
 }  // namespace skyrelay::cosim

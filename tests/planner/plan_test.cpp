@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "planner_fixture.hpp"
 #include "skyrelay/common/units.hpp"
@@ -112,6 +113,67 @@ TEST(Plan, ZengCircleStaysWithinTheBatteryUnderItsOwnModel) {
   for (double v : plan.slot_speed_mps) fastest = std::max(fastest, v);
   EXPECT_GT(zeng_power_w(pr.power.zeng, fastest), zeng_power_w(pr.power.zeng, 0.0));
   EXPECT_GT(plan.summary.energy_j, 0.99 * pr.power.battery_j);
+}
+
+// check_plan: every limit the vehicle keeps, named by slot and margin; a plan the planner made
+// passes, each broken limit is found where it is broken.
+TEST(Plan, CheckFindsEveryBrokenLimitAtItsSlotAndPassesThePlannersOwnPlans) {
+  Problem pr = fdr_problem();
+  pr.power.max_accel_mps2 = 2.0;
+  PlannerOptions circle;
+  circle.algorithm = Algorithm::circle;
+  for (const PlannerOptions& o : {PlannerOptions{}, circle}) {
+    EXPECT_TRUE(check_plan(pr, make_plan(pr, o)).empty()) << to_string(o.algorithm);
+  }
+  const Plan good = make_plan(pr, circle);
+  auto first = [&](const Plan& p) {
+    const std::vector<PlanViolation> v = check_plan(pr, p);
+    return v.empty() ? PlanViolation{PlanLimit::finite, -2, 0, 0, "none"} : v.front();
+  };
+  {  // A jump of 90 m in slot 20: too fast there, and accelerating at slots 19 and 20.
+    Plan p = good;
+    p.position_m[20].x() += 90.0;
+    const std::vector<PlanViolation> v = check_plan(pr, p);
+    ASSERT_FALSE(v.empty());
+    EXPECT_EQ(v.front().limit, PlanLimit::speed);
+    EXPECT_TRUE(v.front().slot == 20 || v.front().slot == 21) << v.front().message;
+    EXPECT_GT(v.front().value, pr.power.max_speed_mps);
+    EXPECT_NE(v.front().message.find("above 17.22 m/s by"), std::string::npos) << v.front().message;
+    EXPECT_TRUE(std::any_of(v.begin(), v.end(),
+                            [](const PlanViolation& x) { return x.limit == PlanLimit::acceleration; }));
+  }
+  {  // A waypoint that is not a number: nothing else is judged.
+    Plan p = good;
+    p.position_m[7].y() = std::nan("");
+    const PlanViolation v = first(p);
+    EXPECT_EQ(v.limit, PlanLimit::finite);
+    EXPECT_EQ(v.slot, 7);
+  }
+  {  // An open path: the flight would not end where it starts.
+    Plan p = good;
+    p.position_m.back().x() += 5.0;
+    EXPECT_EQ(first(p).limit, PlanLimit::closure);
+  }
+  {  // Outside the area, and off the flight altitude.
+    Plan p = good;
+    for (auto& q : p.position_m) q.z() += 3.0;
+    EXPECT_EQ(first(p).limit, PlanLimit::altitude);
+  }
+  {  // More slots than the budget holds: the energy runs past it from some slot on.
+    Plan p = good;
+    p.position_m.insert(p.position_m.end() - 1, 200, p.position_m.front());
+    p.served_gn.insert(p.served_gn.end() - 1, 200, -1);
+    const PlanViolation v = first(p);
+    EXPECT_EQ(v.limit, PlanLimit::energy);
+    EXPECT_GT(v.slot, 0);
+    EXPECT_LT(v.slot, static_cast<int>(p.position_m.size()));
+    EXPECT_GT(v.value, pr.power.battery_j);
+  }
+  {  // A schedule naming a GN that does not exist.
+    Plan p = good;
+    p.served_gn[3] = 3;
+    EXPECT_EQ(first(p).limit, PlanLimit::finite);
+  }
 }
 
 }  // namespace

@@ -79,8 +79,12 @@ struct RunRecord {
   std::vector<double> slot_energy_flown_j;  ///< energy drawn while flying each slot (N)
   double flown_energy_j = 0.0;
   double flight_time_s = 0.0;
-  double battery_j = 0.0;
-  double battery_depleted_at_s = -1.0;  ///< < 0 if the battery lasted
+  double battery_j = 0.0;  ///< nominal B_c
+  /// What the pack delivers until its cut-off (physics model: at the hover load; else B_c), J.
+  double usable_j = 0.0;
+  double budget_j = 0.0;  ///< what the plan may use: usable less the reserve and take-off/landing
+  double takeoff_landing_budget_j = 0.0;  ///< scenarios::takeoff_landing_energy_j
+  double battery_depleted_at_s = -1.0;    ///< < 0 if the battery lasted
   /// completed, battery_depleted or crashed (never flying once fly_plan returns).
   physics::FlightOutcome outcome = physics::FlightOutcome::flying;
   physics::CrashCause crash_cause = physics::CrashCause::none;
@@ -109,6 +113,13 @@ struct RunRecord {
   double slot_energy_drawn_j = 0.0;  ///< sum of slot_energy_flown_j
 };
 
+/// Fills r.model_energies and r.slot_energy_drawn_j: the flown plan (r.plan) priced by every
+/// analytic model of planner::kPowerModelNames beside the energy r.slot_energy_flown_j drew
+/// (the physics model's steady-flight table is built from s if problem has none). Every run and
+/// every finished FlightSession calls it.
+void price_by_every_model(const scenarios::Scenario& s, const planner::Problem& problem,
+                          RunRecord& r);
+
 /// Runs a scenario end to end. Throws planner::PlanError if it cannot be planned, Cancelled
 /// when `cancel` returns true (polled by the planner and every simulated second of flight).
 /// planner_threads: PlannerOptions::threads of the plan (0: every core); the record is the
@@ -116,14 +127,21 @@ struct RunRecord {
 RunRecord run(const scenarios::Scenario& scenario, const CancelCheck& cancel = {},
               const ProgressReport& progress = {}, int planner_threads = 0);
 
+/// Whether fly_plan checks the plan against the vehicle's limits first (planner::check_plan).
+/// `skip` is for flights that are not missions: the validation's manoeuvres (climbs, hops).
+enum class PlanCheck { enforce, skip };
+
 /// Flies a given plan (its positions, schedule and slot powers filled, e.g. by
 /// planner::evaluate_plan) with the scenario's engine, radio every step. run() is
 /// make_plan followed by this. With planner.replan_every_slots = M > 0, as slots M, 2M, ...
 /// begin (n0 < N) the rest of the plan is re-solved by planner::replan from the bits delivered
 /// so far and the energy left (uav.battery_wh less the energy drawn, and for the rigid body at
-/// most its state of charge times uav.battery_wh), and flown from there on.
+/// most its state of charge times uav.battery_wh), and flown from there on. With
+/// PlanCheck::enforce (the default) a plan outside the vehicle's limits (planner::check_plan)
+/// is refused first: scenarios::ScenarioError listing each violation's slot and margin.
 RunRecord fly_plan(const scenarios::Scenario& scenario, planner::Plan plan,
-                   const CancelCheck& cancel = {}, const ProgressReport& progress = {});
+                   const CancelCheck& cancel = {}, const ProgressReport& progress = {},
+                   PlanCheck check = PlanCheck::enforce);
 
 /// Process exit code of a run's outcome: 0 completed or battery depleted (reported), 3 crashed.
 int exit_code(const RunRecord& r);

@@ -33,7 +33,13 @@ planner::PowerParams nominal_power_params(const Scenario& s);
 /// The planner's power model. battery_j is the energy a plan may use: B_c times
 /// (1 - planner.energy_reserve_fraction), and for power_model physics B_c is first reduced to
 /// what the pack delivers until its cut-off at the hover load (physics::usable_battery_energy_j).
+/// With mission.takeoff_landing the budget is further reduced by takeoff_landing_energy_j.
 planner::PowerParams power_params(const Scenario& s);
+/// Energy [J] the planner budgets for the climb from the pad and the descent to it
+/// (mission.takeoff_landing; 0 without): each climbing slot at the vertical speed priced by
+/// p's model plus m g v_climb, each descending slot by p's model alone, the hop to and from the
+/// plan's start as hover slots, the FDR relay at P_max throughout.
+double takeoff_landing_energy_j(const Scenario& s, const planner::PowerParams& p);
 /// Refuses (ScenarioError) a planner power model that a first-principles flight could not keep
 /// to: for a Bullet flight with physics.power bemt and a model other than physics, if at some
 /// speed in [0, v_max] the vehicle's steady-flight power exceeds the model's by a factor r with
