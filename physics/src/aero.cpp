@@ -88,9 +88,72 @@ DrydenTurbulence::DrydenTurbulence(const WindModel& wind, std::uint64_t seed)
   const double dir = (wind.mean_speed_mps > 0.0) ? wind.direction_rad : 0.0;
   u_axis_ = {std::cos(dir), std::sin(dir), 0.0};
   v_axis_ = {-std::sin(dir), std::cos(dir), 0.0};
-  // Stationary start: no transient while the filters fill.
-  for (int i = 0; i < 3; ++i) normalized_[i] = gaussian();
+  // Stationary start: no transient while the filters fill (the states are independent with
+  // unit variance in the stationary distribution).
+  u_state_ = gaussian();
+  v_state_ = {gaussian(), gaussian()};
+  w_state_ = {gaussian(), gaussian()};
 }
+
+double DrydenTurbulence::advection_speed_mps(double w20_mps, double altitude_m,
+                                             double airspeed_mps) {
+  const double v = std::isfinite(airspeed_mps) ? std::max(airspeed_mps, 0.0) : 0.0;
+  return std::sqrt(v * v + sigma_mps(w20_mps, altitude_m).squaredNorm());
+}
+
+double DrydenTurbulence::psd(int component, double omega, double sigma, double length,
+                             double speed) {
+  const double x = length * omega / speed;
+  if (component == 0) return sigma * sigma * 2.0 * length / (kPi * speed) / (1.0 + x * x);
+  return sigma * sigma * length / (kPi * speed) * (1.0 + 3.0 * x * x) /
+         ((1.0 + x * x) * (1.0 + x * x));
+}
+
+namespace {
+
+// The second-order Dryden filter (1 + sqrt(3) tau s) / (1 + tau s)^2 in states z = (z1, z2),
+// each of unit stationary variance and uncorrelated (x1 = tau^2 z1 / 2, x2 = tau z2 / 2 of the
+// controllable canonical form driven by white noise of intensity tau), output
+// y = z1 / 2 + sqrt(3) z2 / 2 (unit variance). With s = dt / tau the transition is
+// e^-s [[1 + s, s], [-s, 1 - s]] and the noise added over the step has covariance
+// Q = 4 int_0^s e^(-2 x) [[x^2, x - x^2], [x - x^2, (1 - x)^2]] dx = I - Phi Phi^T.
+struct SecondOrderStep {
+  Eigen::Matrix2d phi;
+  Eigen::Matrix2d chol;  // lower Cholesky factor of Q
+};
+
+// int_0^s x^k e^(-2 x) dx for k = 0, 1, 2: the series for small s (no cancellation), the
+// closed form otherwise.
+Eigen::Vector3d moments(double s) {
+  if (s < 0.5) {
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    double c = 1.0;  // (-2)^j / j!
+    double p = s;    // s^(j + 1)
+    for (int j = 0; j < 30; ++j) {
+      m += c * Eigen::Vector3d(p / (j + 1), p * s / (j + 2), p * s * s / (j + 3));
+      c *= -2.0 / (j + 1);
+      p *= s;
+    }
+    return m;
+  }
+  const double e = std::exp(-2.0 * s);
+  return {(1.0 - e) / 2.0, (1.0 - e * (1.0 + 2.0 * s)) / 4.0,
+          (1.0 - e * (1.0 + 2.0 * s + 2.0 * s * s)) / 4.0};
+}
+
+SecondOrderStep second_order_step(double s) {
+  SecondOrderStep st;
+  const double e = std::exp(-s);
+  st.phi << e * (1.0 + s), e * s, -e * s, e * (1.0 - s);
+  const Eigen::Vector3d m = moments(s);
+  const double q11 = 4.0 * m[2], q12 = 4.0 * (m[1] - m[2]), q22 = 4.0 * (m[0] - 2.0 * m[1] + m[2]);
+  const double l11 = std::sqrt(std::max(q11, 0.0));
+  const double l21 = l11 > 0.0 ? q12 / l11 : 0.0;
+  st.chol << l11, 0.0, l21, std::sqrt(std::max(q22 - l21 * l21, 0.0));
+  return st;
+}
+
+}  // namespace
 
 double DrydenTurbulence::gaussian() {
   if (has_spare_) {
@@ -108,15 +171,23 @@ double DrydenTurbulence::gaussian() {
 const Eigen::Vector3d& DrydenTurbulence::step(double dt_s, double altitude_m, double airspeed_mps) {
   const Eigen::Vector3d sigma = sigma_mps(w20_mps_, altitude_m);
   const Eigen::Vector3d length = length_scale_m(altitude_m);
-  const double v = std::max(airspeed_mps, 0.0);
-  for (int i = 0; i < 3; ++i) {
-    const double a = std::exp(-v * dt_s / length[i]);
-    // Draw even when a == 1 so that the random stream does not depend on the airspeed.
-    const double n = gaussian();
-    normalized_[i] = a * normalized_[i] + std::sqrt(std::max(0.0, 1.0 - a * a)) * n;
-  }
-  gust_world_mps_ = sigma.x() * normalized_.x() * u_axis_ + sigma.y() * normalized_.y() * v_axis_ +
-                    Eigen::Vector3d(0.0, 0.0, sigma.z() * normalized_.z());
+  const double v = advection_speed_mps(w20_mps_, altitude_m, airspeed_mps);
+  const double dt = std::isfinite(dt_s) ? std::max(dt_s, 0.0) : 0.0;
+  // Five draws every step, whatever the speed: the random stream does not depend on it.
+  const double n_u = gaussian();
+  const Eigen::Vector2d n_v(gaussian(), gaussian());
+  const Eigen::Vector2d n_w(gaussian(), gaussian());
+  const double a = std::exp(-v * dt / length.x());
+  u_state_ = a * u_state_ + std::sqrt(std::max(0.0, 1.0 - a * a)) * n_u;
+  const SecondOrderStep sv = second_order_step(v * dt / length.y());
+  v_state_ = sv.phi * v_state_ + sv.chol * n_v;
+  const SecondOrderStep sw = second_order_step(v * dt / length.z());
+  w_state_ = sw.phi * w_state_ + sw.chol * n_w;
+  const double half_sqrt3 = 0.5 * std::sqrt(3.0);
+  const double y_v = 0.5 * v_state_.x() + half_sqrt3 * v_state_.y();
+  const double y_w = 0.5 * w_state_.x() + half_sqrt3 * w_state_.y();
+  gust_world_mps_ = sigma.x() * u_state_ * u_axis_ + sigma.y() * y_v * v_axis_ +
+                    Eigen::Vector3d(0.0, 0.0, sigma.z() * y_w);
   return gust_world_mps_;
 }
 

@@ -56,20 +56,35 @@ struct WindModel {
 ///   sigma_w = 0.1 W20,  sigma_u = sigma_v = sigma_w / (0.177 + 0.000823 h)^0.4,
 ///   L_w = h,            L_u = L_v = h / (0.177 + 0.000823 h)^1.2.
 /// u is along the mean wind (world +x if there is none), v horizontal and lateral, w vertical.
-/// Each component is a first-order Gauss-Markov process of its sigma and correlation time L / V
-/// (V = airspeed, Taylor's frozen-turbulence hypothesis), discretised exactly:
-///   x_{k+1} = a x_k + sigma sqrt(1 - a^2) n_k,  a = exp(-V dt / L),  n_k ~ N(0, 1).
-/// That is the Dryden spectrum for u; for v and w it keeps sigma and L but replaces the
-/// second-order Dryden filter by a first-order one (an approximation, documented here).
+/// The frozen field is advected past the vehicle at V (Taylor's hypothesis), and the one-sided
+/// spectra in circular frequency omega (MIL-F-8785C, MIL-HDBK-1797) are
+///   Phi_u(omega) = sigma_u^2 (2 L_u / (pi V)) / (1 + (L_u omega / V)^2),
+///   Phi_v(omega) = sigma_v^2 (L_v / (pi V)) (1 + 3 (L_v omega / V)^2) / (1 + (L_v omega / V)^2)^2,
+/// Phi_w likewise with sigma_w, L_w; each integrates to sigma^2 over [0, inf). u is the
+/// first-order filter sigma_u sqrt(2 L_u / (pi V)) / (1 + tau s), v and w the second-order
+/// sigma sqrt(L / (pi V)) (1 + sqrt(3) tau s) / (1 + tau s)^2, tau = L / V, each discretised
+/// exactly for a step of dt (the transition matrix and the covariance of the noise it adds,
+/// in states normalised to unit stationary variance, so that a change of V keeps the
+/// intensities). V is the air speed past the vehicle, |v - v_mean wind|, with a floor for hover
+/// in still air: V = sqrt(|v - v_wind|^2 + sigma_u^2 + sigma_v^2 + sigma_w^2), the random
+/// sweeping of the small eddies by the energy-containing ones (Tennekes, J. Fluid Mech. 67,
+/// 1975), so still-air turbulence moves a hovering vehicle at the spec's intensities.
 /// The altitude is clamped to [10, 1000] ft. Gaussian numbers come from skyrelay::Rng with
-/// Box-Muller, so the gusts are bit-identical for a given seed and call sequence. The state
-/// starts from the stationary distribution.
+/// Box-Muller, five per step whatever the speed, so the gusts are bit-identical for a given seed
+/// and call sequence. The state starts from the stationary distribution.
 class DrydenTurbulence {
  public:
   DrydenTurbulence(const WindModel& wind, std::uint64_t seed);
 
-  /// Advances by dt at the given altitude [m] and airspeed [m/s]; returns the gust [m/s], world.
+  /// Advances by dt at the given altitude [m] and speed through the mean wind |v - v_wind| [m/s]
+  /// (the sweeping floor is added here); returns the gust [m/s], world.
   const Eigen::Vector3d& step(double dt_s, double altitude_m, double airspeed_mps);
+  /// The advection speed the filters use: sqrt(airspeed^2 + |sigma|^2) [m/s].
+  static double advection_speed_mps(double w20_mps, double altitude_m, double airspeed_mps);
+  /// The Dryden one-sided PSDs [m^2/s^2 per rad/s] at circular frequency omega [rad/s] of
+  /// component 0 (u), 1 (v) or 2 (w), for sigma, L and advection speed V.
+  static double psd(int component, double omega_radps, double sigma_mps, double length_m,
+                    double speed_mps);
   const Eigen::Vector3d& gust_world_mps() const { return gust_world_mps_; }
 
   /// Standard deviations (u, v, w) [m/s] and length scales (u, v, w) [m] at an altitude [m].
@@ -81,8 +96,10 @@ class DrydenTurbulence {
 
   Rng rng_;
   double w20_mps_;
-  Eigen::Vector3d u_axis_, v_axis_;      // horizontal gust axes in the world frame
-  Eigen::Vector3d normalized_{0, 0, 0};  // gust components in units of sigma
+  Eigen::Vector3d u_axis_, v_axis_;  // horizontal gust axes in the world frame
+  double u_state_ = 0.0;             // u filter, unit stationary variance
+  Eigen::Vector2d v_state_{0, 0};    // v filter states, each unit stationary variance
+  Eigen::Vector2d w_state_{0, 0};    // w filter states
   Eigen::Vector3d gust_world_mps_{0, 0, 0};
   bool has_spare_ = false;
   double spare_ = 0.0;
