@@ -71,6 +71,9 @@ void sample_from(const physics::VehicleState& v, FlightSample& out) {
   out.outcome = v.outcome;
   out.crash_cause = v.crash_cause;
   out.outcome_time_s = v.outcome_time_s;
+  out.failsafe_low_s = v.failsafe_low_s;
+  out.failsafe_critical_s = v.failsafe_critical_s;
+  out.failsafe_emergency_s = v.failsafe_emergency_s;
 }
 
 class BulletFlight final : public FlightEngine {
@@ -85,6 +88,8 @@ class BulletFlight final : public FlightEngine {
     update();
   }
   double duration_s() const override {
+    // A failsafe (or a fall) flies on past the plan: until the simulator says it is over.
+    if (sim_.state().failsafe_active || sim_.state().motors_off) return sim_.failsafe_until_s();
     return slot_start_s_.empty() ? sim_.reference().duration_s()
                                  : sim_.reference_start_s() + sim_.reference().duration_s();
   }
@@ -177,7 +182,10 @@ class BulletSessionFlight final : public detail::SessionEngine {
     sim_.step();
     sample_from(sim_.state(), state_);
   }
-  double duration_s() const override { return end_s_; }
+  double duration_s() const override {
+    if (sim_.state().failsafe_active || sim_.state().motors_off) return sim_.failsafe_until_s();
+    return end_s_;
+  }
   int slot_at(double t_s) const override {
     const auto it = std::upper_bound(slot_start_s_.begin(), slot_start_s_.end(), t_s);
     const int n = static_cast<int>(it - slot_start_s_.begin()) - 1;

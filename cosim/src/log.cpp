@@ -302,6 +302,10 @@ void visit_run_log(const RunRecord& r, RunLogVisitor& visitor) {
   w.put(L::sim_attr::outcome, std::string(physics::to_string(r.outcome)));
   w.put(L::sim_attr::outcome_time_s, r.outcome_time_s);
   w.put(L::sim_attr::crash_cause, std::string(physics::to_string(r.crash_cause)));
+  w.put(L::sim_attr::failsafe_action, r.failsafe_action);
+  w.put(L::sim_attr::failsafe_low_s, r.failsafe_low_s);
+  w.put(L::sim_attr::failsafe_critical_s, r.failsafe_critical_s);
+  w.put(L::sim_attr::failsafe_emergency_s, r.failsafe_emergency_s);
   w.put(L::sim_attr::power_source, r.power_source);
   w.put(L::sim_attr::vehicle, r.vehicle);
   w.put(L::sim_attr::takeoff_landing_energy_j, r.takeoff_landing_energy_j);

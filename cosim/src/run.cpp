@@ -168,6 +168,8 @@ RunLoop::RunLoop(const scenarios::Scenario& s, const planner::Problem& problem, 
   r.rigid_body = engine.rigid_body();
   r.flown_gn_bits = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(problem.gn_world_m.size()));
   r.power_source = physics::to_string(s.physics.power);
+  // The kinematic playback has no failsafe: it flies the plan exactly.
+  r.failsafe_action = r.rigid_body ? physics::to_string(s.physics.battery_failsafe) : "none";
   if (r.rigid_body && s.physics.power == scenarios::PowerSource::bemt) {
     r.vehicle = scenarios::vehicle_name(s);
   }
@@ -246,6 +248,9 @@ void RunLoop::end(bool reached_end) {
   r_.outcome = end.outcome;
   r_.crash_cause = end.crash_cause;
   r_.outcome_time_s = end.outcome_time_s;
+  r_.failsafe_low_s = end.failsafe_low_s;
+  r_.failsafe_critical_s = end.failsafe_critical_s;
+  r_.failsafe_emergency_s = end.failsafe_emergency_s;
   // Final state at touch-down (or where the flight ended), so the log ends there.
   record(r_.trace, end, -1, nullptr);
   if (r_.radio_v2) {
@@ -334,6 +339,11 @@ RunRecord fly_problem_plan(const scenarios::Scenario& s, const planner::Problem&
       }
     }
     if (!loop.step()) break;
+    // A battery failsafe or a fall flies on past the plan's end.
+    if (i + 1 == total_steps) {
+      total_steps = std::max(
+          total_steps, static_cast<long>(std::llround(engine->duration_s() / s.physics.step_s)));
+    }
   }
   loop.end(i == total_steps);
   r.wall_time_fly_s = seconds_since(t_fly);
@@ -390,6 +400,18 @@ std::string summary_text(const RunRecord& r) {
   if (r.battery_depleted_at_s >= 0)
     o << " (battery depleted at " << r.battery_depleted_at_s << " s)";
   o << "\n";
+  if (r.failsafe_low_s >= 0 || r.failsafe_critical_s >= 0 || r.failsafe_emergency_s >= 0) {
+    o << "failsafe         " << r.failsafe_action << ":";
+    const char* sep = " ";
+    for (const auto& [name, t] :
+         {std::pair{"low", r.failsafe_low_s}, std::pair{"critical", r.failsafe_critical_s},
+          std::pair{"emergency", r.failsafe_emergency_s}}) {
+      if (t < 0) continue;
+      o << sep << name << " at " << t << " s";
+      sep = ", ";
+    }
+    o << "\n";
+  }
   o << "outcome          " << physics::to_string(r.outcome);
   if (r.outcome == physics::FlightOutcome::crashed) {
     o << " (" << physics::to_string(r.crash_cause) << " at " << r.outcome_time_s << " s)";
@@ -435,6 +457,10 @@ std::string summary_json(const RunRecord& r, const std::filesystem::path& log_pa
   j["outcome"] = physics::to_string(r.outcome);
   j["crash_cause"] = physics::to_string(r.crash_cause);
   j["outcome_time_s"] = num(r.outcome_time_s);
+  j["failsafe_action"] = r.failsafe_action;
+  j["failsafe_low_s"] = num(r.failsafe_low_s);
+  j["failsafe_critical_s"] = num(r.failsafe_critical_s);
+  j["failsafe_emergency_s"] = num(r.failsafe_emergency_s);
   j["power_source"] = r.power_source;
   j["vehicle"] = r.vehicle;
   j["takeoff_landing_energy_j"] = num(r.takeoff_landing_energy_j);

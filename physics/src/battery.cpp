@@ -14,8 +14,12 @@ double finite_or_zero(double x) {
   return std::isfinite(x) ? x : 0.0;
 }
 
-// Chen and Rincon-Mora (2006), generic curve coefficients.
-constexpr double kA = -1.031, kB = 35.0, kC0 = 3.685, kC1 = 0.2156, kC2 = -0.1178, kC3 = 0.3201;
+// Resting voltage of a LiCoO2-graphite polymer (RC LiPo) cell at SoC = 0, 0.05, ..., 1: the
+// chart the LiPo trade publishes for a rested cell (4.20 V full, 3.27 V empty); docs/PHYSICS.md.
+constexpr int kOcvPoints = 21;
+constexpr double kOcvV[kOcvPoints] = {3.27, 3.61, 3.69, 3.71, 3.73, 3.75, 3.77,
+                                      3.79, 3.80, 3.82, 3.84, 3.85, 3.87, 3.91,
+                                      3.95, 3.98, 4.02, 4.08, 4.11, 4.15, 4.20};
 
 // Pack quantities at the start of a step: effective open-circuit voltage and series resistance.
 struct PackNow {
@@ -25,7 +29,7 @@ struct PackNow {
 
 PackNow pack_now(const BatteryModel& m, const BatteryState& s) {
   const double n = static_cast<double>(m.cells_series);
-  return {n * (m.ocv_per_cell_v(s.soc) - s.v_rc_per_cell), n * m.r0_ohm_per_cell};
+  return {n * (m.ocv_per_cell_v(s.soc) - s.v_rc_per_cell), n * m.r0_group_ohm()};
 }
 
 // Current for load power p (> 0 discharging), the larger-voltage root; `overload` when p exceeds
@@ -52,8 +56,14 @@ double load_current_a(const PackNow& pk, double p_w, bool& overload) {
 }  // namespace
 
 double generic_lipo_ocv_per_cell_v(double soc) {
-  const double x = std::clamp(finite_or_zero(soc), 0.0, 1.0);
-  return kA * std::exp(-kB * x) + kC0 + x * (kC1 + x * (kC2 + x * kC3));
+  const double x = std::clamp(finite_or_zero(soc), 0.0, 1.0) * (kOcvPoints - 1);
+  const int j = std::min(static_cast<int>(x), kOcvPoints - 2);
+  const double t = x - j;
+  return kOcvV[j] + t * (kOcvV[j + 1] - kOcvV[j]);
+}
+
+int BatteryModel::cells_parallel() const {
+  return std::max(1, static_cast<int>(std::lround(capacity_ah / cell_capacity_ah)));
 }
 
 double BatteryModel::ocv_per_cell_v(double soc) const {
@@ -69,8 +79,9 @@ double BatteryModel::ocv_per_cell_v(double soc) const {
 
 double BatteryModel::nominal_energy_j() const {
   double per_cell_v = 0.0;  // int_0^1 V_oc dSoC
-  if (ocv_soc.empty()) {
-    per_cell_v = kA * -std::expm1(-kB) / kB + kC0 + kC1 / 2.0 + kC2 / 3.0 + kC3 / 4.0;
+  if (ocv_soc.empty()) {    // trapezoids of the generic table (exact for its interpolation)
+    for (int j = 1; j < kOcvPoints; ++j) per_cell_v += 0.5 * (kOcvV[j] + kOcvV[j - 1]);
+    per_cell_v /= kOcvPoints - 1;
   } else {
     // Flat outside the table, trapezoids inside (exact for linear interpolation).
     per_cell_v = ocv_v.front() * ocv_soc.front() + ocv_v.back() * (1.0 - ocv_soc.back());
@@ -93,6 +104,9 @@ void BatteryModel::validate() const {
   };
   require(cells_series >= 1, "cells_series must be >= 1");
   require(std::isfinite(capacity_ah) && capacity_ah > 0.0, "capacity_ah must be > 0");
+  require(std::isfinite(cell_capacity_ah) && cell_capacity_ah > 0.0,
+          "cell_capacity_ah must be > 0");
+  require(std::isfinite(cutoff_filter_s) && cutoff_filter_s >= 0.0, "cutoff_filter_s must be >= 0");
   require(std::isfinite(r0_ohm_per_cell) && r0_ohm_per_cell >= 0.0, "r0_ohm_per_cell must be >= 0");
   require(std::isfinite(r1_ohm_per_cell) && r1_ohm_per_cell >= 0.0, "r1_ohm_per_cell must be >= 0");
   require(std::isfinite(c1_f_per_cell) && c1_f_per_cell > 0.0, "c1_f_per_cell must be > 0");
@@ -114,6 +128,7 @@ BatteryState battery_initial_state(const BatteryModel& m, double soc) {
   BatteryState s;
   s.soc = std::clamp(finite_or_zero(soc), 0.0, 1.0);
   s.voltage_v = static_cast<double>(m.cells_series) * m.ocv_per_cell_v(s.soc);
+  s.filtered_voltage_v = s.voltage_v;
   s.at_cutoff = s.voltage_v <= static_cast<double>(m.cells_series) * m.cutoff_v_per_cell;
   return s;
 }
@@ -136,8 +151,9 @@ BatteryStepConstants battery_step_constants(const BatteryModel& m, double dt_s) 
   BatteryStepConstants c;
   c.dt_s = std::isfinite(dt_s) && dt_s > 0.0 ? dt_s : 0.0;
   if (m.r1_ohm_per_cell > 0.0) {
-    c.rc_relaxed = -std::expm1(-c.dt_s / (m.r1_ohm_per_cell * m.c1_f_per_cell));
+    c.rc_relaxed = -std::expm1(-c.dt_s / (m.r1_group_ohm() * m.c1_group_f()));
   }
+  c.filter_relaxed = m.cutoff_filter_s > 0.0 ? -std::expm1(-c.dt_s / m.cutoff_filter_s) : 1.0;
   return c;
 }
 
@@ -157,17 +173,17 @@ void battery_step(const BatteryModel& m, BatteryState& s, double p_w,
 
   // RC pair, exact for constant i: v_1 -> i R_1 with tau = R_1 C_1; its heat v_1^2 / R_1
   // integrated in closed form (tau / R_1 = C_1).
-  const double v_inf = i * m.r1_ohm_per_cell;
+  const double r0 = m.r0_group_ohm(), r1 = m.r1_group_ohm(), c1 = m.c1_group_f();
+  const double v_inf = i * r1;
   const double dv = s.v_rc_per_cell - v_inf;
   double v1_end = v_inf;
   double heat_rc_per_cell_j = 0.0;
-  if (m.r1_ohm_per_cell > 0.0) {
+  if (r1 > 0.0) {
     const double one_minus_e1 = c.rc_relaxed;
     const double one_minus_e2 = one_minus_e1 * (2.0 - one_minus_e1);  // 1 - e^-2x, one expm1
     v1_end = v_inf + dv * (1.0 - one_minus_e1);
-    heat_rc_per_cell_j = i * i * m.r1_ohm_per_cell * dt +
-                         2.0 * v_inf * dv * m.c1_f_per_cell * one_minus_e1 +
-                         0.5 * dv * dv * m.c1_f_per_cell * one_minus_e2;
+    heat_rc_per_cell_j =
+        i * i * r1 * dt + 2.0 * v_inf * dv * c1 * one_minus_e1 + 0.5 * dv * dv * c1 * one_minus_e2;
   }
   const double soc_end = std::clamp(s.soc - i * dt / (3600.0 * m.capacity_ah), 0.0, 1.0);
 
@@ -175,13 +191,27 @@ void battery_step(const BatteryModel& m, BatteryState& s, double p_w,
   s.v_rc_per_cell = v1_end;
   s.soc = soc_end;
   s.energy_drawn_j += v_during * i * dt;  // = p_w dt unless overloaded
-  s.heat_j += n * (i * i * m.r0_ohm_per_cell * dt + heat_rc_per_cell_j);
-  s.voltage_v = n * (m.ocv_per_cell_v(soc_end) - v1_end - i * m.r0_ohm_per_cell);
+  s.heat_j += n * (i * i * r0 * dt + heat_rc_per_cell_j);
+  s.voltage_v = n * (m.ocv_per_cell_v(soc_end) - v1_end - i * r0);
+  // The monitor's voltage: a first-order low-pass of the terminal voltage, which is v_during
+  // through the step (the current is held); exact for that.
+  if (dt > 0.0) s.filtered_voltage_v += c.filter_relaxed * (v_during - s.filtered_voltage_v);
+  (void)overload;  // an overload collapses V_t to E / 2: the filtered voltage follows
   const double cutoff_v = n * m.cutoff_v_per_cell;
-  if (overload || (i > 0.0 && v_during <= cutoff_v) || s.voltage_v <= cutoff_v ||
-      (soc_end <= 0.0 && i > 0.0)) {
-    s.at_cutoff = true;
+  if (s.filtered_voltage_v <= cutoff_v || (soc_end <= 0.0 && i > 0.0)) s.at_cutoff = true;
+}
+
+double battery_usable_energy_j(const BatteryModel& m, double load_w, double dt_s) {
+  if (!(load_w > 0.0) || !(dt_s > 0.0) || !std::isfinite(load_w) || !std::isfinite(dt_s)) {
+    return 0.0;
   }
+  BatteryState s = battery_initial_state(m, 1.0);
+  if (s.at_cutoff || load_w > battery_max_power_w(m, s)) return 0.0;
+  const BatteryStepConstants c = battery_step_constants(m, dt_s);
+  // Bounded: at most twice the nominal energy's worth of steps (the cut-off ends it long before).
+  const double max_steps = 2.0 * m.nominal_energy_j() / (load_w * dt_s) + 10.0;
+  for (double k = 0; k < max_steps && !s.at_cutoff; k += 1.0) battery_step(m, s, load_w, c);
+  return s.energy_drawn_j;
 }
 
 }  // namespace skyrelay::physics

@@ -25,6 +25,8 @@ const char* to_string(FlightOutcome o) {
       return "completed";
     case FlightOutcome::battery_depleted:
       return "battery_depleted";
+    case FlightOutcome::landed:
+      return "landed";
     case FlightOutcome::crashed:
       return "crashed";
   }
@@ -43,6 +45,22 @@ const char* to_string(CrashCause c) {
       return "tilt";
     case CrashCause::non_finite:
       return "non_finite";
+    case CrashCause::battery:
+      return "battery";
+  }
+  return "?";
+}
+
+const char* to_string(FailsafeLevel l) {
+  switch (l) {
+    case FailsafeLevel::none:
+      return "none";
+    case FailsafeLevel::low:
+      return "low";
+    case FailsafeLevel::critical:
+      return "critical";
+    case FailsafeLevel::emergency:
+      return "emergency";
   }
   return "?";
 }
@@ -255,6 +273,7 @@ struct Simulator::Impl {
     }
     battery.voltage_v = battery_loaded_voltage_v(
         rc.battery, battery, motors_w + model.payload_power_w + model.navigation_power_w);
+    battery.filtered_voltage_v = battery.voltage_v;  // already hovering: the monitor settled
     fill_bemt_state();
   }
 
@@ -283,6 +302,7 @@ struct Simulator::Impl {
     state.shaft_power_w = shaft;
     state.power_w = motors_w + model.payload_power_w + model.navigation_power_w + external_power_w;
     state.battery_voltage_v = battery.voltage_v;
+    state.battery_filtered_voltage_v = battery.filtered_voltage_v;
     state.battery_current_a = battery.current_a;
   }
 
@@ -303,10 +323,98 @@ struct Simulator::Impl {
     state.outcome = o;
     state.crash_cause = c;
     state.outcome_time_s = t;
-    if (o == FlightOutcome::battery_depleted) {
+    if (o == FlightOutcome::battery_depleted && !state.battery_depleted) {
       state.battery_depleted = true;
       state.depletion_time_s = t;
     }
+  }
+
+  // The pack is cut off at time t: on the ground the flight ends, in the air the motors stop.
+  void cut_off(double t) {
+    state.battery_depleted = true;
+    state.depletion_time_s = t;
+    if (body.ground_contact()) {
+      end(FlightOutcome::battery_depleted, t);
+      return;
+    }
+    state.motors_off = true;
+    for (int i = 0; i < 4; ++i) {
+      state.motor_thrust_n[i] = 0.0;
+      state.motor_power_w[i] = 0.0;
+      state.rotor_speed_radps[i] = 0.0;
+      rotor[i] = BldcState{};
+    }
+    motors_power_w = 0.0;
+    state.power_w = 0.0;
+    state.shaft_power_w = 0.0;
+    state.battery_current_a = 0.0;
+  }
+
+  // Battery failsafe: levels reached by the state of charge, and the action.
+  void check_failsafe() {
+    const FailsafeModel& f = model.failsafe;
+    double soc = state.state_of_charge;
+    if (bemt) {
+      // The monitor's estimate: the lower of the charge counted and the filtered voltage read
+      // linearly between the cut-off (empty) and a full cell (PX4 takes the lower likewise).
+      const BatteryModel& b = model.rotorcraft.battery;
+      const double v_cell = battery.filtered_voltage_v / b.cells_series;
+      const double v_full = b.ocv_per_cell_v(1.0);
+      soc = std::min(soc, (v_cell - b.cutoff_v_per_cell) / (v_full - b.cutoff_v_per_cell));
+    }
+    state.failsafe_soc = soc;
+    const double t = state.t_s;
+    FailsafeLevel level = FailsafeLevel::none;
+    if (soc <= f.emergency_soc) {
+      level = FailsafeLevel::emergency;
+    } else if (soc <= f.critical_soc) {
+      level = FailsafeLevel::critical;
+    } else if (soc <= f.low_soc) {
+      level = FailsafeLevel::low;
+    }
+    if (level <= state.failsafe_level) return;
+    // Record every level passed, also several in one step.
+    if (level >= FailsafeLevel::low && state.failsafe_low_s < 0.0) state.failsafe_low_s = t;
+    if (level >= FailsafeLevel::critical && state.failsafe_critical_s < 0.0) {
+      state.failsafe_critical_s = t;
+    }
+    if (level >= FailsafeLevel::emergency && state.failsafe_emergency_s < 0.0) {
+      state.failsafe_emergency_s = t;
+    }
+    const FailsafeLevel before = state.failsafe_level;
+    state.failsafe_level = level;
+    if (f.action == BatteryFailsafe::none || state.motors_off) return;
+    if (level >= FailsafeLevel::critical && before < FailsafeLevel::critical) {
+      fly_failsafe(false);
+    } else if (level == FailsafeLevel::low && f.action == BatteryFailsafe::return_home) {
+      fly_failsafe(true);
+    }
+  }
+
+  // Replaces the reference by a return to home (to_home) or a landing where the vehicle is,
+  // from the commanded state, one waypoint per second at the failsafe's speeds.
+  void fly_failsafe(bool to_home) {
+    const FailsafeModel& f = model.failsafe;
+    const double t = state.t_s;
+    const ReferenceSample start = reference_at(t);
+    const double ground_z = model.ground_height_m + 0.5 * model.frame_height_m;
+    std::vector<Eigen::Vector3d> w;
+    Eigen::Vector3d p = start.p_world_m;
+    if (to_home) {
+      const Eigen::Vector3d home(f.home_world_m.x(), f.home_world_m.y(), p.z());
+      const double d = (home - p).norm();
+      const int n = std::max(1, static_cast<int>(std::ceil(d / f.return_speed_mps)));
+      for (int i = 1; i <= n; ++i) w.push_back(p + (home - p) * (static_cast<double>(i) / n));
+      p = home;
+    }
+    const double h = std::max(0.0, p.z() - ground_z);
+    const int n = std::max(1, static_cast<int>(std::ceil(h / f.descent_speed_mps)));
+    for (int i = 1; i <= n; ++i) {
+      w.emplace_back(p.x(), p.y(), p.z() - h * static_cast<double>(i) / n);
+    }
+    // A gentle limit: the controller must follow it with a sagging pack.
+    set_reference(Reference::from_state(start, std::move(w), 1.0, 1.0), t);
+    state.failsafe_active = true;
   }
 
   bool ended() const { return state.outcome != FlightOutcome::flying; }
@@ -333,7 +441,7 @@ struct Simulator::Impl {
     const Eigen::Matrix3d R = body.R_world_body();
     const Eigen::Vector3d v = state.v_world_mps;
 
-    if (steps % static_cast<std::uint64_t>(control_every) == 0) {
+    if (steps % static_cast<std::uint64_t>(control_every) == 0 && !state.motors_off) {
       const ControlCommand cmd = controller.update(reference_at(t0), state.p_world_m, v, R,
                                                    state.omega_body_radps, control_every * dt);
       command_n = mixer.mix(cmd.collective_n, cmd.torque_body_nm);
@@ -347,7 +455,9 @@ struct Simulator::Impl {
 
     Eigen::Vector3d force_world = drag_world_n(model, R, v_rel_world);
     Eigen::Vector3d torque_body = Eigen::Vector3d::Zero();
-    if (bemt) {
+    if (state.motors_off) {
+      // Stopped rotors: no thrust, no power; the body and its drag fall.
+    } else if (bemt) {
       step_rotors(R, v_rel_world, dt, force_world, torque_body);
     } else {
       std::array<double, 4> mean_thrust{};
@@ -374,7 +484,9 @@ struct Simulator::Impl {
     state.wind_world_mps = wind;
     state.p_ref_world_m = reference_at(state.t_s).p_world_m;
 
-    if (bemt) {
+    if (state.motors_off) {
+      // Nothing draws from a cut-off pack.
+    } else if (bemt) {
       // The load of this step was set before it (power held over the step): rectangle rule.
       const double payload_w = model.payload_power_w + model.navigation_power_w + external_power_w;
       double motors_w = 0.0;
@@ -385,7 +497,7 @@ struct Simulator::Impl {
       state.payload_energy_j += payload_w * dt;
       state.state_of_charge = battery.soc;
       fill_bemt_state();
-      if (battery.at_cutoff) end(FlightOutcome::battery_depleted, state.t_s);
+      if (battery.at_cutoff) cut_off(state.t_s);
     } else {
       // Nothing above changed the power or energy of the previous step: trapezoidal energy.
       const double p_prev = state.power_w;
@@ -403,13 +515,14 @@ struct Simulator::Impl {
         const double left = battery_j - e_prev;
         const double disc = p_prev * p_prev + 2.0 * (state.power_w - p_prev) * left / dt;
         const double tau = 2.0 * left / (p_prev + std::sqrt(std::max(disc, 0.0)));
-        end(FlightOutcome::battery_depleted, t0 + std::clamp(tau, 0.0, dt));
         state.state_of_charge = 0.0;
+        cut_off(t0 + std::clamp(tau, 0.0, dt));
       } else {
         state.state_of_charge = 1.0 - state.energy_j / battery_j;
       }
     }
     check_crash(v);
+    if (!ended()) check_failsafe();
   }
 
   void step_rotors(const Eigen::Matrix3d& R, const Eigen::Vector3d& v_rel_world, double dt,
@@ -460,6 +573,10 @@ struct Simulator::Impl {
   }
 
   void check_crash(const Eigen::Vector3d& v_before) {
+    if (state.motors_off) {
+      check_fall(v_before);
+      return;
+    }
     const bool ok = finite(state.p_world_m) && finite(state.v_world_mps) &&
                     finite(state.omega_body_radps) && std::isfinite(state.q_world_body.w()) &&
                     std::isfinite(state.energy_j) && std::isfinite(state.power_w);
@@ -480,6 +597,22 @@ struct Simulator::Impl {
       end(FlightOutcome::crashed, state.t_s, CrashCause::ground_impact);
     } else if (state.p_ref_world_m.z() > model.ground_height_m + model.frame_height_m + 1.0) {
       end(FlightOutcome::crashed, state.t_s, CrashCause::unplanned_ground_contact);
+    } else if (state.failsafe_active && state.t_s >= reference_start_s + reference.duration_s()) {
+      end(FlightOutcome::landed, state.t_s);
+    }
+  }
+
+  // The motors stopped in the air: the fall ends on the ground, a crash unless it is slow.
+  void check_fall(const Eigen::Vector3d& v_before) {
+    const Eigen::Quaterniond& q = state.q_world_body;
+    const double b3_z = 1.0 - 2.0 * (q.x() * q.x() + q.y() * q.y());
+    const bool ok = finite(state.p_world_m) && finite(state.v_world_mps);
+    state.ground_contact = body.ground_contact();
+    if (!ok || b3_z < cos_crash_tilt ||
+        (state.ground_contact && v_before.norm() > model.landing_speed_mps)) {
+      end(FlightOutcome::crashed, state.t_s, CrashCause::battery);
+    } else if (state.ground_contact) {
+      end(FlightOutcome::battery_depleted, state.t_s);
     }
   }
 };
@@ -506,13 +639,28 @@ void Simulator::set_external_power_w(double p_w) {
 }
 
 void Simulator::complete() {
-  if (!impl_->ended()) impl_->end(FlightOutcome::completed, impl_->state.t_s);
+  Impl& m = *impl_;
+  if (m.state.failsafe_active || m.state.motors_off) {
+    // Never completed in the air: fly the failsafe (or the fall) to its end.
+    const double limit = m.state.t_s + 600.0;
+    while (!m.ended() && m.state.t_s < limit) m.step();
+  }
+  if (!m.ended()) m.end(FlightOutcome::completed, m.state.t_s);
+}
+
+double Simulator::failsafe_until_s() const {
+  const Impl& m = *impl_;
+  if (m.ended()) return -std::numeric_limits<double>::infinity();
+  if (m.state.motors_off) return m.state.t_s + 60.0;
+  if (m.state.failsafe_active) return m.reference_start_s + m.reference.duration_s() + 10.0;
+  return -std::numeric_limits<double>::infinity();
 }
 
 const VehicleState& Simulator::state() const {
   return impl_->state;
 }
 void Simulator::set_reference(Reference reference, double start_s) {
+  if (impl_->state.failsafe_active) return;  // the failsafe flies the vehicle now
   impl_->set_reference(std::move(reference), start_s);
 }
 

@@ -110,12 +110,7 @@ double usable_battery_energy_j(const VehicleModel& m, double p_w, double dt_s) {
   if (!(p_w > 0.0) || !(dt_s > 0.0)) {
     throw std::invalid_argument("usable_battery_energy_j: load and step must be > 0");
   }
-  const BatteryModel& b = m.rotorcraft.battery;
-  BatteryState s = battery_initial_state(b, 1.0);
-  // Bounded: at most twice the nominal energy's worth of steps (the load ends it long before).
-  const double max_steps = 2.0 * b.nominal_energy_j() / (p_w * dt_s) + 10.0;
-  for (double i = 0; i < max_steps && !s.at_cutoff; i += 1.0) battery_step(b, s, p_w, dt_s);
-  return s.energy_drawn_j;
+  return battery_usable_energy_j(m.rotorcraft.battery, p_w, dt_s);
 }
 
 }  // namespace skyrelay::physics

@@ -58,6 +58,11 @@ void VehicleModel::validate() const {
   require(payload_power_w >= 0.0, "payload_power_w must be >= 0");
   require(navigation_power_w >= 0.0, "navigation_power_w must be >= 0");
   require(battery_energy_j > 0.0, "battery_energy_j must be > 0");
+  const FailsafeModel& f = failsafe;
+  require(f.emergency_soc >= 0.0 && f.emergency_soc <= f.critical_soc &&
+              f.critical_soc <= f.low_soc && f.low_soc < 1.0,
+          "failsafe levels must satisfy 0 <= emergency <= critical <= low < 1");
+  require(f.descent_speed_mps > 0.0 && f.return_speed_mps > 0.0, "failsafe speeds must be > 0");
   require(gravity_mps2 > 0.0, "gravity_mps2 must be > 0");
   require(landing_speed_mps > 0.0, "landing_speed_mps must be > 0");
   require(crash_tilt_rad > 0.0, "crash_tilt_rad must be > 0");

@@ -146,10 +146,14 @@ VehicleFile parse_vehicle_file(const std::string& text, const std::string& where
     const YAML::Node bat = r.map(root, "battery");
     BatteryModel& c = v.rotorcraft.battery;
     c.cells_series = static_cast<int>(r.number(bat, "battery", "cells_series", 1, 30));
+    c.cell_capacity_ah = r.number(bat, "battery", "cell_capacity_ah", 1e-3, 1e3);
+    c.capacity_ah = c.cell_capacity_ah;  // until the scenario's energy sizes the pack
     c.r0_ohm_per_cell = r.number(bat, "battery", "r0_ohm_per_cell", 0.0, 1.0);
     c.r1_ohm_per_cell = r.number(bat, "battery", "r1_ohm_per_cell", 0.0, 1.0);
     c.c1_f_per_cell = r.number(bat, "battery", "c1_f_per_cell", 1.0, 1e7);
     c.cutoff_v_per_cell = r.number(bat, "battery", "cutoff_v_per_cell", 2.5, 4.0);
+    c.cutoff_filter_s =
+        r.optional_number(bat, "battery", "cutoff_filter_s", 0.0, 60.0, c.cutoff_filter_s);
 
     if (const YAML::Node z = root["zeng"]) {
       ZengVehicleParams p;

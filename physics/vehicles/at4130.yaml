@@ -49,8 +49,14 @@ motor:
   esc_efficiency: 0.95          # estimate (0.93-0.97 for multirotor ESCs)
   rotor_inertia_kgm2: 5.0e-4    # estimate: propeller m R^2 / 3 to m R^2 / 5 plus the motor bell
 battery:                        # LiPo; capacity follows uav.battery_wh (nominal energy)
-  cells_series: 12            # datasheet: 12S
-  r0_ohm_per_cell: 0.010        # estimate for a 1-2 Ah high-rate cell (Chen and Rincon-Mora 2006
-  r1_ohm_per_cell: 0.005        #   fit a 0.85 Ah cell at 0.075 / 0.047 ohm; larger cells less)
-  c1_f_per_cell: 2000           # estimate (same source: ~700 F for 0.85 Ah, scaling with size)
-  cutoff_v_per_cell: 3.3        # usual LiPo cut-off under load
+  cells_series: 12              # datasheet: 12S
+  # Reference cell: a 5 Ah high-rate (45-50C class) RC LiPo cell. New high-capacity, high-C
+  # cells measure 1-4 mohm DC internal resistance (docs/vehicle_sources.md, "Battery"): 2.5 mohm,
+  # split 0.6 : 0.4 between R_0 and the RC pair as in Chen and Rincon-Mora's fit (0.075 : 0.047
+  # ohm), time constant R_1 C_1 = 10 s. Estimates. Larger packs add cells in parallel, and the
+  # resistance falls as 1 / capacity (BatteryModel).
+  cell_capacity_ah: 5.0
+  r0_ohm_per_cell: 0.0025
+  r1_ohm_per_cell: 0.0015
+  c1_f_per_cell: 6700
+  cutoff_v_per_cell: 3.3        # usual LiPo cut-off under load, on the filtered voltage

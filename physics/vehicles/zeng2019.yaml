@@ -52,12 +52,18 @@ motor:                          # estimate: a 4S multirotor motor sized to hover
   max_current_a: 30
   esc_efficiency: 0.95
   rotor_inertia_kgm2: 3.0e-4    # ~20 g blade pair, m R^2 / 3, plus the motor bell
-battery:                        # estimate: generic 4S LiPo
-  cells_series: 4
-  r0_ohm_per_cell: 0.004
-  r1_ohm_per_cell: 0.002
-  c1_f_per_cell: 2000
-  cutoff_v_per_cell: 3.3
+battery:                        # LiPo; capacity follows uav.battery_wh (nominal energy)
+  cells_series: 4              # estimate: generic 4S LiPo
+  # Reference cell: a 5 Ah high-rate (45-50C class) RC LiPo cell. New high-capacity, high-C
+  # cells measure 1-4 mohm DC internal resistance (docs/vehicle_sources.md, "Battery"): 2.5 mohm,
+  # split 0.6 : 0.4 between R_0 and the RC pair as in Chen and Rincon-Mora's fit (0.075 : 0.047
+  # ohm), time constant R_1 C_1 = 10 s. Estimates. Larger packs add cells in parallel, and the
+  # resistance falls as 1 / capacity (BatteryModel).
+  cell_capacity_ah: 5.0
+  r0_ohm_per_cell: 0.0025
+  r1_ohm_per_cell: 0.0015
+  c1_f_per_cell: 6700
+  cutoff_v_per_cell: 3.3        # usual LiPo cut-off under load, on the filtered voltage
 zeng:                           # as stated by Zeng et al., Table I
   weight_n: 20
   disc_area_m2: 0.503

@@ -410,6 +410,17 @@ inline const std::vector<Row>& schema() {
                      "ground contact faster than this is a crash, m/s"));
     t.push_back(real(SKYRELAY_FIELD(physics.crash_tilt_deg), above_up_to(0.0, 180.0),
                      "tilt beyond this is a crash, degrees"));
+    t.push_back(choice<physics::BatteryFailsafe>(
+        SKYRELAY_FIELD(physics.battery_failsafe), options_of(physics::kBatteryFailsafeNames),
+        "battery failsafe: land (at the critical level, where it is), return (at the low level "
+        "to the BS, then land; at the critical level land where it is) or none (fly to the "
+        "cut-off, which stops the motors in the air)"));
+    t.push_back(real(SKYRELAY_FIELD(physics.battery_low_soc), in_range(0.0, 0.9),
+                     "failsafe low level, state of charge (PX4 BAT_LOW_THR)"));
+    t.push_back(real(SKYRELAY_FIELD(physics.battery_critical_soc), in_range(0.0, 0.9),
+                     "failsafe critical level, state of charge (PX4 BAT_CRIT_THR)"));
+    t.push_back(real(SKYRELAY_FIELD(physics.battery_emergency_soc), in_range(0.0, 0.9),
+                     "failsafe emergency level, state of charge (PX4 BAT_EMERGEN_THR)"));
 
     t.push_back(boolean(SKYRELAY_FIELD(mission.takeoff_landing),
                         "take off from a pad beside the BS, climb, fly, descend and land, with "
@@ -620,6 +631,20 @@ inline const std::vector<CrossCheck>& cross_checks() {
       }},
       {[](const Scenario& s) {
         F out;
+        const auto& ph = s.physics;
+        if (!(ph.battery_emergency_soc <= ph.battery_critical_soc &&
+              ph.battery_critical_soc <= ph.battery_low_soc)) {
+          out.push_back({{"physics.battery_low_soc", "physics.battery_critical_soc",
+                          "physics.battery_emergency_soc"},
+                         "expected emergency <= critical <= low, got " +
+                             format_double(ph.battery_emergency_soc) + ", " +
+                             format_double(ph.battery_critical_soc) + ", " +
+                             format_double(ph.battery_low_soc)});
+        }
+        return out;
+      }},
+      {[](const Scenario& s) {
+        F out;
         if (s.uav.max_accel_mps2 > s.physics.max_reference_accel_mps2) {
           out.push_back({{"uav.max_accel_mps2", "physics.max_reference_accel_mps2"},
                          "expected the planned acceleration limit no larger than the flight "
@@ -666,6 +691,27 @@ inline const std::vector<CrossCheck>& cross_checks() {
                              format_double((m.weight_n - m.max_thrust_n / kMinThrustToWeight) /
                                            s.environment.gravity_mps2) +
                              " kg or choose a stronger vehicle"});
+          return out;
+        }
+        // The pack must hold the hover load above its cut-off when full: a pack too small for
+        // its vehicle sags through the cut-off at once (its C-rate says so).
+        // (Only for a vehicle that lifts off: a heavier one is refused for that alone.)
+        if (s.physics.engine == Engine::bullet && s.physics.power == PowerSource::bemt &&
+            m.weight_n < s.uav.max_thrust_kg * s.environment.gravity_mps2) {
+          const PackAtHover p = pack_at_hover(s);
+          if (p.min_battery_wh > 0.0) {
+            out.push_back(
+                {{"uav.battery_wh", "uav.vehicle", "payload.type"},
+                 "expected a pack that holds the hover load above its cut-off, got " +
+                     format_double(s.uav.battery_wh) + " Wh (" + std::to_string(p.cells_series) +
+                     "S" + std::to_string(p.cells_parallel) + "P, " + format_double(p.capacity_ah) +
+                     " Ah, " + format_double(p.resistance_ohm) + " ohm) sagging to " +
+                     format_double(p.loaded_v) + " V at the hover load of " +
+                     format_double(p.hover_w) + " W (" + format_double(p.c_rate) +
+                     "C) against a cut-off of " + format_double(p.cutoff_v) +
+                     " V; the smallest pack that holds it is " + format_double(p.min_battery_wh) +
+                     " Wh"});
+          }
         }
         return out;
       }},

@@ -61,6 +61,43 @@ HoverMargin hover_margin(const Scenario& s) {
   return m;
 }
 
+PackAtHover pack_at_hover(const Scenario& s) {
+  PackAtHover p;
+  physics::VehicleModel v = vehicle_model(s);
+  const physics::BatteryModel& b = v.rotorcraft.battery;
+  const double thrust_n = v.mass_kg() * v.gravity_mps2 / 4.0;
+  const physics::BatteryState full = physics::battery_initial_state(b, 1.0);
+  p.hover_w = 4.0 * physics::static_operating_point(v.rotorcraft, thrust_n, v.air_density_kgpm3,
+                                                    full.voltage_v)
+                        .electrical_power_w +
+              v.payload_power_w + v.navigation_power_w;
+  p.loaded_v = physics::battery_loaded_voltage_v(b, full, p.hover_w);
+  p.cutoff_v = b.cells_series * b.cutoff_v_per_cell;
+  p.current_a = p.loaded_v > 0.0 ? p.hover_w / p.loaded_v : 0.0;
+  p.capacity_ah = b.capacity_ah;
+  p.c_rate = p.current_a / b.capacity_ah;
+  p.cells_series = b.cells_series;
+  p.cells_parallel = b.cells_parallel();
+  p.resistance_ohm = b.pack_resistance_ohm();
+  if (p.loaded_v > p.cutoff_v) return p;
+  // The smallest pack of the same cell that holds the load: the resistance falls as 1 / Q.
+  const double wh = s.uav.battery_wh;
+  double lo = wh, hi = wh;
+  auto holds = [&](double e_wh) {
+    physics::BatteryModel m = b;
+    m.capacity_ah = m.capacity_for_nominal_energy_ah(e_wh * 3600.0);
+    const physics::BatteryState f = physics::battery_initial_state(m, 1.0);
+    return physics::battery_loaded_voltage_v(m, f, p.hover_w) > p.cutoff_v;
+  };
+  while (!holds(hi) && hi < 1e6) hi *= 2.0;
+  for (int i = 0; i < 50; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (holds(mid) ? hi : lo) = mid;
+  }
+  p.min_battery_wh = hi;
+  return p;
+}
+
 std::optional<std::string> unstable_manual_gains(const Scenario& s) {
   try {
     (void)controller_gains(s);
@@ -127,6 +164,16 @@ physics::VehicleModel vehicle_model(const Scenario& s) {
   m.physics_step_s = s.physics.step_s;
   m.landing_speed_mps = s.physics.landing_speed_mps;
   m.crash_tilt_rad = s.physics.crash_tilt_deg * kPi / 180.0;
+  physics::FailsafeModel& fs = m.failsafe;
+  fs.action = s.physics.battery_failsafe;
+  fs.low_soc = s.physics.battery_low_soc;
+  fs.critical_soc = s.physics.battery_critical_soc;
+  fs.emergency_soc = s.physics.battery_emergency_soc;
+  // Home is the mission's pad beside the BS (on the ground).
+  fs.home_world_m = Eigen::Vector3d(s.base_station.position_m.x() + s.mission.pad_offset_m,
+                                    s.base_station.position_m.y(), 0.0);
+  fs.descent_speed_mps = s.mission.climb_speed_mps;
+  fs.return_speed_mps = s.uav.max_speed_kmh / 3.6 / 2.0;  // half of v_max: power near its least
   m.power = s.physics.power;
   if (s.physics.power == PowerSource::bemt) {
     const physics::VehicleFile f = vehicle_file(s);

@@ -672,8 +672,10 @@ TEST(Sweep, FailingInstanceIsRecordedWithItsReasonAndTheSweepGoesOn) {
   TempDir dir("fail");
   // 0.001 Wh is a valid scenario that no plan can serve: a PlanError while running, which
   // is recorded and the sweep goes on (an invalid scenario is refused before anything runs).
+  // table_fit: the first-principles pack of 0.001 Wh is refused up front (it cannot hold the
+  // hover load above its cut-off).
   const SweepSpec s = tiny(dir.path(), R"(
-scenario: {planner.algorithm: hover, radio.noise_power_dbm: -114}
+scenario: {planner.algorithm: hover, radio.noise_power_dbm: -114, physics.power: table_fit}
 monte_carlo: 3
 grid:
   uav.battery_wh: [0.001, 45]

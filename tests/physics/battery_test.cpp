@@ -58,11 +58,12 @@ bool all_finite(const sp::BatteryState& s) {
 
 }  // namespace
 
-TEST(Battery, GenericCurveIsChenRinconMoraFit) {
-  // Their eq.: -1.031 e^(-35 s) + 3.685 + 0.2156 s - 0.1178 s^2 + 0.3201 s^3.
-  EXPECT_NEAR(sp::generic_lipo_ocv_per_cell_v(1.0), 4.1029, 1e-4);
-  EXPECT_NEAR(sp::generic_lipo_ocv_per_cell_v(0.0), 2.654, 1e-9);
-  EXPECT_NEAR(sp::generic_lipo_ocv_per_cell_v(0.5), 3.80334, 1e-4);
+TEST(Battery, GenericCurveIsALiPoCellsFullAt4v2) {
+  // A LiPo cell is charged to 4.20 V; rested at half charge it reads about 3.84 V, empty 3.27 V.
+  EXPECT_NEAR(sp::generic_lipo_ocv_per_cell_v(1.0), 4.20, 1e-12);
+  EXPECT_NEAR(sp::generic_lipo_ocv_per_cell_v(0.5), 3.84, 1e-12);
+  EXPECT_NEAR(sp::generic_lipo_ocv_per_cell_v(0.0), 3.27, 1e-12);
+  EXPECT_NEAR(sp::generic_lipo_ocv_per_cell_v(0.525), 0.5 * (3.84 + 3.85), 1e-12);
   double last = 0.0;
   for (int j = 0; j <= 100; ++j) {  // the open-circuit voltage rises monotonically with SoC
     const double v = sp::generic_lipo_ocv_per_cell_v(j / 100.0);
@@ -173,29 +174,99 @@ TEST(Battery, CurrentSolvesThePowerBalanceOnTheHighVoltageBranch) {
   EXPECT_NEAR(sp::battery_max_power_w(m, s), e * e / (4.0 * r), 1e-9 * e * e / r);
 }
 
-TEST(Battery, LoadBeyondMaximumPowerSetsCutoffAtTheMaximumPowerPoint) {
+TEST(Battery, LoadBeyondMaximumPowerIsMetAtTheMaximumPowerPointAndCutsOffThroughTheFilter) {
   const sp::BatteryModel m = pack_6s5ah();
   sp::BatteryState s = sp::battery_initial_state(m, 0.9);
   const double p_max = sp::battery_max_power_w(m, s);
   const double e = m.cells_series * m.ocv_per_cell_v(0.9);
   EXPECT_NEAR(sp::battery_loaded_voltage_v(m, s, 2.0 * p_max), 0.5 * e, 1e-9 * e);
   sp::battery_step(m, s, 2.0 * p_max, 1e-3);
-  EXPECT_TRUE(s.at_cutoff);
+  EXPECT_FALSE(s.at_cutoff);  // one millisecond: the monitor has not seen it yet
   EXPECT_NEAR(s.energy_drawn_j, p_max * 1e-3, 1e-9 * p_max);  // what the load actually got
   EXPECT_NEAR(s.current_a, e / (2.0 * m.cells_series * m.r0_ohm_per_cell), 1e-9 * s.current_a);
+  // The filtered voltage falls from E towards E / 2 with time constant cutoff_filter_s and
+  // crosses the cut-off at tau ln((E - E / 2) / (V_cut - E / 2)) (E drifts little meanwhile).
+  double t = 1e-3;
+  while (!s.at_cutoff && t < 10.0) {
+    sp::battery_step(m, s, 2.0 * p_max, 1e-3);
+    t += 1e-3;
+  }
+  const double v_cut = m.cells_series * m.cutoff_v_per_cell;
+  const double expected = m.cutoff_filter_s * std::log((0.5 * e) / (v_cut - 0.5 * e));
+  EXPECT_NEAR(t / expected, 1.0, 0.1);
+}
+
+TEST(Battery, AGustsCurrentSpikeDoesNotCutOffASustainedOverloadDoes) {
+  const sp::BatteryModel m = pack_6s5ah();
+  sp::BatteryState s = sp::battery_initial_state(m, 0.5);
+  const double v_cut = m.cells_series * m.cutoff_v_per_cell;
+  // A load that sags the terminal below the cut-off, for 0.1 s: the monitor rides it out.
+  double p_sag = 1000.0;
+  while (sp::battery_loaded_voltage_v(m, s, p_sag) > v_cut - 0.5) p_sag *= 1.05;
+  for (int j = 0; j < 100; ++j) sp::battery_step(m, s, p_sag, 1e-3);
+  EXPECT_LT(s.voltage_v, v_cut);
+  EXPECT_FALSE(s.at_cutoff);
+  for (int j = 0; j < 5000; ++j) sp::battery_step(m, s, 300.0, 1e-3);
+  EXPECT_FALSE(s.at_cutoff);
+  // Held for several time constants it does cut off.
+  for (int j = 0; j < 5000 && !s.at_cutoff; ++j) sp::battery_step(m, s, p_sag, 1e-3);
+  EXPECT_TRUE(s.at_cutoff);
+}
+
+TEST(Battery, PackResistanceFollowsSeriesParallelArithmetic) {
+  sp::BatteryModel m = pack_6s5ah();
+  const double r_cell = m.r0_ohm_per_cell + m.r1_ohm_per_cell;
+  EXPECT_EQ(m.cells_parallel(), 1);
+  EXPECT_NEAR(m.pack_resistance_ohm(), 6 * r_cell, 1e-15);
+  for (int np : {2, 3, 8}) {
+    SCOPED_TRACE(np);
+    m.capacity_ah = np * m.cell_capacity_ah;  // np strings of the reference cell
+    EXPECT_EQ(m.cells_parallel(), np);
+    EXPECT_NEAR(m.pack_resistance_ohm(), 6 * r_cell / np, 1e-15);
+    EXPECT_NEAR(m.c1_group_f(), np * m.c1_f_per_cell, 1e-9);
+    // The RC pair's time constant is the cell's: R / np times C np.
+    EXPECT_NEAR(m.r1_group_ohm() * m.c1_group_f(), m.r1_ohm_per_cell * m.c1_f_per_cell, 1e-12);
+  }
+  // A pack ten times the energy sags a tenth as much at the same C-rate's tenth: the same
+  // power draws the same current through a tenth of the resistance.
+  m.capacity_ah = 5.0;
+  const sp::BatteryState small = sp::battery_initial_state(m, 0.8);
+  const double sag_small = small.voltage_v - sp::battery_loaded_voltage_v(m, small, 500.0);
+  m.capacity_ah = 50.0;
+  const sp::BatteryState big = sp::battery_initial_state(m, 0.8);
+  const double sag_big = big.voltage_v - sp::battery_loaded_voltage_v(m, big, 500.0);
+  EXPECT_NEAR(sag_big / sag_small, 0.1, 0.002);
+}
+
+TEST(Battery, UsableEnergyIsTheDischargeToTheFilteredCutoff) {
+  const sp::BatteryModel m = pack_6s5ah();
+  for (double p : {100.0, 800.0, 2500.0}) {
+    SCOPED_TRACE(p);
+    const Discharge d = discharge_to_cutoff(m, p, 1.0);
+    EXPECT_DOUBLE_EQ(sp::battery_usable_energy_j(m, p, 1.0), d.energy_j);
+    EXPECT_LT(sp::battery_usable_energy_j(m, p), m.nominal_energy_j());
+  }
+  const double p_max = sp::battery_max_power_w(m, sp::battery_initial_state(m, 1.0));
+  EXPECT_EQ(sp::battery_usable_energy_j(m, 1.01 * p_max), 0.0);
+  EXPECT_EQ(sp::battery_usable_energy_j(m, 0.0), 0.0);
+  EXPECT_EQ(sp::battery_usable_energy_j(m, -5.0), 0.0);
+  EXPECT_EQ(sp::battery_usable_energy_j(m, 100.0, 0.0), 0.0);
 }
 
 TEST(Battery, CutoffIsReachedAtTheCutoffVoltageAndLatches) {
   const sp::BatteryModel m = pack_6s5ah();
   sp::BatteryState s = sp::battery_initial_state(m, 1.0);
-  double v_prev = s.voltage_v;
+  double v_prev = s.filtered_voltage_v;
   while (!s.at_cutoff) {
-    v_prev = s.voltage_v;
+    v_prev = s.filtered_voltage_v;
     sp::battery_step(m, s, 300.0, 0.1);
   }
   const double cutoff = m.cells_series * m.cutoff_v_per_cell;
   EXPECT_GT(v_prev, cutoff);
-  EXPECT_LE(s.voltage_v, cutoff + 0.05);
+  EXPECT_LE(s.filtered_voltage_v, cutoff);
+  // The monitor lags the terminal by about cutoff_filter_s times its slope: 0.03 V here.
+  EXPECT_NEAR(s.voltage_v, cutoff, 0.1);
+  EXPECT_LT(s.voltage_v, s.filtered_voltage_v);
   for (int j = 0; j < 100; ++j) sp::battery_step(m, s, 0.0, 1.0);
   EXPECT_GT(s.voltage_v, cutoff);  // recovered at rest ...
   EXPECT_TRUE(s.at_cutoff);        // ... but the flight has ended

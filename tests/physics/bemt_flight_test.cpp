@@ -30,6 +30,11 @@ std::vector<Vector3d> hover_at(const Vector3d& p, int slots) {
   return std::vector<Vector3d>(static_cast<std::size_t>(slots), p);
 }
 
+// Below this the body rests on the ground (half its height, 0.15 m frames, plus a margin).
+double m_frame_top() {
+  return 0.2;
+}
+
 const std::vector<std::string>& vehicles() {
   static const std::vector<std::string> v = sp::available_vehicle_names();
   return v;
@@ -141,18 +146,112 @@ TEST(BemtFlight, FlyingIntoTheGroundIsACrashAndNothingGoesBelowIt) {
   EXPECT_EQ(sim.state().t_s, t_end);
 }
 
-TEST(BemtFlight, TheFlightEndsAtTheBatteryCutOff) {
-  const sp::VehicleModel m = bemt_vehicle("at4130", 0.5);  // 0.5 Wh: a minute at most
+TEST(BemtFlight, ACutOffInTheAirStopsTheMotorsAndTheFlightEndsCrashed) {
+  sp::VehicleModel m = bemt_vehicle("at4130", 3.0);  // 3 Wh: sags to its cut-off in seconds
+  m.failsafe.action = sp::BatteryFailsafe::none;
   sp::Simulator sim = make_sim(m, hover_at({0, 0, 50}, 120));
   sim.run_until(120.0);
   const sp::VehicleState& s = sim.state();
-  ASSERT_EQ(s.outcome, sp::FlightOutcome::battery_depleted);
+  ASSERT_EQ(s.outcome, sp::FlightOutcome::crashed);
+  EXPECT_EQ(s.crash_cause, sp::CrashCause::battery);
   EXPECT_TRUE(s.battery_depleted);
+  EXPECT_TRUE(s.motors_off);
   EXPECT_LT(s.t_s, 110.0);
-  EXPECT_LE(s.battery_voltage_v,
+  EXPECT_GT(s.t_s - s.depletion_time_s, 2.0);  // it fell 50 m
+  EXPECT_LE(s.battery_filtered_voltage_v,
             m.rotorcraft.battery.cells_series * m.rotorcraft.battery.cutoff_v_per_cell + 1e-9);
   // The pack delivers less than its nominal energy: the rest is lost in it or left at cut-off.
   EXPECT_LT(s.energy_j, m.battery_energy_j);
+}
+
+namespace {
+
+// A hover at 20 m whose failsafe levels lie just below full charge, so that they are reached
+// within seconds (the levels are the parameters under test, not the pack).
+sp::VehicleModel failsafe_vehicle(sp::BatteryFailsafe action, double low, double critical,
+                                  double emergency) {
+  sp::VehicleModel m = bemt_vehicle("at4130");
+  m.failsafe.action = action;
+  m.failsafe.low_soc = low;
+  m.failsafe.critical_soc = critical;
+  m.failsafe.emergency_soc = emergency;
+  m.failsafe.home_world_m = Vector3d(30.0, 0.0, 0.0);
+  m.failsafe.descent_speed_mps = 2.0;
+  m.failsafe.return_speed_mps = 5.0;
+  return m;
+}
+
+struct Flown {
+  sp::VehicleState end;
+  double max_xy_before_critical_m = 0.0;  // distance from the hover point before critical
+};
+
+Flown fly_failsafe(const sp::VehicleModel& m, double limit_s = 120.0) {
+  sp::Simulator sim = make_sim(m, hover_at({0, 0, 20}, 200));
+  Flown f;
+  while (sim.state().outcome == sp::FlightOutcome::flying && sim.state().t_s < limit_s) {
+    sim.step();
+    if (sim.state().failsafe_critical_s < 0.0) {
+      f.max_xy_before_critical_m =
+          std::max(f.max_xy_before_critical_m, sim.state().p_world_m.head<2>().norm());
+    }
+  }
+  f.end = sim.state();
+  return f;
+}
+
+}  // namespace
+
+TEST(BemtFlight, FailsafeLandAtCriticalLandsWhereItIsAndIgnoresLow) {
+  const Flown f = fly_failsafe(failsafe_vehicle(sp::BatteryFailsafe::land, 0.985, 0.98, 0.0));
+  const sp::VehicleState& s = f.end;
+  ASSERT_EQ(s.outcome, sp::FlightOutcome::landed);
+  EXPECT_GT(s.failsafe_low_s, 0.0);
+  EXPECT_GT(s.failsafe_critical_s, s.failsafe_low_s);
+  EXPECT_LT(s.failsafe_emergency_s, 0.0);
+  EXPECT_EQ(s.failsafe_level, sp::FailsafeLevel::critical);
+  EXPECT_LT(f.max_xy_before_critical_m, 0.1);    // low alone changes nothing under `land`
+  EXPECT_LT(s.p_world_m.head<2>().norm(), 0.5);  // down where it was
+  EXPECT_LT(s.p_world_m.z(), m_frame_top());
+  // 20 m at 2 m/s is 10 s, plus the smooth start and stop of the reference.
+  EXPECT_GT(s.t_s - s.failsafe_critical_s, 10.0);
+  EXPECT_LT(s.t_s - s.failsafe_critical_s, 16.0);
+  EXPECT_FALSE(s.battery_depleted);
+}
+
+TEST(BemtFlight, FailsafeReturnAtLowFliesHomeAndLandsThere) {
+  const Flown f = fly_failsafe(failsafe_vehicle(sp::BatteryFailsafe::return_home, 0.985, 0.0, 0.0));
+  const sp::VehicleState& s = f.end;
+  ASSERT_EQ(s.outcome, sp::FlightOutcome::landed);
+  EXPECT_GT(s.failsafe_low_s, 0.0);
+  EXPECT_LT((s.p_world_m.head<2>() - Eigen::Vector2d(30.0, 0.0)).norm(), 0.5);
+  EXPECT_LT(s.p_world_m.z(), m_frame_top());
+}
+
+TEST(BemtFlight, FailsafeCriticalDuringTheReturnLandsWhereItIs) {
+  // Low starts the return; critical comes a few seconds later, on the way.
+  const Flown f =
+      fly_failsafe(failsafe_vehicle(sp::BatteryFailsafe::return_home, 0.985, 0.975, 0.0));
+  const sp::VehicleState& s = f.end;
+  ASSERT_EQ(s.outcome, sp::FlightOutcome::landed);
+  ASSERT_GT(s.failsafe_critical_s, s.failsafe_low_s);
+  const double x = s.p_world_m.x();
+  EXPECT_GT(x, 1.0);   // it had set off for home ...
+  EXPECT_LT(x, 29.0);  // ... and came down before it got there
+}
+
+TEST(BemtFlight, FailsafeRecordsEveryLevelInOrderAndNoneDoesNothing) {
+  const Flown f = fly_failsafe(failsafe_vehicle(sp::BatteryFailsafe::land, 0.99, 0.985, 0.98));
+  EXPECT_EQ(f.end.outcome, sp::FlightOutcome::landed);
+  EXPECT_GT(f.end.failsafe_low_s, 0.0);
+  EXPECT_GT(f.end.failsafe_critical_s, f.end.failsafe_low_s);
+  EXPECT_GT(f.end.failsafe_emergency_s, f.end.failsafe_critical_s);
+  EXPECT_EQ(f.end.failsafe_level, sp::FailsafeLevel::emergency);
+  // `none`: the levels are recorded, the vehicle keeps its hover.
+  const Flown n = fly_failsafe(failsafe_vehicle(sp::BatteryFailsafe::none, 0.99, 0.985, 0.98), 40);
+  EXPECT_EQ(n.end.outcome, sp::FlightOutcome::flying);
+  EXPECT_GT(n.end.failsafe_emergency_s, 0.0);
+  EXPECT_NEAR(n.end.p_world_m.z(), 20.0, 0.1);
 }
 
 TEST(BemtFlight, RotorLagEmergesFromTheMotorAndIsStableUnderDerivedGains) {

@@ -168,21 +168,30 @@ TEST(Flight, ThrustSaturatesAtMaxPerMotor) {
   EXPECT_NEAR((sim.state().q_world_body * Vector3d::UnitZ()).z(), 1.0, 1e-9);
 }
 
-TEST(Flight, BatteryDepletionStopsSimulation) {
+TEST(Flight, BatteryDepletionInTheAirStopsTheMotorsAndTheVehicleFalls) {
   auto model = fdr_vehicle();
   model.battery_energy_j = 2000.0;
-  sp::Simulator sim(model, {}, calm(), sp::Reference::hover(Vector3d(0, 0, 100), 10.0), 1);
+  model.failsafe.action = sp::BatteryFailsafe::none;
+  sp::Simulator sim(model, {}, calm(), sp::Reference::hover(Vector3d(0, 0, 100), 30.0), 1);
   const double power = sim.state().power_w;  // trimmed hover: constant
-  sim.run_until(10.0);
-  const auto s = sim.state();
-  ASSERT_TRUE(s.battery_depleted);
-  EXPECT_NEAR(s.depletion_time_s / (model.battery_energy_j / power), 1.0, 1e-6);
-  EXPECT_LT(s.t_s - s.depletion_time_s, model.physics_step_s + 1e-12);
-  EXPECT_GE(s.t_s, s.depletion_time_s);
-  EXPECT_EQ(s.state_of_charge, 0.0);
+  while (!sim.state().battery_depleted && sim.state().t_s < 10.0) sim.step();
+  const sp::VehicleState at_cutoff = sim.state();
+  ASSERT_TRUE(at_cutoff.battery_depleted);
+  EXPECT_NEAR(at_cutoff.depletion_time_s / (model.battery_energy_j / power), 1.0, 1e-6);
+  EXPECT_LT(at_cutoff.t_s - at_cutoff.depletion_time_s, model.physics_step_s + 1e-12);
+  EXPECT_EQ(at_cutoff.state_of_charge, 0.0);
+  EXPECT_TRUE(at_cutoff.motors_off);
+  EXPECT_EQ(at_cutoff.outcome, sp::FlightOutcome::flying);  // still in the air
+  sim.run_until(30.0);
+  const sp::VehicleState& s = sim.state();
+  // Free fall from 100 m (drag slows it a little): about sqrt(2 h / g) = 4.5 s.
+  EXPECT_EQ(s.outcome, sp::FlightOutcome::crashed);
+  EXPECT_EQ(s.crash_cause, sp::CrashCause::battery);
+  EXPECT_GT(s.t_s - at_cutoff.t_s, std::sqrt(2.0 * 99.9 / kG) - 0.01);
+  EXPECT_LT(s.t_s - at_cutoff.t_s, 6.0);
+  EXPECT_EQ(s.energy_j, at_cutoff.energy_j);  // nothing drawn from a cut-off pack
   for (int i = 0; i < 100; ++i) sim.step();
   EXPECT_EQ(sim.state().t_s, s.t_s);
-  EXPECT_EQ(sim.state().p_world_m, s.p_world_m);
 }
 
 TEST(Flight, SameSeedSameBits) {

@@ -128,7 +128,8 @@ TEST(ScenarioValidation, RejectsTooManyOrTooFewFdrAntennas) {
 
 TEST(ScenarioValidation, RejectsPayloadHeavierThanThrust) {
   // 12 x 1.125 kg + 3.25 kg = 16.75 kg < 17 kg lifts; 12 x 1.25 kg + 3.25 kg = 18.25 kg does not.
-  EXPECT_TRUE(loads("payload: {antenna_weight_kg: 1.125}\n"));
+  // (At 3 kW of hover the 45 Wh pack would sag through its cut-off: 100 Wh holds it.)
+  EXPECT_TRUE(loads("payload: {antenna_weight_kg: 1.125}\nuav: {battery_wh: 100}\n"));
   EXPECT_EQ(error_of("payload:\n  antenna_weight_kg: 1.25\n"),
             "test.yaml:2: payload.antenna_weight_kg: expected frame + payload below "
             "uav.max_thrust_kg = 17 kg, got uav.mass_kg 3.25 kg + payload 15 kg "

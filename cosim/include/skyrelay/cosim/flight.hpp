@@ -39,6 +39,10 @@ struct FlightSample {
   physics::FlightOutcome outcome = physics::FlightOutcome::flying;
   physics::CrashCause crash_cause = physics::CrashCause::none;
   double outcome_time_s = -1.0;
+  /// Battery failsafe events (rigid body): when each level was reached, -1 if not.
+  double failsafe_low_s = -1.0;
+  double failsafe_critical_s = -1.0;
+  double failsafe_emergency_s = -1.0;
 };
 
 class FlightEngine {

@@ -454,13 +454,44 @@ inline constexpr Entry outcome{"sim_attr.outcome",
                                Type::str,
                                "",
                                "",
-                               "completed | battery_depleted | crashed"};
+                               "completed | battery_depleted | landed | crashed"};
 inline constexpr Entry outcome_time_s{
     "sim_attr.outcome_time_s",   "/sim", "outcome_time_s", Type::f64, "", "s",
     "flight time of the outcome"};
 inline constexpr Entry crash_cause{
     "sim_attr.crash_cause",          "/sim", "crash_cause", Type::str, "", "",
     "none unless the flight crashed"};
+inline constexpr Entry failsafe_action{"sim_attr.failsafe_action",
+                                       "/sim",
+                                       "failsafe_action",
+                                       Type::str,
+                                       "",
+                                       "",
+                                       "physics.battery_failsafe: land | return | none"};
+inline constexpr Entry failsafe_low_s{
+    "sim_attr.failsafe_low_s",
+    "/sim",
+    "failsafe_low_s",
+    Type::f64,
+    "",
+    "s",
+    "when the battery failsafe's low level was reached, -1 if never"};
+inline constexpr Entry failsafe_critical_s{
+    "sim_attr.failsafe_critical_s",
+    "/sim",
+    "failsafe_critical_s",
+    Type::f64,
+    "",
+    "s",
+    "when the battery failsafe's critical level was reached, -1 if never"};
+inline constexpr Entry failsafe_emergency_s{
+    "sim_attr.failsafe_emergency_s",
+    "/sim",
+    "failsafe_emergency_s",
+    Type::f64,
+    "",
+    "s",
+    "when the battery failsafe's emergency level was reached, -1 if never"};
 inline constexpr Entry power_source{
     "sim_attr.power_source",          "/sim", "power_source", Type::str, "", "",
     "physics.power: bemt | table_fit"};

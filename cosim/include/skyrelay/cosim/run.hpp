@@ -73,10 +73,16 @@ struct RunRecord {
   double flight_time_s = 0.0;
   double battery_j = 0.0;
   double battery_depleted_at_s = -1.0;  ///< < 0 if the battery lasted
-  /// completed, battery_depleted or crashed (never flying once fly_plan returns).
+  /// completed, battery_depleted, landed (battery failsafe) or crashed (never flying once
+  /// fly_plan returns).
   physics::FlightOutcome outcome = physics::FlightOutcome::flying;
   physics::CrashCause crash_cause = physics::CrashCause::none;
   double outcome_time_s = -1.0;
+  /// Battery failsafe: physics.battery_failsafe, and when each level was reached (-1: not).
+  std::string failsafe_action = "none";
+  double failsafe_low_s = -1.0;
+  double failsafe_critical_s = -1.0;
+  double failsafe_emergency_s = -1.0;
   /// Energy of the take-off climb and the landing descent (mission.takeoff_landing), J.
   double takeoff_landing_energy_j = 0.0;
   std::string power_source;  ///< physics.power: bemt | table_fit
@@ -113,7 +119,8 @@ RunRecord run(const scenarios::Scenario& scenario, const CancelCheck& cancel = {
 RunRecord fly_plan(const scenarios::Scenario& scenario, planner::Plan plan,
                    const CancelCheck& cancel = {}, const ProgressReport& progress = {});
 
-/// Process exit code of a run's outcome: 0 completed or battery depleted (reported), 3 crashed.
+/// Process exit code of a run's outcome: 0 completed, landed by the failsafe or battery
+/// depleted on the ground (reported), 3 crashed (also: the cut-off stopped the motors in the air).
 int exit_code(const RunRecord& r);
 
 /// One-line-per-item human summary (what `skyrelay run` and `skyrelay info` print).

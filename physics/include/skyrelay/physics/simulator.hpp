@@ -15,10 +15,11 @@
 
 namespace skyrelay::physics {
 
-/// How a flight stands or ended.
-enum class FlightOutcome { flying, completed, battery_depleted, crashed };
-/// What ended a crashed flight.
-enum class CrashCause { none, ground_impact, unplanned_ground_contact, tilt, non_finite };
+/// How a flight stands or ended. battery_depleted: the pack reached its cut-off with the vehicle
+/// on the ground; landed: a battery failsafe landed it before the end of its plan.
+enum class FlightOutcome { flying, completed, battery_depleted, landed, crashed };
+/// What ended a crashed flight. battery: the pack's cut-off stopped the motors in the air.
+enum class CrashCause { none, ground_impact, unplanned_ground_contact, tilt, non_finite, battery };
 const char* to_string(FlightOutcome o);
 const char* to_string(CrashCause c);
 
@@ -40,8 +41,19 @@ struct VehicleState {
   double energy_j = 0.0;                      ///< integral of power_w since t = 0 (trapezoidal)
   double motor_energy_j = 0.0;                ///< the motors' share of energy_j
   double state_of_charge = 1.0;               ///< 1 - energy / battery, >= 0
+  double battery_filtered_voltage_v = 0.0;    ///< bemt: what the cut-off and a monitor see
   bool battery_depleted = false;
-  double depletion_time_s = -1.0;  ///< when energy reached the battery, -1 before that
+  double depletion_time_s = -1.0;  ///< when the pack reached its cut-off, -1 before that
+  bool motors_off = false;         ///< the cut-off stopped the motors
+  /// Battery failsafe: the lowest level reached and when each level was reached (-1: not).
+  FailsafeLevel failsafe_level = FailsafeLevel::none;
+  /// The state of charge the failsafe sees: bemt, the lower of state_of_charge and the filtered
+  /// voltage mapped linearly from the cut-off (0) to a full cell (1); table_fit, state_of_charge.
+  double failsafe_soc = 1.0;
+  double failsafe_low_s = -1.0;
+  double failsafe_critical_s = -1.0;
+  double failsafe_emergency_s = -1.0;
+  bool failsafe_active = false;  ///< a failsafe flies the vehicle (return or land)
   Eigen::Vector3d p_ref_world_m = Eigen::Vector3d::Zero();   ///< reference at t_s
   Eigen::Vector3d wind_world_mps = Eigen::Vector3d::Zero();  ///< mean + gust at t_s
   bool ground_contact = false;
@@ -61,10 +73,21 @@ struct VehicleState {
 /// one Bullet step -> motor electrical power at the new thrusts -> trapezoidal energy.
 ///
 /// Start: at the reference's initial point, at rest, level, motors already at hover thrust.
-/// When the integrated energy reaches model.battery_energy_j the step is the last one:
-/// depletion_time_s is interpolated inside it (energy is quadratic over a step), step() does
-/// nothing afterwards, and energy_j keeps the full last step (at most one step's energy over).
-/// Turbulence draws from skyrelay::Rng seeded with derive_seed(seed, 0).
+/// table_fit: when the integrated energy reaches model.battery_energy_j the pack is cut off:
+/// depletion_time_s is interpolated inside that step (energy is quadratic over a step).
+///
+/// Battery cut-off (both power sources): on the ground the flight ends battery_depleted; in
+/// the air the motors stop (no thrust, no power), the vehicle falls, and the flight ends
+/// crashed with cause battery when it hits the ground (or tilts past the limit), unless it
+/// touches down slower than landing_speed_mps (then battery_depleted).
+///
+/// Battery failsafe (model.failsafe): after each step the monitor's state of charge
+/// (VehicleState::failsafe_soc) is compared with the levels; each level reached is recorded with
+/// its time. The action (failsafe.hpp) replaces the reference with a return to home (horizontal at
+/// return_speed_mps, then down) or a landing where the vehicle is (straight down at
+/// descent_speed_mps), both from the commanded state (C2), one waypoint per second; set_reference()
+/// is ignored from then on. Touching down at the end of it ends the flight landed. Turbulence draws
+/// from skyrelay::Rng seeded with derive_seed(seed, 0).
 ///
 /// bemt (model.power): per rotor, the air velocity at the hub (body velocity through the air plus
 /// omega x r) gives the BEMT loads at the rotor's speed (RotorTable); thrust and H-force act at
@@ -110,8 +133,14 @@ class Simulator {
   /// where and how the vehicle is (at rest at its end point, for Reference::open) continues
   /// the flight smoothly.
   void set_reference(Reference reference, double start_s);
-  /// Marks the flight completed (at the end of its reference) unless it has ended already.
+  /// Marks the flight completed (at the end of its reference) unless it has ended already. A
+  /// flight under a failsafe, or falling with its motors stopped, is stepped on until it has
+  /// ended (at most 600 s more): it never completes in the air.
   void complete();
+  /// While a failsafe flies the vehicle: the end of its reference plus 10 s to settle; with the
+  /// motors stopped in the air: 60 s past now; otherwise -infinity. A caller that steps to its
+  /// own plan's end steps on until then.
+  double failsafe_until_s() const;
   /// Steps until state().t_s >= t_s (within half a step) or the flight has ended.
   void run_until(double t_s);
 

@@ -7,6 +7,7 @@
 
 #include "skyrelay/physics/battery.hpp"
 #include "skyrelay/physics/bldc.hpp"
+#include "skyrelay/physics/failsafe.hpp"
 #include "skyrelay/physics/motor.hpp"
 #include "skyrelay/physics/power_source.hpp"
 #include "skyrelay/physics/rotor.hpp"
@@ -77,6 +78,7 @@ struct VehicleModel {
   double ground_height_m = 0.0;
   double landing_speed_mps = 1.0;  ///< ground contact faster than this is a crash
   double crash_tilt_rad = 1.4;     ///< tilt beyond this (80 deg) is a crash
+  FailsafeModel failsafe;          ///< battery failsafe (failsafe.hpp)
 
   // Environment and integration.
   double gravity_mps2 = 9.8;

@@ -7,12 +7,14 @@
 //              airfoil (optional map overriding AirfoilPolar's generic fields)
 //   motor:     kv_rpm_per_v, winding_resistance_ohm, no_load_current_a, max_current_a,
 //              esc_efficiency, rotor_inertia_kgm2, governor_gain_v_per_radps (optional)
-//   battery:   cells_series, r0_ohm_per_cell, r1_ohm_per_cell, c1_f_per_cell, cutoff_v_per_cell
+//   battery:   cells_series, and the reference cell: cell_capacity_ah, r0_ohm_per_cell,
+//              r1_ohm_per_cell, c1_f_per_cell; cutoff_v_per_cell, cutoff_filter_s (optional)
 //   zeng:      optional: Zeng et al. 2019 power-model parameters stated by the source
 //              (weight_n, disc_area_m2, solidity, tip_speed_mps, profile_drag_coefficient,
 //              induced_correction_k, fuselage_drag_ratio); without it they are derived from the
 //              rotor (zeng_parameters()).
-// The battery's capacity is not in the file: it follows the scenario's nominal energy.
+// The battery's capacity is not in the file: it follows the scenario's nominal energy, and the
+// cells in parallel and the group resistances follow from it (BatteryModel).
 
 #include <filesystem>
 #include <optional>

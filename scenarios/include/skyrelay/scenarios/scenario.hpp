@@ -14,6 +14,7 @@
 
 #include "skyrelay/common/names.hpp"
 #include "skyrelay/common/thrust_power_fit.hpp"
+#include "skyrelay/physics/failsafe.hpp"
 #include "skyrelay/physics/power_source.hpp"
 #include "skyrelay/planner/plan.hpp"
 #include "skyrelay/radio/oriented.hpp"
@@ -193,6 +194,12 @@ struct Scenario {
     GainsMode gains = GainsMode::automatic;   ///< automatic: from the rotor time constant
     double landing_speed_mps = 1.0;           ///< ground contact faster than this is a crash
     double crash_tilt_deg = 80.0;             ///< tilt beyond this is a crash
+    /// Battery failsafe (physics/failsafe.hpp): levels of state of charge as PX4's
+    /// BAT_LOW_THR, BAT_CRIT_THR, BAT_EMERGEN_THR, and the action.
+    physics::BatteryFailsafe battery_failsafe = physics::BatteryFailsafe::land;
+    double battery_low_soc = 0.15;
+    double battery_critical_soc = 0.07;
+    double battery_emergency_soc = 0.05;
   } physics;
 
   struct Mission {
