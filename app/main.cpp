@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
       app::add_run_command(cli),       app::add_scenario_command(cli),
       app::add_info_command(cli),      app::add_sweep_command(cli),
       app::add_render_command(cli),    app::add_validate_command(cli),
-      app::add_propeller_command(cli),
+      app::add_propeller_command(cli), app::add_vehicle_command(cli),
   };
 
   // CLI11 reports a mistyped command only as "A subcommand is required": name it.

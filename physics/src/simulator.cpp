@@ -353,15 +353,10 @@ struct Simulator::Impl {
   // Battery failsafe: levels reached by the state of charge, and the action.
   void check_failsafe() {
     const FailsafeModel& f = model.failsafe;
-    double soc = state.state_of_charge;
-    if (bemt) {
-      // The monitor's estimate: the lower of the charge counted and the filtered voltage read
-      // linearly between the cut-off (empty) and a full cell (PX4 takes the lower likewise).
-      const BatteryModel& b = model.rotorcraft.battery;
-      const double v_cell = battery.filtered_voltage_v / b.cells_series;
-      const double v_full = b.ocv_per_cell_v(1.0);
-      soc = std::min(soc, (v_cell - b.cutoff_v_per_cell) / (v_full - b.cutoff_v_per_cell));
-    }
+    // The charge counted (PX4 with BAT_CAPACITY set counts coulombs): a voltage-based estimate
+    // without sag compensation reads a high-C pack far too low, and with it far too high near
+    // empty (the LiPo curve is flat in the middle), so neither is taken.
+    const double soc = state.state_of_charge;
     state.failsafe_soc = soc;
     const double t = state.t_s;
     FailsafeLevel level = FailsafeLevel::none;

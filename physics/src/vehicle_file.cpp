@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
@@ -101,6 +102,16 @@ VehicleFile parse_vehicle_file(const std::string& text, const std::string& where
     b.radius_m = r.number(rotor, "rotor", "radius_m", 1e-2, 10.0);
     b.blades = static_cast<int>(r.number(rotor, "rotor", "blades", 2, 8));
     b.hub_radius_over_R = r.number(rotor, "rotor", "hub_radius_over_R", 0.0, 0.5);
+    // Rotors at the corners of the square frame: adjacent hubs are side_m apart, so two discs
+    // of 2 R overlap by 2 R - side_m.
+    if (2.0 * b.radius_m > v.side_m) {
+      std::ostringstream o;
+      o << "expected propellers that clear each other on the " << v.side_m
+        << " m frame (2 radius_m <= frame.side_m, adjacent hubs frame.side_m apart), got 2 x "
+        << b.radius_m << " m: the discs overlap by " << std::setprecision(3)
+        << 1e3 * (2.0 * b.radius_m - v.side_m) << " mm";
+      r.fail(rotor["radius_m"], "rotor.radius_m", o.str());
+    }
     const YAML::Node geo = rotor["geometry"];
     if (!geo || !geo.IsSequence() || geo.size() < 2) {
       r.fail(rotor, "rotor.geometry", "expected a list of [r/R, c/R, beta_deg] (two or more)");

@@ -1,8 +1,9 @@
 # The paper's UAV-mounted RIS: T-MOTOR MN505-S KV320 motors (Tyrovolas et al., IEEE IoT-J 2024,
 # Sec. II-C and Table I) on the paper's airframe, with the 20 x 6 propeller the motor is sold
 # for. Every number carries its source; none is tuned to match Table I.
-# A 20 in propeller on the paper's 0.5 m frame spans 0.508 m against 0.5 m between adjacent
-# rotors: they would nearly touch. Rotor-rotor interference is not modelled.
+# The paper's A_UAV = 0.25 m^2 (a 0.5 m square) cannot carry 20 in propellers: adjacent discs
+# would overlap by 8 mm. The frame here is the smallest square that leaves a tip gap of 10 % of
+# the diameter. Rotor-rotor interference is not modelled.
 name: mn505s
 source: >
   Motor: T-MOTOR MN505-S KV320 datasheet (store.tmotor.com, "MN505-S KV320 Motor Navigator
@@ -11,7 +12,10 @@ source: >
   Database, Brandt et al.) scaled to 20 in, pitch rescaled to 6 in.
 frame:
   mass_kg: 3.25                 # U_w, frame with battery (paper, Table I)
-  side_m: 0.5                   # A_UAV = 0.25 m^2 (paper, Table I), rotors at the corners
+  # Rotors at the corners, side 1.1 D = 0.56 m (wheelbase 0.79 m): skyrelay estimate, the
+  # smallest frame on which the datasheet's P20x6 clears its neighbour by 10 % of its diameter
+  # (docs/vehicle_sources.md, section 1); the paper's A_UAV stays the drag reference of table_fit.
+  side_m: 0.56
   height_m: 0.15                # skyrelay estimate (inertia only)
   # Parasite drag area C_D A of a ~0.5 m quadrotor frame with arms, motors, battery and landing
   # gear: estimate 0.06 m^2 (range 0.04-0.08) broadside; 0.10 m^2 seen from below (arms, props
@@ -53,12 +57,12 @@ motor:
 battery:                        # LiPo; capacity follows uav.battery_wh (nominal energy)
   cells_series: 6              # datasheet: 6S
   # Reference cell: a 5 Ah high-rate (45-50C class) RC LiPo cell. New high-capacity, high-C
-  # cells measure 1-4 mohm DC internal resistance (docs/vehicle_sources.md, "Battery"): 2.5 mohm,
-  # split 0.6 : 0.4 between R_0 and the RC pair as in Chen and Rincon-Mora's fit (0.075 : 0.047
-  # ohm), time constant R_1 C_1 = 10 s. Estimates. Larger packs add cells in parallel, and the
-  # resistance falls as 1 / capacity (BatteryModel).
+  # cells measure 1-4 mohm DC internal resistance (docs/vehicle_sources.md, section 4): 2.5 mohm,
+  # the middle of that range (estimate, range 1-4), split 0.6 : 0.4 between R_0 and the RC pair
+  # as in Chen and Rincon-Mora's fit (0.075 : 0.047 ohm), time constant R_1 C_1 = 10 s.
+  # Larger packs add cells in parallel, and the resistance falls as 1 / capacity (BatteryModel).
   cell_capacity_ah: 5.0
-  r0_ohm_per_cell: 0.0025
-  r1_ohm_per_cell: 0.0015
-  c1_f_per_cell: 6700
+  r0_ohm_per_cell: 0.0015
+  r1_ohm_per_cell: 0.0010
+  c1_f_per_cell: 10000
   cutoff_v_per_cell: 3.3        # usual LiPo cut-off under load, on the filtered voltage

@@ -55,14 +55,14 @@ motor:                          # estimate: a 4S multirotor motor sized to hover
 battery:                        # LiPo; capacity follows uav.battery_wh (nominal energy)
   cells_series: 4              # estimate: generic 4S LiPo
   # Reference cell: a 5 Ah high-rate (45-50C class) RC LiPo cell. New high-capacity, high-C
-  # cells measure 1-4 mohm DC internal resistance (docs/vehicle_sources.md, "Battery"): 2.5 mohm,
-  # split 0.6 : 0.4 between R_0 and the RC pair as in Chen and Rincon-Mora's fit (0.075 : 0.047
-  # ohm), time constant R_1 C_1 = 10 s. Estimates. Larger packs add cells in parallel, and the
-  # resistance falls as 1 / capacity (BatteryModel).
+  # cells measure 1-4 mohm DC internal resistance (docs/vehicle_sources.md, section 4): 2.5 mohm,
+  # the middle of that range (estimate, range 1-4), split 0.6 : 0.4 between R_0 and the RC pair
+  # as in Chen and Rincon-Mora's fit (0.075 : 0.047 ohm), time constant R_1 C_1 = 10 s.
+  # Larger packs add cells in parallel, and the resistance falls as 1 / capacity (BatteryModel).
   cell_capacity_ah: 5.0
-  r0_ohm_per_cell: 0.0025
-  r1_ohm_per_cell: 0.0015
-  c1_f_per_cell: 6700
+  r0_ohm_per_cell: 0.0015
+  r1_ohm_per_cell: 0.0010
+  c1_f_per_cell: 10000
   cutoff_v_per_cell: 3.3        # usual LiPo cut-off under load, on the filtered voltage
 zeng:                           # as stated by Zeng et al., Table I
   weight_n: 20

@@ -178,6 +178,9 @@ physics::VehicleModel vehicle_model(const Scenario& s) {
   if (s.physics.power == PowerSource::bemt) {
     const physics::VehicleFile f = vehicle_file(s);
     m.rotorcraft = f.rotorcraft;
+    // The rotors sit at the corners of the vehicle file's frame (uav.frame_area_m2 stays the
+    // paper's drag reference area of table_fit).
+    m.frame_side_m = f.side_m;
     // The RIS panel lies flat under the frame: a flat plate normal to body z (C_D 1.17, Hoerner,
     // Fluid-Dynamic Drag, ch. 3) of the elements' area; edge-on it adds nothing measurable.
     if (s.payload.type == PayloadType::ris) {

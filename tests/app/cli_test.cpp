@@ -411,3 +411,27 @@ TEST(Cli, PropellerPrintsCoefficientsAndRejectsBadGeometryWithExitTwo) {
   EXPECT_EQ(sh("propeller " + (dir / "g.txt").string() + " --diameter-in 10 --rpm -5").code, 2);
   fs::remove_all(dir);
 }
+
+TEST(Cli, VehicleListsEveryVehicleAndShowsEachResolvedWithoutOverlappingRotors) {
+  const Result list = sh("vehicle list");
+  ASSERT_EQ(list.code, 0) << list.out;
+  for (const char* name : {"at4130", "mn505s", "zeng2019"}) {
+    EXPECT_NE(list.out.find(name), std::string::npos) << list.out;
+    const Result text = sh(std::string("vehicle show ") + name);
+    EXPECT_EQ(text.code, 0) << text.out;
+    EXPECT_NE(text.out.find("radius_m:"), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("side_m:"), std::string::npos) << text.out;
+    const Result json = sh(std::string("vehicle show ") + name + " --json");
+    ASSERT_EQ(json.code, 0) << json.out;
+    const nlohmann::json j = nlohmann::json::parse(json.out);
+    EXPECT_EQ(j["name"], name);
+    const double radius = j["rotor"]["radius_m"].get<double>();
+    const double side = j["frame"]["side_m"].get<double>();
+    EXPECT_LE(2.0 * radius, side) << name << ": adjacent discs overlap";
+    EXPECT_NEAR(j["rotor"]["tip_clearance_m"].get<double>(), side - 2.0 * radius, 1e-12);
+    EXPECT_EQ(j["battery"]["full_v_per_cell"].get<double>(), 4.2);
+  }
+  const Result unknown = sh("vehicle show nosuch");
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.out.find("mn505s"), std::string::npos) << unknown.out;  // lists the names
+}

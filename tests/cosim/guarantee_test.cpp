@@ -32,11 +32,14 @@ TEST_P(Guarantee, CalmAirFlightNeverEmptiesTheBatteryAndDeliversThePlan) {
   if (seed != 1) GTEST_SKIP() << "the full matrix runs in the release build";
 #endif
   // 20 Wh keeps flights short; -100 dBm puts every GN within reach of some position, so every
-  // flying algorithm has an r_min > 0 to keep.
+  // flying algorithm has an r_min > 0 to keep. The plan's budget ends at its reserve, below the
+  // battery failsafe's critical level, and holds no landing from altitude: the failsafe is off
+  // here, the guarantee is the plan's (docs/PHYSICS.md, "Battery failsafe").
   const scenarios::Scenario s = scenarios::load_default_scenario(
       {"planner.algorithm=" + algorithm, "planner.power_model=" + model,
        "seed=" + std::to_string(seed), "uav.battery_wh=20", "radio.noise_power_dbm=-100",
-       "environment.wind_speed_mps=0", "physics.log_rate_hz=5", "render.enabled=false"});
+       "physics.battery_failsafe=none", "environment.wind_speed_mps=0", "physics.log_rate_hz=5",
+       "render.enabled=false"});
   RunRecord r;
   try {
     r = run(s);

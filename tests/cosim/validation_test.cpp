@@ -249,11 +249,12 @@ TEST(ValidationPaths, ClimbClimbsAtTheGivenSpeed) {
 
 TEST(BulletRun, TableFitPlannedHoverDrawsWhatThePaperModelPlanned) {
   // Like for like (Table I motors): the planned hover flown draws the planned energy within
-  // 1 %. Short battery so the flight is short.
+  // 1 %. Short battery so the flight is short; the plan spends it to its 5 % reserve, below the
+  // failsafe's critical level, so the failsafe is off (it would land from 100 m).
   for (const char* payload : {"payload.type=fdr", "payload.type=ris"}) {
     const RunRecord r = run(scenarios::load_default_scenario(
         {"planner.algorithm=hover", payload, "physics.power=table_fit", "uav.battery_wh=3",
-         "physics.log_rate_hz=10"}));
+         "physics.log_rate_hz=10", "physics.battery_failsafe=none"}));
     EXPECT_EQ(r.engine, "bullet");
     EXPECT_TRUE(r.rigid_body);
     EXPECT_LT(r.battery_depleted_at_s, 0.0) << payload;
@@ -267,12 +268,11 @@ TEST(BulletRun, TableFitPlannedHoverDrawsWhatThePaperModelPlanned) {
 
 TEST(BulletRun, BemtPlannedFdrHoverCompletesWithinItsBattery) {
   // The FDR hover plan (priced with the paper's fit, which over-estimates the AT4130 rig) is
-  // flown to the end by the bemt physics. (The RIS M = 1400 default is not: its 6S 2 Ah pack
-  // reaches the cut-off voltage under ~40 A long before its energy is drawn; see
-  // docs/VALIDATION.md (section 2).)
+  // flown to the end by the bemt physics. 10 Wh: a 12S pack of 0.2 Ah (35C at hover); at 5 Wh
+  // the pack sags close to its cut-off and delivers too little for the paper-priced plan.
   const RunRecord r =
       run(scenarios::load_default_scenario({"planner.algorithm=hover", "payload.type=fdr",
-                                            "uav.battery_wh=5", "physics.log_rate_hz=10"}));
+                                            "uav.battery_wh=10", "physics.log_rate_hz=10"}));
   EXPECT_EQ(r.power_source, "bemt");
   EXPECT_EQ(r.outcome, physics::FlightOutcome::completed);
   EXPECT_LE(r.flown_energy_j, r.battery_j);
@@ -282,7 +282,7 @@ TEST(BulletRun, BemtPlannedFdrHoverCompletesWithinItsBattery) {
 TEST(BulletRun, SameScenarioSameBits) {
   const auto s =
       scenarios::load_default_scenario({"planner.algorithm=hover", "environment.turbulence=true",
-                                        "physics.log_rate_hz=10", "uav.battery_wh=5"});
+                                        "physics.log_rate_hz=10", "uav.battery_wh=10"});
   const RunRecord a = run(s), b = run(s);
   EXPECT_EQ(a.trace.position_m, b.trace.position_m);
   EXPECT_EQ(a.trace.motor_power_w, b.trace.motor_power_w);

@@ -166,15 +166,26 @@ TEST(BemtFlight, ACutOffInTheAirStopsTheMotorsAndTheFlightEndsCrashed) {
 
 namespace {
 
-// A hover at 20 m whose failsafe levels lie just below full charge, so that they are reached
-// within seconds (the levels are the parameters under test, not the pack).
+// What the failsafe sees of a full pack in hover after one step.
+double failsafe_soc_at_start() {
+  sp::VehicleModel m = bemt_vehicle("at4130");
+  m.failsafe.action = sp::BatteryFailsafe::none;
+  sp::Simulator sim = make_sim(m, hover_at({0, 0, 20}, 5));
+  sim.step();
+  return sim.state().failsafe_soc;
+}
+
+// A hover at 20 m whose failsafe levels lie just below the estimate at the start (the offsets
+// below it are given), so that they are reached within seconds: the levels are the parameters
+// under test, not the pack.
 sp::VehicleModel failsafe_vehicle(sp::BatteryFailsafe action, double low, double critical,
                                   double emergency) {
+  static const double start = failsafe_soc_at_start();
   sp::VehicleModel m = bemt_vehicle("at4130");
   m.failsafe.action = action;
-  m.failsafe.low_soc = low;
-  m.failsafe.critical_soc = critical;
-  m.failsafe.emergency_soc = emergency;
+  m.failsafe.low_soc = low > 0.0 ? start - low : 0.0;
+  m.failsafe.critical_soc = critical > 0.0 ? start - critical : 0.0;
+  m.failsafe.emergency_soc = emergency > 0.0 ? start - emergency : 0.0;
   m.failsafe.home_world_m = Vector3d(30.0, 0.0, 0.0);
   m.failsafe.descent_speed_mps = 2.0;
   m.failsafe.return_speed_mps = 5.0;
@@ -203,7 +214,7 @@ Flown fly_failsafe(const sp::VehicleModel& m, double limit_s = 120.0) {
 }  // namespace
 
 TEST(BemtFlight, FailsafeLandAtCriticalLandsWhereItIsAndIgnoresLow) {
-  const Flown f = fly_failsafe(failsafe_vehicle(sp::BatteryFailsafe::land, 0.985, 0.98, 0.0));
+  const Flown f = fly_failsafe(failsafe_vehicle(sp::BatteryFailsafe::land, 0.015, 0.02, 0.0));
   const sp::VehicleState& s = f.end;
   ASSERT_EQ(s.outcome, sp::FlightOutcome::landed);
   EXPECT_GT(s.failsafe_low_s, 0.0);
@@ -220,7 +231,7 @@ TEST(BemtFlight, FailsafeLandAtCriticalLandsWhereItIsAndIgnoresLow) {
 }
 
 TEST(BemtFlight, FailsafeReturnAtLowFliesHomeAndLandsThere) {
-  const Flown f = fly_failsafe(failsafe_vehicle(sp::BatteryFailsafe::return_home, 0.985, 0.0, 0.0));
+  const Flown f = fly_failsafe(failsafe_vehicle(sp::BatteryFailsafe::return_home, 0.015, 0.0, 0.0));
   const sp::VehicleState& s = f.end;
   ASSERT_EQ(s.outcome, sp::FlightOutcome::landed);
   EXPECT_GT(s.failsafe_low_s, 0.0);
@@ -231,7 +242,7 @@ TEST(BemtFlight, FailsafeReturnAtLowFliesHomeAndLandsThere) {
 TEST(BemtFlight, FailsafeCriticalDuringTheReturnLandsWhereItIs) {
   // Low starts the return; critical comes a few seconds later, on the way.
   const Flown f =
-      fly_failsafe(failsafe_vehicle(sp::BatteryFailsafe::return_home, 0.985, 0.975, 0.0));
+      fly_failsafe(failsafe_vehicle(sp::BatteryFailsafe::return_home, 0.015, 0.025, 0.0));
   const sp::VehicleState& s = f.end;
   ASSERT_EQ(s.outcome, sp::FlightOutcome::landed);
   ASSERT_GT(s.failsafe_critical_s, s.failsafe_low_s);
@@ -241,14 +252,14 @@ TEST(BemtFlight, FailsafeCriticalDuringTheReturnLandsWhereItIs) {
 }
 
 TEST(BemtFlight, FailsafeRecordsEveryLevelInOrderAndNoneDoesNothing) {
-  const Flown f = fly_failsafe(failsafe_vehicle(sp::BatteryFailsafe::land, 0.99, 0.985, 0.98));
+  const Flown f = fly_failsafe(failsafe_vehicle(sp::BatteryFailsafe::land, 0.01, 0.015, 0.02));
   EXPECT_EQ(f.end.outcome, sp::FlightOutcome::landed);
   EXPECT_GT(f.end.failsafe_low_s, 0.0);
   EXPECT_GT(f.end.failsafe_critical_s, f.end.failsafe_low_s);
   EXPECT_GT(f.end.failsafe_emergency_s, f.end.failsafe_critical_s);
   EXPECT_EQ(f.end.failsafe_level, sp::FailsafeLevel::emergency);
   // `none`: the levels are recorded, the vehicle keeps its hover.
-  const Flown n = fly_failsafe(failsafe_vehicle(sp::BatteryFailsafe::none, 0.99, 0.985, 0.98), 40);
+  const Flown n = fly_failsafe(failsafe_vehicle(sp::BatteryFailsafe::none, 0.01, 0.015, 0.02), 40);
   EXPECT_EQ(n.end.outcome, sp::FlightOutcome::flying);
   EXPECT_GT(n.end.failsafe_emergency_s, 0.0);
   EXPECT_NEAR(n.end.p_world_m.z(), 20.0, 0.1);
@@ -298,4 +309,29 @@ TEST(TableFitFlight, DerivedGainsKeepTheLoopStableForSlowRotors) {
     EXPECT_NEAR(sim.state().p_world_m.z(), 50.0, 0.05) << tau;
   }
   EXPECT_FALSE(sp::attitude_loop_stable(sp::ControllerGains{}, 0.12));
+}
+
+TEST(VehicleFile, OverlappingRotorsAreRefusedSayingByHowMuch) {
+  // 20 in propellers (R = 0.254 m) at the corners of the paper's 0.5 m square: 8 mm of overlap.
+  const std::string text = R"(name: tight
+source: test
+frame: {mass_kg: 3.25, side_m: 0.5, height_m: 0.15, drag_area_m2: [0.06, 0.06, 0.1]}
+rotor:
+  radius_m: 0.254
+  blades: 2
+  hub_radius_over_R: 0.15
+)";
+  try {
+    (void)sp::parse_vehicle_file(text, "tight.yaml", "tight");
+    FAIL() << "overlapping rotors loaded";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("tight.yaml:5: rotor.radius_m"), std::string::npos) << what;
+    EXPECT_NE(what.find("overlap by 8 mm"), std::string::npos) << what;
+  }
+  // Every shipped vehicle clears: its discs fit its frame.
+  for (const std::string& name : vehicles()) {
+    const sp::VehicleFile f = sp::load_vehicle_by_name(name);
+    EXPECT_LE(2.0 * f.rotorcraft.rotor.blade.radius_m, f.side_m) << name;
+  }
 }

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -238,6 +239,31 @@ TEST(Flight, TurbulentHoverStaysWithinAMetre) {
   }
   EXPECT_LT(worst, 1.0);
   EXPECT_GT(worst, 1e-3);  // the gusts did move it
+}
+
+TEST(Flight, TurbulenceInStillAirMovesAHoveringVehicle) {
+  // No mean wind: the gusts are advected by their own rms speed, so the tilt the controller
+  // answers them with keeps changing (before, a frozen gust held one tilt to 0.001 deg).
+  sp::WindModel still;
+  still.turbulence = true;
+  auto model = fdr_vehicle();
+  model.drag_coefficient = 1.0;  // let the gusts push
+  sp::Simulator sim(model, {}, still, sp::Reference::hover(Vector3d(0, 0, 100), 40.0), 5);
+  double lo = 1e9, hi = -1e9, worst = 0.0;
+  while (sim.state().t_s < 30.0) {
+    sim.step();
+    const double tilt_deg =
+        std::acos(std::clamp((sim.state().q_world_body * Vector3d::UnitZ()).z(), -1.0, 1.0)) *
+        180.0 / 3.141592653589793;
+    if (sim.state().t_s > 5.0) {
+      lo = std::min(lo, tilt_deg);
+      hi = std::max(hi, tilt_deg);
+    }
+    worst = std::max(worst, (sim.state().p_world_m - Vector3d(0, 0, 100)).norm());
+  }
+  EXPECT_GT(hi - lo, 0.1);  // degrees of tilt over 25 s
+  EXPECT_GT(worst, 0.01);   // metres
+  EXPECT_LT(worst, 2.0);
 }
 
 TEST(Flight, InflowModelLowersCruisePowerOnly) {

@@ -11,7 +11,8 @@ from conftest import QUICK, assert_arrays_identical, run_cli, set_args
 from skyrelay.env import RelayEnv
 
 # A small battery so that random episodes end by depletion within a few dozen slots.
-SMALL_BATTERY = {**QUICK, "uav.battery_wh": 2}
+# 6 Wh: the smallest FDR packs that hold the hover load above their cut-off are ~3.4 Wh.
+SMALL_BATTERY = {**QUICK, "uav.battery_wh": 6}
 
 
 def random_episode(env: RelayEnv, seed: int, max_steps: int = 200):
@@ -45,7 +46,9 @@ def test_random_actions_keep_every_invariant(engine):
         assert step_m <= env.max_step_m * (1 + 1e-12)
     *_, terminated, truncated, info = steps[-1]
     assert terminated and not truncated, "the battery runs out before max_slots"
-    assert info["outcome"] == "battery_depleted"
+    # The rigid body's pack runs out in the air (no failsafe in a slot-by-slot episode that
+    # asks for more): the motors stop and it falls; the playback just stops.
+    assert info["outcome"] == ("battery_depleted" if engine == "kinematic" else "crashed")
     with pytest.raises(RuntimeError):
         env.step(env.action_space.sample())
 

@@ -121,7 +121,8 @@ def test_the_plan_is_the_same_on_any_number_of_planner_threads():
 
 
 def test_a_battery_too_small_is_a_plan_error_with_the_cli_message(tmp_path):
-    overrides = {**QUICK, "uav.battery_wh": "0.01"}
+    # table_fit: a first-principles pack of 0.01 Wh is refused as bad input before planning.
+    overrides = {**QUICK, "uav.battery_wh": "0.01", "physics.power": "table_fit"}
     proc = run_cli("run", "--quiet", "--out", str(tmp_path), *set_args(overrides), check=False)
     assert proc.returncode == 1
     with pytest.raises(skyrelay.PlanError) as e:

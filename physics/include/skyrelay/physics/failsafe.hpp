@@ -1,9 +1,8 @@
 #pragma once
 // The battery failsafe of a flight controller, after PX4's (BAT_LOW_THR, BAT_CRIT_THR,
 // BAT_EMERGEN_THR on the estimated state of charge, COM_LOW_BAT_ACT for the action) and
-// ArduPilot's (BATT_FS_LOW_ACT, BATT_FS_CRT_ACT): levels of the monitor's state of charge
-// (the lower of the charge counted and a voltage-based estimate, as PX4's), and what the
-// vehicle does when it falls through them. docs/PHYSICS.md, "Battery failsafe".
+// ArduPilot's (BATT_FS_LOW_ACT, BATT_FS_CRT_ACT): levels of the state of charge counted, and
+// what the vehicle does when it falls through them. docs/PHYSICS.md, "Battery failsafe".
 
 #include <Eigen/Core>
 

@@ -47,8 +47,7 @@ struct VehicleState {
   bool motors_off = false;         ///< the cut-off stopped the motors
   /// Battery failsafe: the lowest level reached and when each level was reached (-1: not).
   FailsafeLevel failsafe_level = FailsafeLevel::none;
-  /// The state of charge the failsafe sees: bemt, the lower of state_of_charge and the filtered
-  /// voltage mapped linearly from the cut-off (0) to a full cell (1); table_fit, state_of_charge.
+  /// The state of charge the failsafe sees: the charge counted, state_of_charge.
   double failsafe_soc = 1.0;
   double failsafe_low_s = -1.0;
   double failsafe_critical_s = -1.0;
