@@ -130,4 +130,77 @@ Command add_vehicle_command(CLI::App& app) {
           }};
 }
 
+Command add_thrust_stand_command(CLI::App& app) {
+  struct Opts {
+    std::string name;
+    double voltage_v = 0.0;
+    double rho = 1.225;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand(
+      "thrust-stand",
+      "A motor manufacturer's static test table of one vehicle's motor and rotor, from the "
+      "flight's models (throttle 10-100 %)");
+  sub->add_option("VEHICLE", o->name, "Vehicle name (skyrelay vehicle list)")->required();
+  CLI::Option* voltage =
+      sub->add_option("--voltage", o->voltage_v,
+                      "Bus voltage [V]; default: the full pack at rest (cells_series x 4.2 V)");
+  sub->add_option("--air-density-kgpm3", o->rho, "Air density [kg/m^3]")->capture_default_str();
+  sub->add_flag("--json", o->json, "Print {\"rows\": [...]} on stdout");
+  return {sub, [o, voltage] {
+            const physics::VehicleFile v = load(o->name);
+            const physics::BatteryModel& b = v.rotorcraft.battery;
+            const double volts =
+                voltage->count() > 0 ? o->voltage_v : b.cells_series * b.ocv_per_cell_v(1.0);
+            if (!(volts > 0.0 && volts < 1000.0) || !(o->rho > 0.01 && o->rho < 5.0)) {
+              throw BadInput(
+                  "thrust-stand: expected --voltage in (0, 1000) V and "
+                  "--air-density-kgpm3 in (0.01, 5)");
+            }
+            const auto num = [](double x) {
+              return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json();
+            };
+            nlohmann::ordered_json rows = nlohmann::json::array();
+            std::ostringstream out;
+            out << std::fixed;
+            if (!o->json) {
+              out << "# " << v.name << " at " << std::setprecision(1) << volts << " V, rho "
+                  << std::setprecision(3) << o->rho << " kg/m^3\n"
+                  << "throttle    rpm  thrust_g  torque_nm  current_a  power_w  g_per_w\n";
+            }
+            for (int t = 10; t <= 100; t += 10) {
+              const physics::ThrustStandRow r =
+                  physics::thrust_stand_row(v.rotorcraft, t / 100.0, volts, o->rho);
+              const double grams = r.thrust_n / 9.80665 * 1e3;
+              const double g_per_w = r.power_w > 0.0 ? grams / r.power_w : 0.0;
+              if (o->json) {
+                rows.push_back({{"throttle", num(r.throttle)},
+                                {"rpm", num(r.rpm)},
+                                {"thrust_g", num(grams)},
+                                {"torque_nm", num(r.torque_nm)},
+                                {"current_a", num(r.current_a)},
+                                {"power_w", num(r.power_w)},
+                                {"g_per_w", num(g_per_w)}});
+              } else {
+                out << std::setw(7) << t << " %" << std::setprecision(0) << std::setw(7) << r.rpm
+                    << std::setw(10) << grams << std::setprecision(3) << std::setw(11)
+                    << r.torque_nm << std::setprecision(2) << std::setw(11) << r.current_a
+                    << std::setprecision(1) << std::setw(9) << r.power_w << std::setprecision(2)
+                    << std::setw(9) << g_per_w << "\n";
+              }
+            }
+            if (o->json) {
+              nlohmann::ordered_json j;
+              j["vehicle"] = v.name;
+              j["voltage_v"] = num(volts);
+              j["air_density_kgpm3"] = num(o->rho);
+              j["rows"] = rows;
+              out << json_text(j) << "\n";
+            }
+            std::cout << out.str();
+            return 0;
+          }};
+}
+
 }  // namespace skyrelay::app

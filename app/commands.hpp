@@ -26,6 +26,7 @@ Command add_render_command(CLI::App& app);
 Command add_validate_command(CLI::App& app);
 Command add_propeller_command(CLI::App& app);
 Command add_vehicle_command(CLI::App& app);
+Command add_thrust_stand_command(CLI::App& app);
 
 /// Adds the repeatable `--set KEY=VALUE` option.
 void add_set_option(CLI::App* sub, std::vector<std::string>& sets);

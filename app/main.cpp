@@ -57,10 +57,11 @@ int main(int argc, char** argv) {
   cli.set_version_flag("--version", std::string("skyrelay ") + skyrelay::cosim::version());
   cli.require_subcommand(1);
   const std::vector<app::Command> commands{
-      app::add_run_command(cli),       app::add_scenario_command(cli),
-      app::add_info_command(cli),      app::add_sweep_command(cli),
-      app::add_render_command(cli),    app::add_validate_command(cli),
-      app::add_propeller_command(cli), app::add_vehicle_command(cli),
+      app::add_run_command(cli),          app::add_scenario_command(cli),
+      app::add_info_command(cli),         app::add_sweep_command(cli),
+      app::add_render_command(cli),       app::add_validate_command(cli),
+      app::add_propeller_command(cli),    app::add_vehicle_command(cli),
+      app::add_thrust_stand_command(cli),
   };
 
   // CLI11 reports a mistyped command only as "A subcommand is required": name it.

@@ -254,6 +254,33 @@ double max_static_thrust_n(const RotorcraftModel& m, double rho, double v_bus_v)
   return static_thrust_n(m, lo, rho);
 }
 
+ThrustStandRow thrust_stand_row(const RotorcraftModel& m, double throttle, double v_bus_v,
+                                double rho) {
+  ThrustStandRow row;
+  row.throttle = throttle;
+  const double u = throttle * v_bus_v;
+  const double k = m.motor.torque_constant_nm_per_a();
+  const double r = m.motor.winding_resistance_ohm;
+  auto current = [&](double w) { return std::min((u - k * w) / r, m.motor.max_current_a); };
+  auto excess = [&](double w) {
+    return k * (current(w) - m.motor.no_load_current_a) -
+           rotor_loads(m.rotor, w, 0.0, 0.0, rho).torque_nm;
+  };
+  if (!(u > 0.0) || excess(1e-6) <= 0.0) return row;
+  double lo = 0.0, hi = u / k;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (excess(mid) > 0.0 ? lo : hi) = mid;
+  }
+  const RotorLoads l = rotor_loads(m.rotor, lo, 0.0, 0.0, rho);
+  row.rpm = lo * 30.0 / kPi;
+  row.thrust_n = l.thrust_n;
+  row.torque_nm = l.torque_nm;
+  row.power_w = u * current(lo) / m.motor.esc_efficiency;
+  row.current_a = row.power_w / v_bus_v;
+  return row;
+}
+
 ZengVehicleParams zeng_parameters(const VehicleFile& v, double total_mass_kg, double g,
                                   double rho) {
   ZengVehicleParams p;

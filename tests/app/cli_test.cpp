@@ -435,3 +435,20 @@ TEST(Cli, VehicleListsEveryVehicleAndShowsEachResolvedWithoutOverlappingRotors) 
   EXPECT_EQ(unknown.code, 2);
   EXPECT_NE(unknown.out.find("mn505s"), std::string::npos) << unknown.out;  // lists the names
 }
+
+TEST(Cli, ThrustStandPrintsTheManufacturersColumnsForEveryVehicle) {
+  for (const char* name : {"at4130", "mn505s", "zeng2019"}) {
+    const Result r = sh(std::string("thrust-stand ") + name + " --voltage 24 --json");
+    ASSERT_EQ(r.code, 0) << r.out;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j["rows"].size(), 10u) << r.out;
+    for (const char* key :
+         {"throttle", "rpm", "thrust_g", "torque_nm", "current_a", "power_w", "g_per_w"}) {
+      EXPECT_TRUE(j["rows"][0].contains(key)) << key;
+    }
+    EXPECT_EQ(j["rows"][9]["throttle"], 1.0);
+    EXPECT_GT(j["rows"][9]["thrust_g"].get<double>(), j["rows"][0]["thrust_g"].get<double>());
+  }
+  EXPECT_EQ(sh("thrust-stand at4130 --voltage -3").code, 2);
+  EXPECT_EQ(sh("thrust-stand nosuch").code, 2);
+}

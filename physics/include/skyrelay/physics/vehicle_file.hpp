@@ -71,6 +71,20 @@ RotorOperatingPoint static_operating_point(const RotorcraftModel& m, double thru
 /// Largest static thrust of one rotor [N] at full duty, bus voltage v_bus_v (current-limited).
 double max_static_thrust_n(const RotorcraftModel& m, double air_density_kgpm3, double v_bus_v);
 
+/// One row of a motor manufacturer's static test table, from the flight's models: the ESC at
+/// duty `throttle` of the bus voltage v_bus_v drives the motor (u = throttle V, i = (u - K w) / R
+/// up to max_current_a) until its torque K (i - i_0) equals the BEMT rotor's static torque.
+struct ThrustStandRow {
+  double throttle = 0.0;   ///< duty in [0, 1]
+  double rpm = 0.0;        ///< rotor speed [rev/min]
+  double thrust_n = 0.0;   ///< static thrust [N]
+  double torque_nm = 0.0;  ///< shaft torque [N m]
+  double current_a = 0.0;  ///< drawn from the bus: power_w / v_bus_v [A]
+  double power_w = 0.0;    ///< electrical, at the bus: u i / esc_efficiency [W]
+};
+ThrustStandRow thrust_stand_row(const RotorcraftModel& m, double throttle, double v_bus_v,
+                                double air_density_kgpm3);
+
 /// Zeng's parameters for a vehicle: the file's if stated, else derived from the rotor:
 /// W = m g, A = 4 pi R^2, s = solidity, U_tip = hover omega R, delta = the airfoil's c_d0 at the
 /// hover Reynolds number, k = 0.1 (Zeng's value), d0 = mean horizontal C_D A / (s A); rho is
