@@ -452,3 +452,27 @@ TEST(Cli, ThrustStandPrintsTheManufacturersColumnsForEveryVehicle) {
   EXPECT_EQ(sh("thrust-stand at4130 --voltage -3").code, 2);
   EXPECT_EQ(sh("thrust-stand nosuch").code, 2);
 }
+
+TEST(Cli, AGaleHoverThatEmptiesThePackInTheAirEndsCrashedWithExitThreeNeverCompleted) {
+  // Issue 24's repro: a physics-priced hover in a 20 m/s gale with turbulence. It used to end
+  // battery_depleted at 99.9 m with exit 0. Now the failsafe lands at the critical level and the
+  // pack is cut off on the way down: crashed, cause battery, exit 3, events in --json.
+  const fs::path dir = temp_dir("gale");
+  const Result r =
+      sh("run --json --set planner.algorithm=hover --set planner.power_model=physics "
+         "--set environment.wind_speed_mps=20 --set environment.turbulence=true "
+         "--set render.enabled=false --set physics.log_rate_hz=5 --out " +
+         dir.string());
+  EXPECT_EQ(r.code, 3) << r.out;
+  const auto brace = r.out.find('{');
+  ASSERT_NE(brace, std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out.substr(brace, r.out.rfind('}') - brace + 1));
+  EXPECT_EQ(j["outcome"], "crashed");
+  EXPECT_EQ(j["crash_cause"], "battery");
+  EXPECT_EQ(j["failsafe_action"], "land");
+  EXPECT_GT(j["failsafe_low_s"].get<double>(), 0.0);
+  EXPECT_GT(j["failsafe_critical_s"].get<double>(), j["failsafe_low_s"].get<double>());
+  EXPECT_GT(j["outcome_time_s"].get<double>(), j["failsafe_critical_s"].get<double>());
+  EXPECT_TRUE(fs::exists(dir / "run.h5"));  // a crash still writes its log
+  fs::remove_all(dir);
+}
