@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
@@ -101,6 +102,16 @@ VehicleFile parse_vehicle_file(const std::string& text, const std::string& where
     b.radius_m = r.number(rotor, "rotor", "radius_m", 1e-2, 10.0);
     b.blades = static_cast<int>(r.number(rotor, "rotor", "blades", 2, 8));
     b.hub_radius_over_R = r.number(rotor, "rotor", "hub_radius_over_R", 0.0, 0.5);
+    // Rotors at the corners of the square frame: adjacent hubs are side_m apart, so two discs
+    // of 2 R overlap by 2 R - side_m.
+    if (2.0 * b.radius_m > v.side_m) {
+      std::ostringstream o;
+      o << "expected propellers that clear each other on the " << v.side_m
+        << " m frame (2 radius_m <= frame.side_m, adjacent hubs frame.side_m apart), got 2 x "
+        << b.radius_m << " m: the discs overlap by " << std::setprecision(3)
+        << 1e3 * (2.0 * b.radius_m - v.side_m) << " mm";
+      r.fail(rotor["radius_m"], "rotor.radius_m", o.str());
+    }
     const YAML::Node geo = rotor["geometry"];
     if (!geo || !geo.IsSequence() || geo.size() < 2) {
       r.fail(rotor, "rotor.geometry", "expected a list of [r/R, c/R, beta_deg] (two or more)");
@@ -146,10 +157,14 @@ VehicleFile parse_vehicle_file(const std::string& text, const std::string& where
     const YAML::Node bat = r.map(root, "battery");
     BatteryModel& c = v.rotorcraft.battery;
     c.cells_series = static_cast<int>(r.number(bat, "battery", "cells_series", 1, 30));
+    c.cell_capacity_ah = r.number(bat, "battery", "cell_capacity_ah", 1e-3, 1e3);
+    c.capacity_ah = c.cell_capacity_ah;  // until the scenario's energy sizes the pack
     c.r0_ohm_per_cell = r.number(bat, "battery", "r0_ohm_per_cell", 0.0, 1.0);
     c.r1_ohm_per_cell = r.number(bat, "battery", "r1_ohm_per_cell", 0.0, 1.0);
     c.c1_f_per_cell = r.number(bat, "battery", "c1_f_per_cell", 1.0, 1e7);
     c.cutoff_v_per_cell = r.number(bat, "battery", "cutoff_v_per_cell", 2.5, 4.0);
+    c.cutoff_filter_s =
+        r.optional_number(bat, "battery", "cutoff_filter_s", 0.0, 60.0, c.cutoff_filter_s);
 
     if (const YAML::Node z = root["zeng"]) {
       ZengVehicleParams p;
@@ -237,6 +252,33 @@ double max_static_thrust_n(const RotorcraftModel& m, double rho, double v_bus_v)
     (excess(mid) > 0.0 ? lo : hi) = mid;
   }
   return static_thrust_n(m, lo, rho);
+}
+
+ThrustStandRow thrust_stand_row(const RotorcraftModel& m, double throttle, double v_bus_v,
+                                double rho) {
+  ThrustStandRow row;
+  row.throttle = throttle;
+  const double u = throttle * v_bus_v;
+  const double k = m.motor.torque_constant_nm_per_a();
+  const double r = m.motor.winding_resistance_ohm;
+  auto current = [&](double w) { return std::min((u - k * w) / r, m.motor.max_current_a); };
+  auto excess = [&](double w) {
+    return k * (current(w) - m.motor.no_load_current_a) -
+           rotor_loads(m.rotor, w, 0.0, 0.0, rho).torque_nm;
+  };
+  if (!(u > 0.0) || excess(1e-6) <= 0.0) return row;
+  double lo = 0.0, hi = u / k;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (excess(mid) > 0.0 ? lo : hi) = mid;
+  }
+  const RotorLoads l = rotor_loads(m.rotor, lo, 0.0, 0.0, rho);
+  row.rpm = lo * 30.0 / kPi;
+  row.thrust_n = l.thrust_n;
+  row.torque_nm = l.torque_nm;
+  row.power_w = u * current(lo) / m.motor.esc_efficiency;
+  row.current_a = row.power_w / v_bus_v;
+  return row;
 }
 
 ZengVehicleParams zeng_parameters(const VehicleFile& v, double total_mass_kg, double g,

@@ -413,3 +413,68 @@ TEST(Cli, PropellerPrintsCoefficientsAndRejectsBadGeometryWithExitTwo) {
   EXPECT_EQ(sh("propeller " + (dir / "g.txt").string() + " --diameter-in 10 --rpm -5").code, 2);
   fs::remove_all(dir);
 }
+
+TEST(Cli, VehicleListsEveryVehicleAndShowsEachResolvedWithoutOverlappingRotors) {
+  const Result list = sh("vehicle list");
+  ASSERT_EQ(list.code, 0) << list.out;
+  for (const char* name : {"at4130", "mn505s", "zeng2019"}) {
+    EXPECT_NE(list.out.find(name), std::string::npos) << list.out;
+    const Result text = sh(std::string("vehicle show ") + name);
+    EXPECT_EQ(text.code, 0) << text.out;
+    EXPECT_NE(text.out.find("radius_m:"), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("side_m:"), std::string::npos) << text.out;
+    const Result json = sh(std::string("vehicle show ") + name + " --json");
+    ASSERT_EQ(json.code, 0) << json.out;
+    const nlohmann::json j = nlohmann::json::parse(json.out);
+    EXPECT_EQ(j["name"], name);
+    const double radius = j["rotor"]["radius_m"].get<double>();
+    const double side = j["frame"]["side_m"].get<double>();
+    EXPECT_LE(2.0 * radius, side) << name << ": adjacent discs overlap";
+    EXPECT_NEAR(j["rotor"]["tip_clearance_m"].get<double>(), side - 2.0 * radius, 1e-12);
+    EXPECT_EQ(j["battery"]["full_v_per_cell"].get<double>(), 4.2);
+  }
+  const Result unknown = sh("vehicle show nosuch");
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.out.find("mn505s"), std::string::npos) << unknown.out;  // lists the names
+}
+
+TEST(Cli, ThrustStandPrintsTheManufacturersColumnsForEveryVehicle) {
+  for (const char* name : {"at4130", "mn505s", "zeng2019"}) {
+    const Result r = sh(std::string("thrust-stand ") + name + " --voltage 24 --json");
+    ASSERT_EQ(r.code, 0) << r.out;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j["rows"].size(), 10u) << r.out;
+    for (const char* key :
+         {"throttle", "rpm", "thrust_g", "torque_nm", "current_a", "power_w", "g_per_w"}) {
+      EXPECT_TRUE(j["rows"][0].contains(key)) << key;
+    }
+    EXPECT_EQ(j["rows"][9]["throttle"], 1.0);
+    EXPECT_GT(j["rows"][9]["thrust_g"].get<double>(), j["rows"][0]["thrust_g"].get<double>());
+  }
+  EXPECT_EQ(sh("thrust-stand at4130 --voltage -3").code, 2);
+  EXPECT_EQ(sh("thrust-stand nosuch").code, 2);
+}
+
+TEST(Cli, AGaleHoverThatEmptiesThePackInTheAirEndsCrashedWithExitThreeNeverCompleted) {
+  // Issue 24's repro: a physics-priced hover in a 20 m/s gale with turbulence. It used to end
+  // battery_depleted at 99.9 m with exit 0. Now the failsafe lands at the critical level and the
+  // pack is cut off on the way down: crashed, cause battery, exit 3, events in --json.
+  const fs::path dir = temp_dir("gale");
+  const Result r =
+      sh("run --json --set planner.algorithm=hover --set planner.power_model=physics "
+         "--set environment.wind_speed_mps=20 --set environment.turbulence=true "
+         "--set render.enabled=false --set physics.log_rate_hz=5 --out " +
+         dir.string());
+  EXPECT_EQ(r.code, 3) << r.out;
+  const auto brace = r.out.find('{');
+  ASSERT_NE(brace, std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out.substr(brace, r.out.rfind('}') - brace + 1));
+  EXPECT_EQ(j["outcome"], "crashed");
+  EXPECT_EQ(j["crash_cause"], "battery");
+  EXPECT_EQ(j["failsafe_action"], "land");
+  EXPECT_GT(j["failsafe_low_s"].get<double>(), 0.0);
+  EXPECT_GT(j["failsafe_critical_s"].get<double>(), j["failsafe_low_s"].get<double>());
+  EXPECT_GT(j["outcome_time_s"].get<double>(), j["failsafe_critical_s"].get<double>());
+  EXPECT_TRUE(fs::exists(dir / "run.h5"));  // a crash still writes its log
+  fs::remove_all(dir);
+}

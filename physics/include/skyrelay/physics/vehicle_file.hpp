@@ -7,12 +7,14 @@
 //              airfoil (optional map overriding AirfoilPolar's generic fields)
 //   motor:     kv_rpm_per_v, winding_resistance_ohm, no_load_current_a, max_current_a,
 //              esc_efficiency, rotor_inertia_kgm2, governor_gain_v_per_radps (optional)
-//   battery:   cells_series, r0_ohm_per_cell, r1_ohm_per_cell, c1_f_per_cell, cutoff_v_per_cell
+//   battery:   cells_series, and the reference cell: cell_capacity_ah, r0_ohm_per_cell,
+//              r1_ohm_per_cell, c1_f_per_cell; cutoff_v_per_cell, cutoff_filter_s (optional)
 //   zeng:      optional: Zeng et al. 2019 power-model parameters stated by the source
 //              (weight_n, disc_area_m2, solidity, tip_speed_mps, profile_drag_coefficient,
 //              induced_correction_k, fuselage_drag_ratio); without it they are derived from the
 //              rotor (zeng_parameters()).
-// The battery's capacity is not in the file: it follows the scenario's nominal energy.
+// The battery's capacity is not in the file: it follows the scenario's nominal energy, and the
+// cells in parallel and the group resistances follow from it (BatteryModel).
 
 #include <filesystem>
 #include <optional>
@@ -68,6 +70,20 @@ RotorOperatingPoint static_operating_point(const RotorcraftModel& m, double thru
                                            double air_density_kgpm3, double v_bus_v);
 /// Largest static thrust of one rotor [N] at full duty, bus voltage v_bus_v (current-limited).
 double max_static_thrust_n(const RotorcraftModel& m, double air_density_kgpm3, double v_bus_v);
+
+/// One row of a motor manufacturer's static test table, from the flight's models: the ESC at
+/// duty `throttle` of the bus voltage v_bus_v drives the motor (u = throttle V, i = (u - K w) / R
+/// up to max_current_a) until its torque K (i - i_0) equals the BEMT rotor's static torque.
+struct ThrustStandRow {
+  double throttle = 0.0;   ///< duty in [0, 1]
+  double rpm = 0.0;        ///< rotor speed [rev/min]
+  double thrust_n = 0.0;   ///< static thrust [N]
+  double torque_nm = 0.0;  ///< shaft torque [N m]
+  double current_a = 0.0;  ///< drawn from the bus: power_w / v_bus_v [A]
+  double power_w = 0.0;    ///< electrical, at the bus: u i / esc_efficiency [W]
+};
+ThrustStandRow thrust_stand_row(const RotorcraftModel& m, double throttle, double v_bus_v,
+                                double air_density_kgpm3);
 
 /// Zeng's parameters for a vehicle: the file's if stated, else derived from the rotor:
 /// W = m g, A = 4 pi R^2, s = solidity, U_tip = hover omega R, delta = the airfoil's c_d0 at the
