@@ -71,7 +71,7 @@ TEST(Cli, RunWritesLogAndJsonSummary) {
   ASSERT_EQ(r.code, 0) << r.out;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j.contains("r_min_mbit")) << r.out;
-  // Hovering spends the whole budget: N = N_max (the usable pack energy less the 5 % reserve
+  // Hovering spends the whole budget: N = N_max (the usable pack energy less the 10 % reserve
   // over the vehicle's own hover power).
   EXPECT_EQ(j["slots"], j["max_slots"]) << r.out;
   EXPECT_EQ(j["log"], (dir / "run.h5").string());

@@ -29,7 +29,8 @@ scenarios::Scenario small_scenario() {
   // Coarse steps keep the test fast; they divide the slot as the loop requires.
   return scenarios::load_default_scenario({"planner.algorithm=hover", "physics.engine=kinematic",
                                            "physics.step_s=0.01", "physics.log_rate_hz=10",
-                                           "planner.power_model=paper"});
+                                           "planner.power_model=paper",
+                                           "planner.energy_reserve_fraction=0.05"});
 }
 
 using skyrelay::testing::temp_dir;

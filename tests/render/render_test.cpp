@@ -331,7 +331,7 @@ TEST(Renderer, BadFontIsAClearError) {
 fs::path small_run(const fs::path& dir) {
   const scenarios::Scenario sc = scenarios::load_default_scenario(
       {"planner.algorithm=hover", "physics.engine=kinematic", "physics.step_s=0.01",
-       "physics.log_rate_hz=10", "uav.battery_wh=3"});
+       "physics.log_rate_hz=10", "uav.battery_wh=3", "planner.power_model=paper"});
   const fs::path log = dir / "run.h5";
   cosim::write_run_log(log, cosim::run(sc));
   return log;

@@ -161,7 +161,9 @@ struct Scenario {
     planner::PowerModelKind power_model = planner::PowerModelKind::physics;
     double slot_s = 1.0;  ///< delta_t
     /// Share of the battery no plan may use (a margin for what the plan's model misses).
-    double energy_reserve_fraction = 0.05;
+    /// 10 %: the plan ends above the battery failsafe's critical level (physics.battery_critical_soc,
+    /// 7 % by default), which would otherwise land the vehicle from altitude on an almost empty pack.
+    double energy_reserve_fraction = 0.10;
     int outer_iterations = 20;                           ///< iter_1
     int inner_iterations = 20;                           ///< iter_2
     planner::Init init = planner::Init::best;            ///< Algorithm 1's start
