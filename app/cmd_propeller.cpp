@@ -44,8 +44,9 @@ std::vector<std::string> split(const std::string& line, bool csv) {
 // Reads r/R, c/R and beta [deg] from a CSV with a header naming them (any order, other columns
 // ignored) or from UIUC's whitespace-separated "r/R c/R beta" text files.
 physics::BladeGeometry read_geometry(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) fail(file, 0, "cannot open the geometry file");
+  // A regular file of at most kMaxInputFileBytes, checked before reading: a FIFO or
+  // /dev/zero is refused instead of read for ever.
+  std::istringstream in(scenarios::read_input_file(file));
   std::string line;
   int line_no = 0, col_r = -1, col_c = -1, col_b = -1;
   bool csv = false;

@@ -101,7 +101,10 @@ std::filesystem::path self_exe() {
 
 int run_merge(const std::string& dir, bool json) {
   const cosim::SweepSpec spec = as_bad_input([&] { return cosim::load_sweep_dir_spec(dir); });
-  const cosim::MergeOutcome m = cosim::merge_sweep(spec, dir);
+  // A folder that cannot be merged without losing results is bad input (exit 2, sweep.h5
+  // kept); a failed write stays a failure while running (H5Error, exit 1).
+  const cosim::MergeOutcome m = as_bad_input([&] { return cosim::merge_sweep(spec, dir); });
+  for (const auto& w : m.skipped) std::cerr << "skyrelay: warning: " << w << "\n";
   const int shards = cosim::sweep_shard_layout(dir);
   if (json) {
     nlohmann::json j{
@@ -149,9 +152,11 @@ int run_status(const std::string& dir, int shards, bool json) {
                              {"since_update_s", number_or_null<nlohmann::json>(s.since_update_s)},
                              {"host", s.host}});
     }
+    j["warnings"] = st.warnings;
     std::cout << json_text(j) << "\n";
     return 0;
   }
+  for (const auto& w : st.warnings) std::cerr << "skyrelay: warning: " << w << "\n";
   char pct[32];
   std::snprintf(
       pct, sizeof pct, "%.1f",
@@ -282,8 +287,9 @@ Command add_sweep_command(CLI::App& app) {
               return s;
             });
             if (o->fly) spec.fly = true;
-            const cosim::Shard shard = as_bad_input(
-                [&] { return o->shard.empty() ? cosim::Shard{} : cosim::parse_shard(o->shard); });
+            const cosim::Shard shard = as_bad_input([&] {
+              return sub->count("--shard") == 0 ? cosim::Shard{} : cosim::parse_shard(o->shard);
+            });
             if (!o->quiet && !o->json) {
               for (const auto& w : cosim::sweep_warnings(spec))
                 std::cerr << "skyrelay: warning: " << w << "\n";
@@ -301,7 +307,7 @@ Command add_sweep_command(CLI::App& app) {
               return 0;
             }
             if (o->slurm) {
-              if (!o->shard.empty()) {
+              if (sub->count("--shard") > 0) {
                 throw scenarios::ScenarioError("--slurm and --shard: Slurm runs the shards");
               }
               cosim::SlurmOptions so = o->slurm_opt;

@@ -127,6 +127,12 @@ std::string still_name(render::CameraKind camera, double t_s) {
 
 namespace fs = std::filesystem;
 
+// Bounds of the work one render may ask for; a render of the default 149 s flight is 447
+// frames.
+constexpr double kMaxFps = 240.0;
+constexpr double kMinSpeed = 1e-2, kMaxSpeed = 1e5;
+constexpr long kMaxFrames = 200'000;  // about 30 min of rendering at 120 frames/s
+
 /// A fresh private folder inside the output folder (mkdtemp: a new name, mode 0700), where
 /// every output is written before it is renamed into place. Nothing else can be in it, so
 /// no planted symlink is followed there; rename() replaces whatever has the final name (a
@@ -206,9 +212,22 @@ bool render_available() {
 
 int run_render_job(const RenderJob& job, std::ostream& log) {
   // Everything is checked before anything is written.
-  if (!(job.fps > 0) || !(job.speed > 0)) {
-    log << "skyrelay: error: --fps and --speed must be > 0\n";
+  if (!(job.fps > 0 && job.fps <= kMaxFps)) {
+    log << "skyrelay: error: --fps: expected a number in (0, " << kMaxFps << "], got " << job.fps
+        << "\n";
     return 2;
+  }
+  if (!(job.speed >= kMinSpeed && job.speed <= kMaxSpeed)) {
+    log << "skyrelay: error: --speed: expected flight seconds per video second in [" << kMinSpeed
+        << ", " << kMaxSpeed << "], got " << job.speed << "\n";
+    return 2;
+  }
+  for (const auto& [name, value] :
+       {std::pair{"--from", job.from_s}, {"--to", job.to_s}, {"--still", job.still_s}}) {
+    if (value && !std::isfinite(*value)) {
+      log << "skyrelay: error: " << name << ": expected a finite time in s, got " << *value << "\n";
+      return 2;
+    }
   }
   std::optional<cosim::Replay> loaded;
   try {
@@ -253,7 +272,15 @@ int run_render_job(const RenderJob& job, std::ostream& log) {
   }
 
   const double step_s = job.speed / job.fps;  // flight time per frame
-  const long frames = static_cast<long>(std::floor((to - from) / step_s + 1e-9)) + 1;
+  // In double first: a long window at a high rate must be refused, not overflow a long.
+  const double frame_count = std::floor((to - from) / step_s + 1e-9) + 1.0;
+  if (!(frame_count >= 1.0 && frame_count <= static_cast<double>(kMaxFrames))) {
+    log << "skyrelay: error: " << (to - from) << " s of flight at --speed " << job.speed
+        << " and --fps " << job.fps << " is " << frame_count << " frames; at most " << kMaxFrames
+        << " (raise --speed, lower --fps, or narrow --from/--to)\n";
+    return 2;
+  }
+  const auto frames = static_cast<long>(frame_count);
   std::unique_ptr<render::VideoEncoder> video;
   const auto video_path = job.out_dir / "flight.mp4";
   const auto video_tmp = staging.dir() / "flight.mp4";
@@ -292,7 +319,13 @@ int run_render_job(const RenderJob& job, std::ostream& log) {
     }
     sink.close();
   }
-  if (video) video->finish();
+  if (video) video->finish();  // checks the MP4 is whole (its boxes tile the file)
+  // Verified before anything replaces an older output: every frame went out.
+  if (video && video->frames() != frames) {
+    throw render::RenderError(video_tmp.string() + ": " + std::to_string(video->frames()) + " of " +
+                              std::to_string(frames) +
+                              " frames encoded; the previous video is kept");
+  }
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // Complete: into place.

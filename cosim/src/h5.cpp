@@ -31,6 +31,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <random>
 #include <string_view>
 #include <system_error>
 #include <utility>
@@ -475,8 +476,11 @@ H5Writer::H5Writer(const fs::path& final_path) : impl_(std::make_unique<Impl>())
   // Same folder as the target, so the final rename() never crosses file systems; pid and
   // counter keep concurrent writers (processes or threads) from colliding.
   static std::atomic<unsigned> counter{0};
-  m.temp_path = parent / ("." + final_path.filename().string() + ".tmp." +
-                          std::to_string(::getpid()) + "." + std::to_string(counter++));
+  // A random part too, so no other user can guess (and plant) the name ahead of us.
+  std::random_device rd;
+  m.temp_path =
+      parent / ("." + final_path.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
+                std::to_string(counter++) + "." + std::to_string(rd()));
 
   PlistHandle fapl(m.where.check(H5Pcreate(H5P_FILE_ACCESS), "", "cannot create property list"));
   m.where.check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_EARLIEST, H5F_LIBVER_V18), "",
@@ -653,6 +657,15 @@ void H5Writer::commit() {
                 "cannot copy the file image");
   m.where.check(m.file.close(), "", "cannot close");
   m.write_image(image);
+  // Verified whole before it replaces an older file: the written file opens again.
+  {
+    const hid_t check = H5Fopen(m.temp_path.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (check < 0 || H5Fclose(check) < 0) {
+      std::error_code rm;
+      fs::remove(m.temp_path, rm);
+      m.where.fail("", "the file written does not open again as HDF5; the previous file is kept");
+    }
+  }
   std::error_code ec;
   fs::rename(m.temp_path, m.final_path, ec);  // atomic replace on POSIX
   if (ec) {
@@ -730,6 +743,38 @@ struct H5Reader::Impl {
     return id;
   }
 
+  /// A dataset's values are read only if they are stored in this file as skyrelay stores
+  /// them: no external raw-data file and no virtual dataset (either makes the library read
+  /// another file the log names), no filter but shuffle and deflate (another would be a
+  /// plugin loaded because a file asks for it).
+  void require_plain_storage(hid_t dset, const std::string& path) const {
+    const PlistHandle dcpl(
+        where.check(H5Dget_create_plist(dset), path, "cannot get creation properties"));
+    const H5D_layout_t layout = H5Pget_layout(dcpl.get());
+    if (layout < 0) where.fail_h5(path, "cannot get the storage layout");
+    if (layout == H5D_VIRTUAL) {
+      where.fail(path,
+                 "a virtual dataset (values mapped from other files); skyrelay reads only "
+                 "values stored in the log itself");
+    }
+    if (where.check(H5Pget_external_count(dcpl.get()), path, "cannot get external storage") != 0) {
+      where.fail(path,
+                 "external storage (values kept in another file); skyrelay reads only "
+                 "values stored in the log itself");
+    }
+    const int filters = where.check(H5Pget_nfilters(dcpl.get()), path, "cannot get filters");
+    for (int i = 0; i < filters; ++i) {
+      unsigned flags = 0, config = 0;
+      std::size_t n_values = 0;
+      const H5Z_filter_t id = H5Pget_filter2(dcpl.get(), static_cast<unsigned>(i), &flags,
+                                             &n_values, nullptr, 0, nullptr, &config);
+      if (id != H5Z_FILTER_SHUFFLE && id != H5Z_FILTER_DEFLATE) {
+        where.fail(path, "filter " + std::to_string(id) +
+                             " (skyrelay writes and reads only shuffle and deflate)");
+      }
+    }
+  }
+
   AttributeHandle open_attr(const std::string& path, const std::string& name) const {
     const hid_t obj = object(path, "no such object");
     const std::string what = "attribute '" + name + "'";
@@ -746,6 +791,7 @@ struct H5Reader::Impl {
   std::vector<T> read(const std::string& raw_path, hid_t mem_type) const {
     const std::string path = normalize(raw_path);
     const hid_t dset = open_dataset(path);
+    require_plain_storage(dset, path);
     const DatatypeHandle type(where.check(H5Dget_type(dset), path, "cannot get type"));
     if (!is_numeric(type.get())) where.fail(path, "dataset is not numeric");
     const DataspaceHandle space(where.check(H5Dget_space(dset), path, "cannot get space"));
@@ -851,6 +897,7 @@ std::vector<std::string> H5Reader::read_strings(const std::string& raw_path) con
   const Where& where = impl_->where;
   const std::string path = normalize(raw_path);
   const hid_t dset = impl_->open_dataset(path);
+  impl_->require_plain_storage(dset, path);
   const DatatypeHandle type(where.check(H5Dget_type(dset), path, "cannot get type"));
   if (H5Tget_class(type.get()) != H5T_STRING) where.fail(path, "dataset is not strings");
   const DataspaceHandle space(where.check(H5Dget_space(dset), path, "cannot get space"));

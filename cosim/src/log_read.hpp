@@ -2,6 +2,7 @@
 // Attributes of a run log read by their layout entry; a missing one is an H5Error naming it
 // (object@name), so no reader makes up a value. Private to cosim (log.cpp, replay.cpp).
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -30,9 +31,14 @@ inline std::string attr_string(const H5Reader& rd, const run_log::Entry& e) {
   require_attr(rd, e);
   return rd.attr_string(e.path(), std::string(e.name));
 }
+/// Finite, as every writer of a log makes it: a NaN or Inf is a damaged or forged log.
 inline double attr_double(const H5Reader& rd, const run_log::Entry& e) {
   require_attr(rd, e);
-  return rd.attr_double(e.path(), std::string(e.name));
+  const double v = rd.attr_double(e.path(), std::string(e.name));
+  if (!std::isfinite(v)) {
+    throw H5Error(e.where() + ": expected a finite number, got " + std::to_string(v));
+  }
+  return v;
 }
 inline std::int64_t attr_int(const H5Reader& rd, const run_log::Entry& e) {
   require_attr(rd, e);

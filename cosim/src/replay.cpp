@@ -21,6 +21,22 @@ constexpr double kPi = std::numbers::pi;
 
 namespace L = run_log;
 
+/// Beyond any quantity a log holds (positions, energies, rates, times): a value past it
+/// would overflow what is derived from it (a frame count, a camera distance).
+constexpr double kMaxAbsLogValue = 1e12;
+
+/// Every value finite and within +-kMaxAbsLogValue; NaN only where the layout marks the
+/// entry missing when idle. The log's numbers are data to check before use.
+void require_finite(const L::Entry& e, const double* v, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    if (std::isnan(v[i]) && e.missing_when_idle) continue;
+    if (!(std::abs(v[i]) <= kMaxAbsLogValue)) {
+      throw H5Error(e.where() + ": value " + std::to_string(i) + " is " + std::to_string(v[i]) +
+                    ": expected a finite value within +-1e12");
+    }
+  }
+}
+
 /// A (rows, N) dataset; empty if the entry is absent and optional (not `always`).
 template <std::size_t N>
 std::vector<std::array<double, N>> rows(const H5Reader& rd, const L::Entry& e,
@@ -36,6 +52,7 @@ std::vector<std::array<double, N>> rows(const H5Reader& rd, const L::Entry& e,
                   std::to_string(N) + ")");
   }
   const std::vector<double> flat = rd.read_double(e.path());
+  require_finite(e, flat.data(), flat.size());
   out.resize(expect_rows);
   for (std::size_t i = 0; i < expect_rows; ++i) {
     for (std::size_t k = 0; k < N; ++k) out[i][k] = flat[i * N + k];
@@ -50,6 +67,7 @@ std::vector<double> column(const H5Reader& rd, const L::Entry& e, std::size_t n)
     throw H5Error(e.where() + ": expected " + std::to_string(n) + " values, got " +
                   std::to_string(v.size()));
   }
+  require_finite(e, v.data(), v.size());
   return v;
 }
 
@@ -93,6 +111,13 @@ void Replay::load(const H5Reader& rd, const std::string& file) {
   time_s_ = rd.read_double(L::sim::time_s.path());
   const std::size_t t = time_s_.size();
   if (t == 0) throw H5Error(L::sim::time_s.where() + " is empty");
+  require_finite(L::sim::time_s, time_s_.data(), t);
+  for (std::size_t i = 1; i < t; ++i) {
+    if (!(time_s_[i] >= time_s_[i - 1])) {
+      throw H5Error(L::sim::time_s.where() + ": decreases at sample " + std::to_string(i) + " (" +
+                    std::to_string(time_s_[i - 1]) + " then " + std::to_string(time_s_[i]) + " s)");
+    }
+  }
   position_m_ = rows<3>(rd, L::sim::position_m, t);
   attitude_wxyz_ = rows<4>(rd, L::sim::attitude_wxyz, t);
   thrust_n_ = rows<4>(rd, L::sim::motor_thrust_n, t);
@@ -114,6 +139,15 @@ void Replay::load(const H5Reader& rd, const std::string& file) {
   if (gn.size() % 3 != 0) {
     throw H5Error(L::scenario::gn_position_m.where() + ": expected (K, 3) values, got " +
                   std::to_string(gn.size()));
+  }
+  require_finite(L::scenario::gn_position_m, gn.data(), gn.size());
+  require_finite(L::scenario::bs_position_m, bs.data(), bs.size());
+  for (std::size_t i = 0; i < t; ++i) {
+    if (served_gn_[i] < -1 || served_gn_[i] >= static_cast<int>(gn.size() / 3)) {
+      throw H5Error(L::radio::served_gn.where() + ": sample " + std::to_string(i) + " serves GN " +
+                    std::to_string(served_gn_[i]) + ", expected -1 (idle) to " +
+                    std::to_string(gn.size() / 3 - 1));
+    }
   }
   b.bs_position_m = {bs[0], bs[1], bs[2]};
   const std::size_t k = gn.size() / 3;
@@ -153,6 +187,7 @@ void Replay::load(const H5Reader& rd, const std::string& file) {
   slots_ = static_cast<int>(attr_int(rd, L::plan_attr::slots));
   {
     const std::vector<double> q = rd.read_double(L::plan::position_m.path());
+    require_finite(L::plan::position_m, q.data(), q.size());
     if (slots_ < 1 || q.size() != 3 * static_cast<std::size_t>(slots_)) {
       throw H5Error(L::plan::position_m.where() + ": expected (" + std::to_string(slots_) +
                     ", 3) values for " + L::plan_attr::slots.where() + " = " +

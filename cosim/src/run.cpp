@@ -285,6 +285,56 @@ RunRecord run(const scenarios::Scenario& s, const CancelCheck& cancel,
   return r;
 }
 
+planner::Plan plan_from_arrays(const scenarios::Scenario& s, std::span<const double> position_m,
+                               std::span<const std::int32_t> served_gn) {
+  using Limits = scenarios::WorkLimits;
+  const std::size_t n = served_gn.size();
+  const auto fail = [](std::string msg) { throw std::invalid_argument("plan: " + msg); };
+  if (position_m.size() != 3 * n) {
+    fail("expected position_m of shape (N, 3) and served_gn of (N,), got " +
+         std::to_string(position_m.size()) + " coordinates for " + std::to_string(n) + " slots");
+  }
+  if (n < 1 || n > static_cast<std::size_t>(Limits::kMaxSlots)) {
+    fail("expected 1 to " + std::to_string(Limits::kMaxSlots) + " slots (N_max), got " +
+         std::to_string(n));
+  }
+  const planner::Problem problem = scenarios::planner_problem(s);
+  const auto k_count = static_cast<std::int32_t>(problem.gn_world_m.size());
+  const double slots = static_cast<double>(n);
+  if (slots * static_cast<double>(k_count) > Limits::kMaxLinkEvaluations) {
+    fail(std::to_string(n) + " slots x " + std::to_string(k_count) + " GNs exceed " +
+         std::to_string(static_cast<long>(Limits::kMaxLinkEvaluations)) + " links");
+  }
+  if (slots * problem.power.slot_s / s.physics.step_s > Limits::kMaxPhysicsSteps) {
+    fail(std::to_string(n) + " slots of " + std::to_string(problem.power.slot_s) + " s exceed " +
+         std::to_string(static_cast<long>(Limits::kMaxPhysicsSteps)) + " physics steps of " +
+         std::to_string(s.physics.step_s) + " s");
+  }
+  for (std::size_t i = 0; i < position_m.size(); ++i) {
+    if (!(std::abs(position_m[i]) <= kMaxGivenWaypointAbsM)) {
+      fail("position_m[" + std::to_string(i / 3) + ", " + std::to_string(i % 3) + "] = " +
+           std::to_string(position_m[i]) + ": expected a finite coordinate within +-1e6 m");
+    }
+  }
+  planner::Plan p;
+  p.slot_s = problem.power.slot_s;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t k = served_gn[i];
+    if (k < -1 || k >= k_count) {
+      fail("served_gn[" + std::to_string(i) + "] = " + std::to_string(k) +
+           " is not -1 (idle) or a GN index (0 to " + std::to_string(k_count - 1) + ")");
+    }
+    p.position_m.emplace_back(position_m[3 * i], position_m[3 * i + 1], position_m[3 * i + 2]);
+    p.served_gn.push_back(k);
+  }
+  planner::evaluate_plan(problem, p);
+  p.summary.algorithm = "given";
+  p.summary.schedule = "given";
+  p.summary.schedule_status = "given";
+  p.summary.termination = "plan given to fly()";
+  return p;
+}
+
 RunRecord fly_plan(const scenarios::Scenario& s, planner::Plan plan, const CancelCheck& cancel,
                    const ProgressReport& progress) {
   detail::check_steps_divide_slot(s);
@@ -316,6 +366,7 @@ RunRecord fly_problem_plan(const scenarios::Scenario& s, const planner::Problem&
   replan_options.milp = scenarios::planner_options(s).milp;
   int next_replan = replan_every;
   const auto n_slots = static_cast<int>(r.plan.position_m.size());
+  double depleted_at_s = -1.0;
   long i = 0;
   for (; i < total_steps; ++i) {
     if (i % cancel_every == 0) {
@@ -334,8 +385,20 @@ RunRecord fly_problem_plan(const scenarios::Scenario& s, const planner::Problem&
       }
     }
     if (!loop.step()) break;
+    // The kinematic playback has no battery of its own: it ends where the plan's energy
+    // passes the battery, as a FlightSession's does, so every engine accounts energy alike
+    // (rounding aside: the steps sum a plan's slot energies to the last bits).
+    if (!engine->rigid_body() && engine->state().energy_j > r.battery_j * (1.0 + 1e-12)) {
+      depleted_at_s = engine->state().t_s;
+      break;
+    }
   }
-  loop.end(i == total_steps);
+  loop.end(i == total_steps && depleted_at_s < 0.0);
+  if (depleted_at_s >= 0.0) {
+    r.battery_depleted_at_s = depleted_at_s;
+    r.outcome = physics::FlightOutcome::battery_depleted;
+    r.outcome_time_s = depleted_at_s;
+  }
   r.wall_time_fly_s = seconds_since(t_fly);
   return r;
 }

@@ -7,6 +7,7 @@
 
 #include "run_loop.hpp"
 #include "session_engine.hpp"
+#include "skyrelay/cosim/run.hpp"
 #include "skyrelay/planner/power.hpp"
 #include "skyrelay/scenarios/model.hpp"
 
@@ -106,7 +107,16 @@ bool FlightSession::fly_slot(const Eigen::Vector3d& q_world_m, int served_gn,
     msg += std::to_string(served_gn);
     throw std::invalid_argument(msg);
   }
-  if (!q_world_m.allFinite()) throw std::invalid_argument("waypoint: expected finite coordinates");
+  // As a given plan's waypoints (plan_from_arrays): a coordinate of 1e300 would price an
+  // infinite power.
+  if (!(q_world_m.array().abs() <= kMaxGivenWaypointAbsM).all()) {
+    throw std::invalid_argument("waypoint: expected finite coordinates within +-1e6 m");
+  }
+  if (m.record.plan.position_m.size() >=
+      static_cast<std::size_t>(scenarios::WorkLimits::kMaxSlots)) {
+    throw std::invalid_argument("waypoint: a flight holds at most " +
+                                std::to_string(scenarios::WorkLimits::kMaxSlots) + " slots");
+  }
   throw_if_cancelled(cancel);
   if (m.ended()) return false;
   m.append_slot(q_world_m, served_gn);

@@ -155,6 +155,12 @@ SweepOutcome run_sweep(const SweepSpec& spec, const fs::path& out_dir,
   std::vector<InstanceResult>& results = c.results;
   std::vector<char>& done = c.done;
 
+  // A re-run whose journals hold less than sweep.h5 (a journal removed or damaged) would
+  // checkpoint a less complete sweep.h5 over it: refused before any work.
+  if (shard.whole()) {
+    detail::refuse_losing_instances(out.h5_path, spec,
+                                    std::vector<std::int32_t>(done.begin(), done.end()));
+  }
   const std::vector<std::size_t> share = shard_instances(spec, shard);
   out.total = share.size();
   std::vector<std::size_t> pending;

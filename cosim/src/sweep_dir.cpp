@@ -1,6 +1,7 @@
 // A sweep folder: shards, the frozen spec, every journal read together, merge, status.
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
@@ -35,8 +36,7 @@ void write_text_atomic(const fs::path& file, const std::string& text) {
   static std::atomic<unsigned> counter{0};
   std::random_device rd;
   const std::string tmp = file.string() + ".tmp." + std::to_string(::getpid()) + "." +
-                          std::to_string(counter.fetch_add(1)) + "." +
-                          std::to_string(rd() % 100000);
+                          std::to_string(counter.fetch_add(1)) + "." + std::to_string(rd());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd < 0) throw SweepError(file.string() + ": cannot create: " + std::strerror(errno));
   std::size_t off = 0;
@@ -59,7 +59,9 @@ void write_text_atomic(const fs::path& file, const std::string& text) {
 }
 
 std::optional<std::string> read_text_nofollow(const fs::path& file, std::uintmax_t max_bytes) {
-  const int fd = ::open(file.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+  // O_NONBLOCK: opening a FIFO planted in the folder must not wait for a writer; it is
+  // then refused as not a regular file (reads of a regular file ignore the flag).
+  const int fd = ::open(file.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) {
     if (errno == ENOENT) return std::nullopt;
     throw SweepError(file.string() + ": cannot read: " + std::strerror(errno) +
@@ -70,7 +72,8 @@ std::optional<std::string> read_text_nofollow(const fs::path& file, std::uintmax
       static_cast<std::uintmax_t>(st.st_size) > max_bytes) {
     ::close(fd);
     throw SweepError(file.string() + ": not a regular file of at most " +
-                     std::to_string(max_bytes >> 20) + " MiB");
+                     (max_bytes >= (1u << 20) ? std::to_string(max_bytes >> 20) + " MiB"
+                                              : std::to_string(max_bytes >> 10) + " KiB"));
   }
   std::string text;
   char buf[1 << 16];
@@ -106,52 +109,88 @@ std::string encode_progress(const ProgressRecord& p) {
   return o.str();
 }
 
-std::optional<ProgressRecord> decode_progress(const std::string& text) {
-  std::istringstream in(text);
-  std::string magic;
-  int version = 0;
-  if (!(in >> magic >> version) || magic != "skyrelay-sweep-progress" || version != 1)
+std::optional<ProgressRecord> decode_progress(const std::string& text, std::string* error) {
+  // Strict: the magic line, then one "key value" per line, each key once, every value
+  // parsed whole. The first problem is described as "line N: ...".
+  const auto fail = [&](std::size_t line, const std::string& why) -> std::optional<ProgressRecord> {
+    if (error != nullptr) *error = "line " + std::to_string(line) + ": " + why;
     return std::nullopt;
+  };
   ProgressRecord p;
-  std::string key;
-  while (in >> key) {
+  std::size_t pos = 0, line = 0;
+  std::vector<std::string> seen;
+  while (pos < text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    if (nl == std::string::npos) return fail(line + 1, "no newline at the end (a torn file)");
+    const std::string_view l(text.data() + pos, nl - pos);
+    pos = nl + 1;
+    ++line;
+    if (line == 1) {
+      if (l != "skyrelay-sweep-progress 1")
+        return fail(
+            1, "expected 'skyrelay-sweep-progress 1', got '" + std::string(l.substr(0, 60)) + "'");
+      continue;
+    }
+    const std::size_t sp = l.find(' ');
+    if (sp == std::string_view::npos || sp == 0 || sp + 1 >= l.size())
+      return fail(line, "expected 'key value'");
+    const std::string key(l.substr(0, sp));
+    const std::string_view v = l.substr(sp + 1);
+    if (std::find(seen.begin(), seen.end(), key) != seen.end())
+      return fail(line, "key '" + key + "' given twice");
+    seen.push_back(key);
+    const auto num = [&](auto& out) {
+      const auto res = std::from_chars(v.data(), v.data() + v.size(), out);
+      return res.ec == std::errc() && res.ptr == v.data() + v.size();
+    };
+    bool ok = true;
     if (key == "shard") {
-      std::string s;
-      in >> s;
       try {
-        p.shard = parse_shard(s);
+        p.shard = parse_shard(std::string(v));
       } catch (const SweepError&) {
-        return std::nullopt;
+        ok = false;
       }
     } else if (key == "started_unix_s") {
-      in >> p.started_unix_s;
+      ok = num(p.started_unix_s) && std::isfinite(p.started_unix_s);
     } else if (key == "updated_unix_s") {
-      in >> p.updated_unix_s;
+      ok = num(p.updated_unix_s) && std::isfinite(p.updated_unix_s);
     } else if (key == "done") {
-      in >> p.done;
+      ok = num(p.done);
     } else if (key == "total") {
-      in >> p.total;
+      ok = num(p.total);
     } else if (key == "resumed") {
-      in >> p.resumed;
+      ok = num(p.resumed);
     } else if (key == "run") {
-      in >> p.run;
+      ok = num(p.run);
     } else if (key == "jobs") {
-      in >> p.jobs;
+      ok = num(p.jobs) && p.jobs >= 0;
     } else if (key == "finished") {
-      int f = 0;
-      in >> f;
-      p.finished = f != 0;
+      ok = v == "0" || v == "1";
+      p.finished = v == "1";
     } else if (key == "host") {
-      in >> p.host;
+      p.host = std::string(v);
+      ok = v.find(' ') == std::string_view::npos;
     } else if (key == "pid") {
-      in >> p.pid;
+      ok = num(p.pid) && p.pid >= 0;
     } else {
-      std::string skip;
-      std::getline(in, skip);
+      return fail(line, "unknown key '" + key.substr(0, 40) + "'");
     }
-    if (!in) return std::nullopt;
+    if (!ok) return fail(line, key + ": invalid value '" + std::string(v.substr(0, 60)) + "'");
   }
+  if (line == 0) return fail(1, "empty");
+  for (const char* k : {"shard", "updated_unix_s", "started_unix_s", "finished", "pid", "host"}) {
+    if (std::find(seen.begin(), seen.end(), k) == seen.end())
+      return fail(line, std::string("key '") + k + "' missing");
+  }
+  if (p.done > p.total || p.run > p.done)
+    return fail(line, "done, run and total inconsistent (run <= done <= total)");
   return p;
+}
+
+bool process_gone_on_this_host(const std::string& host, long pid) {
+  char here[256] = "";
+  if (::gethostname(here, sizeof here - 1) != 0 || host != here || pid <= 0) return false;
+  return ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
 }
 
 }  // namespace detail
@@ -324,9 +363,17 @@ std::vector<JournalFile> journal_files(const fs::path& dir) {
   std::error_code ec;
   if (fs::exists(fs::symlink_status(d.journal({}), ec))) out.push_back({d.journal({}), {}});
   const fs::path shards = dir / "shards";
-  if (!fs::is_directory(fs::symlink_status(shards, ec))) return out;
+  const fs::file_status st = fs::symlink_status(shards, ec);
+  if (!fs::exists(st)) return out;
+  if (fs::is_symlink(st)) {
+    throw SweepError(shards.string() +
+                     ": a symbolic link; skyrelay never follows one (replace it by the folder)");
+  }
+  if (!fs::is_directory(st)) throw SweepError(shards.string() + ": not a folder");
   std::vector<JournalFile> found;
-  for (const auto& e : fs::directory_iterator(shards, ec)) {
+  fs::directory_iterator it(shards, ec);
+  if (ec) throw SweepError(shards.string() + ": cannot list: " + ec.message());
+  for (const auto& e : it) {
     // journal-I-of-N.txt
     std::string name = e.path().filename().string();
     static const std::string kPrefix = "journal-", kSuffix = ".txt";
@@ -378,7 +425,7 @@ Collected collect_journals(const SweepSpec& spec, const fs::path& dir) {
   c.done.assign(spec.instances(), 0);
   for (const JournalFile& j : journal_files(dir)) {
     std::vector<InstanceResult> records;
-    if (detail::read_journal(j.path, spec.hash(), records)) ++c.journals;
+    if (detail::read_journal(j.path, spec.hash(), records, &c.skipped)) ++c.journals;
     add_records(spec, records, c);
   }
   return c;
@@ -395,7 +442,7 @@ void collect_other_journals(const SweepSpec& spec, const fs::path& dir, const fs
   for (const JournalFile& j : journal_files(dir)) {
     if (j.path == own) continue;
     std::vector<InstanceResult> records;
-    if (read_journal(j.path, spec.hash(), records)) ++c.journals;
+    if (read_journal(j.path, spec.hash(), records, &c.skipped)) ++c.journals;
     add_records(spec, records, c);
   }
 }
@@ -418,8 +465,9 @@ MergeOutcome merge_sweep(const SweepSpec& spec, const fs::path& dir) {
     if (!c.done[i]) out.missing.push_back(i);
   }
   out.complete = out.missing.empty();
+  out.skipped = std::move(c.skipped);
   out.h5_path = SweepDir{dir}.h5();
-  write_sweep_h5(out.h5_path, spec, c.results, c.done);
+  write_sweep_h5(out.h5_path, spec, c.results, c.done);  // refuses to lose instances
   return out;
 }
 
@@ -499,10 +547,14 @@ SweepStatus sweep_status(const fs::path& dir, int shard_count) {
     sh.started = fs::exists(fs::symlink_status(d.journal(sh.shard), ec));
     std::optional<detail::ProgressRecord> p;
     try {
-      if (const auto text = detail::read_text_nofollow(d.progress(sh.shard), 1u << 16))
-        p = detail::decode_progress(*text);
-    } catch (const SweepError&) {
-      p.reset();  // unreadable progress: shown as not running
+      if (const auto text = detail::read_text_nofollow(d.progress(sh.shard), 1u << 16)) {
+        std::string why;
+        p = detail::decode_progress(*text, &why);
+        if (!p) st.warnings.push_back(d.progress(sh.shard).string() + ":" + why);
+      }
+    } catch (const SweepError& e) {
+      p.reset();  // unreadable progress: shown as not running, and said
+      st.warnings.push_back(e.what());
     }
     if (p) {
       sh.started = true;
@@ -511,7 +563,8 @@ SweepStatus sweep_status(const fs::path& dir, int shard_count) {
       const double session_s = p->updated_unix_s - p->started_unix_s;
       if (session_s > 0.0) sh.rate_per_s = static_cast<double>(p->run) / session_s;
       // A live run rewrites its progress file every few seconds.
-      sh.running = !p->finished && sh.since_update_s < 120.0 && sh.done < sh.total;
+      sh.running = !p->finished && sh.since_update_s < 120.0 && sh.done < sh.total &&
+                   !detail::process_gone_on_this_host(p->host, p->pid);
       if (sh.running && sh.rate_per_s > 0.0)
         sh.eta_s = static_cast<double>(sh.total - sh.done) / sh.rate_per_s;
     }
@@ -520,6 +573,7 @@ SweepStatus sweep_status(const fs::path& dir, int shard_count) {
     st.shards.push_back(std::move(sh));
   }
   st.h5_complete = sweep_h5_complete(spec, dir);
+  for (auto& w : c.skipped) st.warnings.push_back(std::move(w));
   return st;
 }
 

@@ -69,13 +69,24 @@ struct ProgressRecord {
   long pid = 0;
 };
 std::string encode_progress(const ProgressRecord& p);
-std::optional<ProgressRecord> decode_progress(const std::string& text);
+/// Strict: nullopt, and "line N: why" in `error` if given, for anything encode_progress
+/// does not write.
+std::optional<ProgressRecord> decode_progress(const std::string& text,
+                                              std::string* error = nullptr);
+/// True only if `host` is this machine and no process `pid` exists: a shard that died
+/// without marking its progress finished.
+bool process_gone_on_this_host(const std::string& host, long pid);
 
 /// collect_journals, with the caller's own journal records (already read, moved from) in
 /// place of reading `own` again.
 void collect_other_journals(const SweepSpec& spec, const std::filesystem::path& dir,
                             const std::filesystem::path& own,
                             std::vector<InstanceResult>& own_records, Collected& c);
+
+/// Throws SweepError if `file` is this sweep's sweep.h5 with an instance done that `done`
+/// (g * M + m, nonzero = done) lacks: writing it would lose results.
+void refuse_losing_instances(const std::filesystem::path& file, const SweepSpec& spec,
+                             const std::vector<std::int32_t>& done);
 
 /// Wall-clock time (Unix seconds): progress files are read by other processes and hosts.
 double unix_now_s();

@@ -36,7 +36,43 @@ DatasetSpec result_spec(std::vector<std::uint64_t> dims, std::string units,
   return s;
 }
 
+/// The instances the sweep.h5 at `file` holds done, if it is this sweep's; empty otherwise
+/// (missing, a link, unreadable, another sweep: nothing of this sweep to lose).
+std::vector<std::int32_t> done_in_existing(const fs::path& file, const SweepSpec& spec) {
+  std::error_code ec;
+  if (!fs::is_regular_file(fs::symlink_status(file, ec))) return {};
+  try {
+    H5Reader r(file);
+    if (r.attr_string("/", "sweep_hash") != spec.hash() ||
+        r.attr_int("/", "instances") != static_cast<std::int64_t>(spec.instances())) {
+      return {};
+    }
+    std::vector<std::int32_t> done = r.read_int("/instances/done");
+    if (done.size() != spec.instances()) return {};
+    return done;
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
 }  // namespace
+
+void detail::refuse_losing_instances(const fs::path& file, const SweepSpec& spec,
+                                     const std::vector<std::int32_t>& done) {
+  const std::vector<std::int32_t> old = done_in_existing(file, spec);
+  std::size_t lost = 0, old_done = 0, new_done = 0;
+  for (std::size_t i = 0; i < old.size(); ++i) {
+    old_done += old[i] != 0;
+    lost += old[i] != 0 && (i >= done.size() || done[i] == 0);
+  }
+  if (lost == 0) return;
+  for (const std::int32_t d : done) new_done += d != 0;
+  throw SweepError(file.string() + ": kept: it holds " + std::to_string(old_done) + " of " +
+                   std::to_string(spec.instances()) + " instances done, " + std::to_string(lost) +
+                   " of which the journals no longer have (" + std::to_string(new_done) +
+                   " found): a journal or shards/ folder was removed, replaced or damaged. "
+                   "Restore it, or remove sweep.h5 to write the partial result");
+}
 
 // =======================================================================================
 // sweep.h5
@@ -91,6 +127,7 @@ SweepAggregate aggregate_sweep(const SweepSpec& spec, const std::vector<Instance
     c.flown_energy_j[i] = r.flown_energy_j;
     c.energy_error_j[i] = r.flown_energy_j - r.energy_j;
     c.energy_error_rel[i] = r.energy_j > 0.0 ? c.energy_error_j[i] / r.energy_j : kNaN;
+    if (!std::isfinite(c.energy_error_rel[i])) c.energy_error_rel[i] = kNaN;  // a tiny plan
   }
   if (spec.record_gn_bits && a.k_max > 0) {
     c.gn_bits.assign(I * a.k_max, kNaN);
@@ -193,6 +230,7 @@ void write_sweep_h5(const fs::path& file, const SweepSpec& spec, const SweepAggr
   if (grid_dims.empty()) grid_dims.push_back(1);
   const auto I64 = static_cast<std::uint64_t>(I);
   const InstanceColumns& c = a.instances;
+  detail::refuse_losing_instances(file, spec, c.done);
 
   H5Writer w(file);
   w.attr("/", "skyrelay_version", std::string(version()));

@@ -583,11 +583,12 @@ SweepSpec parse_sweep_impl(const std::string& text, const std::string& file,
     }
   }
   if (const auto v = scalar("fly")) {
-    bool b = false;
-    if (!YAML::convert<bool>::decode(root["fly"], b)) {
+    // Strictly true or false, as the scenario's booleans: yaml-cpp would also read yes, on,
+    // y and their capitals (YAML 1.1), so `fly: no` could not be told from a typo.
+    if (*v != "true" && *v != "false") {
       problems.add(where(file, root["fly"]) + ": fly: expected true or false, got " + *v);
     }
-    s.fly = b;
+    s.fly = *v == "true";
   }
   if (const YAML::Node d = root["description"]; d && !d.IsNull() && !d.IsScalar()) {
     problems.add(where(file, d) + ": description: expected text");

@@ -14,6 +14,7 @@ bookkeeping as ``skyrelay run``; docs/PYTHON.md describes the spaces and the rew
 
 from __future__ import annotations
 
+import threading
 from typing import Any, Optional
 
 import numpy as np
@@ -113,17 +114,29 @@ class RelayEnv(_EnvBase):
         self._record: Optional[_core.Record] = None
         self._waypoint = np.zeros(3)
         self._done = True
+        self._closed = False
+        # One step (its state reads, the slot flown, the waypoint kept) is one unit: threads
+        # sharing an environment take turns, so no step sees half of another.
+        self._lock = threading.RLock()
         if gymnasium is None:
             self._np_random = np.random.default_rng()
 
-    if gymnasium is None:  # pragma: no cover - gymnasium.Env provides these otherwise
+    if gymnasium is None:  # pragma: no cover - gymnasium.Env provides np_random otherwise
         @property
         def np_random(self) -> np.random.Generator:
             """The environment's random generator (seeded by ``reset(seed=...)``)."""
             return self._np_random
 
-        def close(self) -> None:
-            """Nothing to release."""
+    def close(self) -> None:
+        """Releases the flight; reset(), step() and episode() then raise RuntimeError."""
+        with self._lock:
+            if self._session is not None:
+                self._session.close()
+            self._closed = True
+
+    def _check_open(self, what: str) -> None:
+        if self._closed:
+            raise RuntimeError(f"{what}: the environment is closed")
 
     # ---- Gymnasium API
 
@@ -136,6 +149,12 @@ class RelayEnv(_EnvBase):
         ``seed``). ``options={"overrides": {...}}`` changes the scenario for this and later
         episodes (e.g. ``{"seed": 7}`` for another GN layout); the GN count must not change.
         """
+        with self._lock:
+            return self._reset(seed, options)
+
+    def _reset(self, seed: Optional[int], options: Optional[dict[str, Any]]
+               ) -> tuple[dict[str, np.ndarray], dict]:
+        self._check_open("reset")
         if gymnasium is not None:
             super().reset(seed=seed)
         elif seed is not None:
@@ -159,6 +178,12 @@ class RelayEnv(_EnvBase):
                                                     dict]:
         """Flies one slot: to the previous waypoint plus ``action["offset_m"]``, serving
         ``action["gn"]``."""
+        with self._lock:
+            return self._step(action)
+
+    def _step(self, action: dict[str, Any]) -> tuple[dict[str, np.ndarray], float, bool, bool,
+                                                     dict]:
+        self._check_open("step")
         if self._session is None or self._done:
             raise RuntimeError("step: the episode has ended (or not started); call reset()")
         offset = np.asarray(action["offset_m"], dtype=np.float64).reshape(2)
@@ -193,6 +218,11 @@ class RelayEnv(_EnvBase):
         """The episode's flight as a :class:`skyrelay.Run` (plan: the waypoints and GNs the
         actions chose; flight: its trace), ending the flight if it still runs. ``.plan``,
         ``.flight``; write it with :meth:`write_log`."""
+        with self._lock:
+            self._check_open("episode")
+            return self._episode()
+
+    def _episode(self) -> Run:
         if self._session is None:
             raise RuntimeError("episode: no episode yet; call reset()")
         if self._record is None:
@@ -202,9 +232,10 @@ class RelayEnv(_EnvBase):
 
     def write_log(self, path: str) -> None:
         """Writes the episode as a run log (the layout of ``run.h5``)."""
-        self.episode()
-        assert self._record is not None
-        self._record.write_log(str(path))
+        with self._lock:
+            self.episode()
+            assert self._record is not None
+            self._record.write_log(str(path))
 
     # ---- helpers
 

@@ -8,7 +8,9 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
+#include <stdexcept>
 
 #include "core.hpp"
 #include "skyrelay/common/units.hpp"
@@ -115,34 +117,19 @@ std::vector<std::string> override_list(const std::vector<std::string>& overrides
   return overrides;
 }
 
+// Row-major copies for cosim::plan_from_arrays, which checks them (the one definition of
+// what a given plan may hold; fuzzed by fuzz/plan_arrays_fuzz.cpp).
 planner::Plan plan_from_arrays(const Scenario& s, const Eigen::MatrixXd& position_m,
-                               const std::vector<int>& served_gn) {
+                               const std::vector<std::int32_t>& served_gn) {
   if (position_m.cols() != 3 || position_m.rows() != static_cast<Eigen::Index>(served_gn.size())) {
     throw std::invalid_argument("plan: expected position_m of shape (N, 3) and served_gn of (N,)");
   }
-  const planner::Problem problem = scenarios::planner_problem(s);
-  const int k_count = static_cast<int>(problem.gn_world_m.size());
-  planner::Plan p;
-  p.slot_s = problem.power.slot_s;
+  std::vector<double> rows(static_cast<std::size_t>(position_m.size()));
   for (Eigen::Index i = 0; i < position_m.rows(); ++i) {
-    p.position_m.emplace_back(position_m.row(i).transpose());
-    const int k = served_gn[static_cast<std::size_t>(i)];
-    if (k < -1 || k >= k_count) {
-      std::string msg = "plan: served_gn[";  // appends: GCC 12's -Wrestrict on "x" + string
-      msg += std::to_string(i);
-      msg += "] = ";
-      msg += std::to_string(k);
-      msg += " is not -1 (idle) or a GN index";
-      throw std::invalid_argument(msg);
-    }
-    p.served_gn.push_back(k);
+    for (Eigen::Index j = 0; j < 3; ++j)
+      rows[static_cast<std::size_t>(3 * i + j)] = position_m(i, j);
   }
-  planner::evaluate_plan(problem, p);
-  p.summary.algorithm = "given";
-  p.summary.schedule = "given";
-  p.summary.schedule_status = "given";
-  p.summary.termination = "plan given to fly()";
-  return p;
+  return cosim::plan_from_arrays(s, rows, served_gn);
 }
 
 py::dict manoeuvre_dict(const cosim::ManoeuvreResult& m) {
@@ -209,8 +196,30 @@ py::dict static_power_dict(const cosim::StaticPowerComparison& c) {
   return d;
 }
 
-py::dict session_state(const cosim::FlightSession& s) {
-  const cosim::FlightSample& f = s.state();
+/// What Session.state() returns, copied under the session's lock (no Python object is made
+/// there: the GIL is released while the lock is held).
+struct SessionState {
+  cosim::FlightSample sample;
+  double battery_j = 0.0;
+  std::vector<double> gn_bits;
+  int slots = 0;
+  bool ended = false;
+  physics::FlightOutcome outcome = physics::FlightOutcome::flying;
+};
+
+SessionState copy_state(const cosim::FlightSession& s) {
+  SessionState c;
+  c.sample = s.state();
+  c.battery_j = s.record().battery_j;
+  c.gn_bits.assign(s.gn_bits().data(), s.gn_bits().data() + s.gn_bits().size());
+  c.slots = s.slots();
+  c.ended = s.ended();
+  c.outcome = s.outcome();
+  return c;
+}
+
+py::dict session_state(SessionState c) {
+  const cosim::FlightSample& f = c.sample;
   py::dict d;
   d["t_s"] = f.t_s;
   d["position_m"] = owned(std::vector<double>{f.p_world_m.x(), f.p_world_m.y(), f.p_world_m.z()});
@@ -218,14 +227,52 @@ py::dict session_state(const cosim::FlightSession& s) {
       owned(std::vector<double>{f.v_world_mps.x(), f.v_world_mps.y(), f.v_world_mps.z()});
   d["power_w"] = f.power_w;
   d["energy_j"] = f.energy_j;
-  d["battery_j"] = s.record().battery_j;
-  d["gn_bits"] =
-      owned(std::vector<double>(s.gn_bits().data(), s.gn_bits().data() + s.gn_bits().size()));
-  d["slots"] = s.slots();
-  d["ended"] = s.ended();
-  d["outcome"] = physics::to_string(s.outcome());
+  d["battery_j"] = c.battery_j;
+  d["gn_bits"] = owned(std::move(c.gn_bits));
+  d["slots"] = c.slots;
+  d["ended"] = c.ended;
+  d["outcome"] = physics::to_string(c.outcome);
   return d;
 }
+
+/// A FlightSession that Python threads may share. Every call takes the session's own mutex
+/// with the GIL released (while it waits and while it computes), so concurrent calls run one
+/// after the other and a thread holding the GIL never waits for the mutex: the two locks
+/// cannot deadlock, even when the work polls Ctrl-C under the GIL. After close() every call
+/// raises RuntimeError.
+class SharedSession {
+ public:
+  SharedSession(const Scenario& s, std::optional<Eigen::Vector3d> start)
+      : session_(std::make_unique<cosim::FlightSession>(s, start)) {}
+
+  /// f(session) under the lock, without the GIL.
+  template <class F>
+  auto with(const char* what, F&& f) {
+    return without_gil([&] {
+      std::lock_guard lock(mu_);
+      if (!session_) {
+        throw std::runtime_error(std::string("Session.") + what + ": the session is closed");
+      }
+      return f(*session_);
+    });
+  }
+  void close() {
+    without_gil([&] {
+      std::lock_guard lock(mu_);
+      session_.reset();
+    });
+  }
+  bool closed() {
+    return without_gil([&] {
+      std::lock_guard lock(mu_);
+      return !session_;
+    });
+  }
+
+ private:
+  std::mutex mu_;
+  std::unique_ptr<cosim::FlightSession> session_;
+};
 
 }  // namespace
 
@@ -312,11 +359,14 @@ void register_runs(py::module_& m) {
       "search over N on `threads` threads (0: all cores; the plan does not depend on it).");
   m.def(
       "plan_from_arrays",
-      [](const Scenario& s, const Eigen::MatrixXd& position_m, const std::vector<int>& served_gn) {
+      [](const Scenario& s, const Eigen::MatrixXd& position_m,
+         const std::vector<std::int32_t>& served_gn) {
         return std::make_shared<planner::Plan>(plan_from_arrays(s, position_m, served_gn));
       },
       py::arg("scenario"), py::arg("position_m"), py::arg("served_gn"),
-      "A plan of given waypoints (N, 3) and served GNs (N,), priced by planner::evaluate_plan.");
+      "A plan of given waypoints (N, 3) and served GNs (N,), checked as cosim::plan_from_arrays "
+      "checks it (finite, within the scenario's work limits) and priced by "
+      "planner::evaluate_plan.");
 
   // ---- Record (a run or a flight)
   py::class_<cosim::RunRecord, RecordPtr>(m, "Record", "What a run produced (cosim::RunRecord).")
@@ -371,31 +421,50 @@ void register_runs(py::module_& m) {
       "plan().");
 
   // ---- FlightSession
-  py::class_<cosim::FlightSession>(m, "Session",
-                                   "A flight decided one slot at a time (cosim::FlightSession).")
+  py::class_<SharedSession>(m, "Session",
+                            "A flight decided one slot at a time (cosim::FlightSession). Safe to "
+                            "share between threads: calls take the session's lock in turn, "
+                            "without the GIL.")
       .def(py::init([](const Scenario& s, std::optional<Eigen::Vector3d> start) {
-             return std::make_unique<cosim::FlightSession>(s, start);
+             return std::make_unique<SharedSession>(s, start);
            }),
            py::arg("scenario"), py::arg("start_m") = std::nullopt)
       .def(
           "fly_slot",
-          [](cosim::FlightSession& s, const Eigen::Vector3d& q, int gn) {
-            return without_gil(
-                [&, cancel = python_cancel_check()] { return s.fly_slot(q, gn, cancel); });
+          [](SharedSession& s, const Eigen::Vector3d& q, int gn) {
+            return s.with("fly_slot", [&, cancel = python_cancel_check()](cosim::FlightSession& f) {
+              return f.fly_slot(q, gn, cancel);
+            });
           },
           py::arg("waypoint_m"), py::arg("served_gn"),
           "Flies the next slot to the waypoint serving GN served_gn (-1: idle); False if the "
           "flight had ended.")
-      .def("state", &session_state, "The vehicle now, the bits delivered, slots flown.")
+      .def(
+          "state",
+          [](SharedSession& s) {
+            return session_state(
+                s.with("state", [](cosim::FlightSession& f) { return copy_state(f); }));
+          },
+          "The vehicle now, the bits delivered, slots flown.")
       .def_property_readonly("start_m",
-                             [](const cosim::FlightSession& s) {
-                               const Eigen::Vector3d& p = s.start_world_m();
+                             [](SharedSession& s) {
+                               const Eigen::Vector3d p =
+                                   s.with("start_m", [](cosim::FlightSession& f) {
+                                     return Eigen::Vector3d(f.start_world_m());
+                                   });
                                return owned(std::vector<double>{p.x(), p.y(), p.z()});
                              })
       .def(
           "finish",
-          [](cosim::FlightSession& s) { return std::make_shared<cosim::RunRecord>(s.finish()); },
-          "Ends the flight and returns its record (like a run's).");
+          [](SharedSession& s) {
+            return s.with("finish", [](cosim::FlightSession& f) {
+              return std::make_shared<cosim::RunRecord>(f.finish());
+            });
+          },
+          "Ends the flight and returns its record (like a run's).")
+      .def("close", &SharedSession::close,
+           "Releases the session; any later call raises RuntimeError. Idempotent.")
+      .def_property_readonly("closed", &SharedSession::closed);
 
   // ---- Validation
   py::class_<cosim::ValidationReport, std::shared_ptr<cosim::ValidationReport>>(

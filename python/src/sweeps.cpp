@@ -56,7 +56,11 @@ void register_sweeps(py::module_& m) {
           if (print) print(p);
           if (check && !cancel.load() && check()) cancel = true;
         };
-        const cosim::SweepOutcome r = without_gil([&] { return cosim::run_sweep(spec, out, opt); });
+        // A copy, taken with the GIL: another thread may change the spec (fly,
+        // set_monte_carlo) while this one runs without it.
+        const cosim::SweepSpec frozen = spec;
+        const cosim::SweepOutcome r =
+            without_gil([&] { return cosim::run_sweep(frozen, out, opt); });
         if (cancel.load()) {
           if (!PyErr_Occurred()) PyErr_SetNone(PyExc_KeyboardInterrupt);
           throw py::error_already_set();

@@ -210,7 +210,16 @@ class Loader {
     const std::string value_text = text.substr(eq + 1);
     YAML::Node value;
     try {
-      value = YAML::Load(value_text);
+      // All documents, as a file's: Load would silently keep the first of "1\n---\n2".
+      check_parser_progress(value_text);
+      const std::vector<YAML::Node> docs = YAML::LoadAll(value_text);
+      if (docs.size() > 1) {
+        errors_.push_back({kSetSource, 0, false, key,
+                           "expected one YAML value, got " + std::to_string(docs.size()) +
+                               " documents in '" + value_text + "'"});
+        return;
+      }
+      if (!docs.empty()) value = docs[0];
     } catch (const YAML::ParserException& e) {
       errors_.push_back(
           {kSetSource, 0, false, key, "cannot parse '" + value_text + "' as YAML: " + e.msg});

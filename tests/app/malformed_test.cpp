@@ -2,6 +2,7 @@
 // file and the key (or dataset, or option) in its message, and write nothing.
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -130,11 +131,49 @@ TEST_P(Malformed, ExitsTwoNamingFileAndKeyAndWritesNothing) {
     if (name == "log_sweep_file") {
       ASSERT_TRUE(h5py_edit(log, "for k in list(f.keys()): del f[k]\nf.attrs['sweep_name'] = 'x'"));
     }
+    // Logs read as data: a non-finite value, storage outside the file, a filter skyrelay
+    // does not write.
+    if (name == "log_infinite_time") {
+      ASSERT_TRUE(h5py_edit(log, "f['" + L::sim::time_s.path() + "'][-1] = float('inf')"));
+    }
+    if (name == "log_nan_position") {
+      ASSERT_TRUE(h5py_edit(log, "f['" + L::sim::position_m.path() + "'][3, 1] = float('nan')"));
+    }
+    if (name == "log_nan_flight_time") {
+      ASSERT_TRUE(h5py_edit(log, "f['" + std::string(L::sim_attr::flight_time_s.object) +
+                                     "'].attrs['" + std::string(L::sim_attr::flight_time_s.name) +
+                                     "'] = float('nan')"));
+    }
+    const std::string gn = L::scenario::gn_position_m.path();
+    const std::string take_gn =
+        "import numpy as np\nd = f['" + gn + "'][...]\ndel f['" + gn + "']\n";
+    if (name == "log_external_storage") {
+      // The values in another file the log names: any local file could be read as GNs.
+      const std::string raw = (dir / "elsewhere.bin").string();
+      ASSERT_TRUE(h5py_edit(log, take_gn + "open('" + raw + "', 'wb').write(d.tobytes())\n" +
+                                     "f.create_dataset('" + gn +
+                                     "', shape=d.shape, dtype=d.dtype, external=[('" + raw +
+                                     "', 0, d.nbytes)])"));
+    }
+    if (name == "log_virtual_dataset") {
+      ASSERT_TRUE(h5py_edit(log, take_gn + "f['/scenario/source'] = d\n" +
+                                     "lay = h5py.VirtualLayout(shape=d.shape, dtype=d.dtype)\n" +
+                                     "lay[...] = h5py.VirtualSource('.', '/scenario/source', "
+                                     "shape=d.shape)\n" +
+                                     "f.create_virtual_dataset('" + gn + "', lay)"));
+    }
+    if (name == "log_unknown_filter") {
+      ASSERT_TRUE(h5py_edit(
+          log, take_gn + "f.create_dataset('" + gn + "', data=d, chunks=True, fletcher32=True)"));
+    }
     if (name == "log_wrong_shape") {
       const std::string p = L::sim::position_m.path();
       ASSERT_TRUE(
           h5py_edit(log, "d = f['" + p + "'][:, :2]\ndel f['" + p + "']\nf['" + p + "'] = d"));
     }
+  }
+  if (name == "cli_propeller_fifo") {
+    ASSERT_EQ(::mkfifo((dir / "geometry.csv").c_str(), 0600), 0);
   }
   std::set<std::string> before;
   for (const auto& e : fs::directory_iterator(dir)) before.insert(e.path().filename().string());
@@ -358,6 +397,14 @@ const Case kScenario[] = {
      "run --set payload.antennas=99 --out {out}",
      {"--set", "payload.antennas"}},
     {"set_section", nullptr, "run --set uav=3 --out {out}", {"--set", "uav"}},
+    {"set_two_documents",
+     nullptr,
+     "run --set 'seed=1\n---\n2' --out {out}",
+     {"--set", "seed", "one YAML value"}},
+    {"set_yes_for_boolean",
+     nullptr,
+     "run --set render.enabled=yes --out {out}",
+     {"--set", "render.enabled", "true|false"}},
 };
 INSTANTIATE_TEST_SUITE_P(Scenario, Malformed, ::testing::ValuesIn(kScenario), case_name);
 
@@ -434,6 +481,14 @@ const Case kSweep[] = {
      "monte_carlo: 2\ngrid:\n  payload.antennas: [2]\n",
      "sweep {in} --out {out} --shard x",
      {"--shard"}},
+    {"sweep_empty_shard",
+     "monte_carlo: 2\ngrid:\n  payload.antennas: [2]\n",
+     "sweep {in} --out {out} --shard ''",
+     {"--shard", "got ''"}},
+    {"sweep_fly_yes",
+     "monte_carlo: 2\nfly: yes\ngrid:\n  payload.antennas: [2]\n",
+     "sweep {in} --out {out}",
+     {"{in}:2", "fly: expected true or false"}},
     {"sweep_merge_not_a_sweep", nullptr, "sweep merge {dir}", {"{dir}"}},
     {"sweep_status_not_a_sweep", nullptr, "sweep status {dir}", {"{dir}"}},
 };
@@ -468,6 +523,30 @@ const Case kLog[] = {
      "render {log} --out {out}",
      {"{log}", L::sim::position_m.object.data()}},
     {"log_missing", nullptr, "info {dir}/missing.h5", {"missing.h5"}},
+    {"log_infinite_time",
+     nullptr,
+     "render {log} --out {out}",
+     {"{log}", L::sim::time_s.object.data(), "finite"}},
+    {"log_nan_position",
+     nullptr,
+     "render {log} --out {out}",
+     {"{log}", L::sim::position_m.object.data(), "finite"}},
+    {"log_nan_flight_time",
+     nullptr,
+     "info {log}",
+     {"{log}", L::sim_attr::flight_time_s.name.data(), "finite"}},
+    {"log_external_storage",
+     nullptr,
+     "render {log} --out {out}",
+     {"{log}", L::scenario::gn_position_m.object.data(), "external storage"}},
+    {"log_virtual_dataset",
+     nullptr,
+     "render {log} --out {out}",
+     {"{log}", L::scenario::gn_position_m.object.data(), "virtual dataset"}},
+    {"log_unknown_filter",
+     nullptr,
+     "render {log} --out {out}",
+     {"{log}", L::scenario::gn_position_m.object.data(), "filter"}},
 };
 INSTANTIATE_TEST_SUITE_P(Log, Malformed, ::testing::ValuesIn(kLog), case_name);
 
@@ -481,6 +560,22 @@ const Case kCli[] = {
     {"cli_render_bad_camera", nullptr, "render {log} --out {out} --camera fisheye", {"--camera"}},
     {"cli_render_bad_size", nullptr, "render {log} --out {out} --size 0x0", {"--size"}},
     {"cli_render_text_fps", nullptr, "render {log} --out {out} --fps fast", {"--fps"}},
+    {"cli_render_huge_fps", nullptr, "render {log} --out {out} --fps 1e9", {"--fps"}},
+    {"cli_render_tiny_speed", nullptr, "render {log} --out {out} --speed 1e-9", {"--speed"}},
+    {"cli_render_infinite_to", nullptr, "render {log} --out {out} --to inf", {"--to"}},
+    {"cli_render_nan_still", nullptr, "render {log} --out {out} --still nan", {"--still"}},
+    {"cli_render_too_many_frames",
+     nullptr,
+     "render {log} --out {out} --speed 0.01 --fps 240",
+     {"frames; at most"}},
+    {"cli_propeller_fifo",
+     nullptr,
+     "propeller {dir}/geometry.csv --diameter-in 10 --rpm 5000",
+     {"geometry.csv", "not a regular file"}},
+    {"cli_propeller_device",
+     nullptr,
+     "propeller /dev/zero --diameter-in 10 --rpm 5000",
+     {"/dev/zero", "not a regular file"}},
     {"cli_validate_empty_out", nullptr, "validate --out ''", {"--out"}},
     {"cli_info_nothing", nullptr, "info", {"RUN_H5"}},
     {"cli_propeller_no_geometry", nullptr, "propeller --diameter-in 10 --rpm 5000", {"GEOMETRY"}},

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -112,6 +113,19 @@ RunRecord run(const scenarios::Scenario& scenario, const CancelCheck& cancel = {
 /// most its state of charge times uav.battery_wh), and flown from there on.
 RunRecord fly_plan(const scenarios::Scenario& scenario, planner::Plan plan,
                    const CancelCheck& cancel = {}, const ProgressReport& progress = {});
+
+/// Largest coordinate a given plan's waypoint may have, m (the area side is at most 1e5 m).
+inline constexpr double kMaxGivenWaypointAbsM = 1e6;
+
+/// A plan of given waypoints (N x 3 row-major, m, world frame) and served GNs (N; -1 idle),
+/// priced by planner::evaluate_plan: what Python's plan_from_arrays builds. Checked before any
+/// work with the bounds a scenario has (scenarios::WorkLimits): 1 <= N <= kMaxSlots, K x N <=
+/// kMaxLinkEvaluations, N slot_s / step_s <= kMaxPhysicsSteps, every coordinate finite within
+/// +-kMaxGivenWaypointAbsM, every GN -1 or in [0, K). Throws std::invalid_argument naming the
+/// first bad entry.
+planner::Plan plan_from_arrays(const scenarios::Scenario& scenario,
+                               std::span<const double> position_m,
+                               std::span<const std::int32_t> served_gn);
 
 /// Process exit code of a run's outcome: 0 completed or battery depleted (reported), 3 crashed.
 int exit_code(const RunRecord& r);

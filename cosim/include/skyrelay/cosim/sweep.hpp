@@ -260,6 +260,8 @@ struct Collected {
   std::vector<InstanceResult> results;
   std::vector<char> done;
   std::size_t n_done = 0, journals = 0;
+  /// "FILE:LINE: ..." for each journal line that failed its checksum or did not parse.
+  std::vector<std::string> skipped;
 };
 Collected collect_journals(const SweepSpec& spec, const std::filesystem::path& dir);
 
@@ -301,6 +303,7 @@ struct MergeOutcome {
   std::vector<std::size_t> missing;  ///< instance indices g * M + m not in any journal
   bool complete = false;
   std::filesystem::path h5_path;
+  std::vector<std::string> skipped;  ///< journal lines skipped, as Collected::skipped
 };
 /// Builds DIR/sweep.h5 from every journal in DIR, for the sweep in DIR/sweep-spec.yaml.
 /// Identical, but for wall times, to the sweep run on one machine. An incomplete merge
@@ -334,6 +337,9 @@ struct SweepStatus {
   double remaining_core_s = kNaN;  ///< (total - done) x mean_instance_s
   double eta_s = kNaN;             ///< the latest running shard's ETA
   bool h5_complete = false;        ///< DIR/sweep.h5 exists and says complete
+  /// Files of the folder that could not be used (a progress file that does not parse, a
+  /// journal line that fails its checksum), one "FILE[:LINE]: why" each.
+  std::vector<std::string> warnings;
 };
 /// The shard count N a folder was last run with: its latest Slurm submission's, else its
 /// newest shard journal's, else 1.
@@ -372,7 +378,10 @@ struct SweepAggregate {
 /// finished). Pure: no file is touched.
 SweepAggregate aggregate_sweep(const SweepSpec& spec, const std::vector<InstanceResult>& results,
                                const std::vector<char>& done);
-/// Writes sweep.h5 from an aggregate, atomically. Throws H5Error.
+/// Writes sweep.h5 from an aggregate, atomically. Never makes a sweep.h5 less complete:
+/// if `file` already holds this sweep (same hash and instance count) with an instance done
+/// that the aggregate lacks (a journal removed, damaged or unreadable), it is kept and
+/// SweepError says how many would be lost. Throws H5Error for a failed write.
 void write_sweep_h5(const std::filesystem::path& file, const SweepSpec& spec,
                     const SweepAggregate& aggregate);
 /// aggregate_sweep, then write_sweep_h5.
