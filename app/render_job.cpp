@@ -248,6 +248,16 @@ int run_render_job(const RenderJob& job, std::ostream& log) {
         << replay.start_s() << " to " << replay.end_s() << " s)\n";
     return 2;
   }
+  const double step_s = job.speed / job.fps;  // flight time per frame
+  // In double first: a long window at a high rate must be refused, not overflow a long.
+  const double frame_count = std::floor((to - from) / step_s + 1e-9) + 1.0;
+  if (!job.still_s && !(frame_count >= 1.0 && frame_count <= static_cast<double>(kMaxFrames))) {
+    log << "skyrelay: error: " << (to - from) << " s of flight at --speed " << job.speed
+        << " and --fps " << job.fps << " is " << frame_count << " frames; at most " << kMaxFrames
+        << " (raise --speed, lower --fps, or narrow --from/--to)\n";
+    return 2;
+  }
+  const long frames = job.still_s ? 0L : static_cast<long>(frame_count);
   render::RenderOptions ro;
   ro.width_px = job.width_px;
   ro.height_px = job.height_px;
@@ -271,16 +281,6 @@ int run_render_job(const RenderJob& job, std::ostream& log) {
     return 0;
   }
 
-  const double step_s = job.speed / job.fps;  // flight time per frame
-  // In double first: a long window at a high rate must be refused, not overflow a long.
-  const double frame_count = std::floor((to - from) / step_s + 1e-9) + 1.0;
-  if (!(frame_count >= 1.0 && frame_count <= static_cast<double>(kMaxFrames))) {
-    log << "skyrelay: error: " << (to - from) << " s of flight at --speed " << job.speed
-        << " and --fps " << job.fps << " is " << frame_count << " frames; at most " << kMaxFrames
-        << " (raise --speed, lower --fps, or narrow --from/--to)\n";
-    return 2;
-  }
-  const auto frames = static_cast<long>(frame_count);
   std::unique_ptr<render::VideoEncoder> video;
   const auto video_path = job.out_dir / "flight.mp4";
   const auto video_tmp = staging.dir() / "flight.mp4";

@@ -34,7 +34,7 @@ namespace scenarios = skyrelay::scenarios;
 const scenarios::Scenario& scenario() {
   static const scenarios::Scenario s = scenarios::load_default_scenario(
       {"planner.algorithm=hover", "physics.engine=kinematic", "ground_nodes.count=3",
-       "uav.battery_wh=2", "physics.step_s=0.1", "render.enabled=false"});
+       "uav.battery_wh=2", "physics.step_s=0.1", "physics.log_rate_hz=10", "render.enabled=false"});
   return s;
 }
 
