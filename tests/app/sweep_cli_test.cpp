@@ -151,4 +151,24 @@ TEST(SweepCli, ShardsMergeAndStatusAgreeWithTheOneMachineRun) {
   EXPECT_EQ(diff.code, 0) << diff.out;
 }
 
+TEST(SweepCli, AMergeThatWouldLoseResultsExitsTwoAndKeepsTheCompleteFile) {
+  const fs::path dir = temp_dir("sweep_keep");
+  const std::string f = quote(write(dir, "tiny.yaml", kTiny));
+  const fs::path out = dir / "out";
+  for (const char* shard : {"0/2", "1/2"}) {
+    ASSERT_EQ(sh("sweep " + f + " --out " + quote(out) + " --shard " + shard + " -q").code, 0);
+  }
+  ASSERT_EQ(sh("sweep merge " + quote(out)).code, 0);
+  const auto size = fs::file_size(out / "sweep.h5");
+  const auto mtime = fs::last_write_time(out / "sweep.h5");
+  fs::remove_all(out / "shards");
+  const Result again = sh("sweep merge " + quote(out));
+  EXPECT_EQ(again.code, 2) << again.out;
+  EXPECT_TRUE(has(again.out, "sweep.h5: kept: it holds 9 of 9 instances done")) << again.out;
+  EXPECT_EQ(fs::file_size(out / "sweep.h5"), size);
+  EXPECT_EQ(fs::last_write_time(out / "sweep.h5"), mtime);
+  const Result st = sh("sweep status " + quote(out));
+  EXPECT_TRUE(has(st.out, "sweep.h5         complete")) << st.out;
+}
+
 }  // namespace

@@ -603,6 +603,26 @@ TEST(RenderCommand, StillAndBadInput) {
   fs::remove_all(dir);
 }
 
+TEST(RenderCommand, ALogWithAnInfiniteTimeNeverReplacesAGoodVideo) {
+  const fs::path dir = temp_dir("keep_video");
+  const fs::path log = small_run(dir);
+  const std::string bin = SKYRELAY_BIN;
+  const std::string args = " --out " + dir.string() + " --size 64x48 --speed 200 -q";
+  ASSERT_EQ(run(bin + " render " + log.string() + args), 0);
+  if (!fs::exists(dir / "flight.mp4")) GTEST_SKIP() << "no ffmpeg on PATH";
+  const auto size = fs::file_size(dir / "flight.mp4");
+  // /sim/time_s[-1] = inf in a copy: "rendering -9223372036854775807 frames" and an empty
+  // flight.mp4 once; now exit 2 naming the dataset, the video as it was.
+  const fs::path bad = dir / "bad.h5";
+  fs::copy_file(log, bad);
+  ASSERT_EQ(run("/usr/bin/python3 -c \"import h5py; f = h5py.File('" + bad.string() +
+                "', 'a'); f['/sim/time_s'][-1] = float('inf'); f.close()\""),
+            0);
+  EXPECT_EQ(run(bin + " render " + bad.string() + args + " 2>/dev/null"), 2);
+  EXPECT_EQ(fs::file_size(dir / "flight.mp4"), size);
+  fs::remove_all(dir);
+}
+
 TEST(RenderCommand, StagingFoldersOfAKilledRenderAreRemovedByTheNext) {
   const fs::path dir = temp_dir("stale_staging");
   const fs::path log = small_run(dir);
