@@ -127,10 +127,11 @@ std::string still_name(render::CameraKind camera, double t_s) {
 
 namespace fs = std::filesystem;
 
-// Bounds of the work one render may ask for; a render of the default 149 s flight is 447
-// frames.
-constexpr double kMaxFps = 240.0;
-constexpr double kMinSpeed = 1e-2, kMaxSpeed = 1e5;
+// Bounds of the work one render may ask for, those of the scenario's render section (fps in
+// (0, 1000], speed in (0, 1e5]) and a frame count; a render of the default 149 s flight is
+// 447 frames.
+constexpr double kMaxFps = 1e3;
+constexpr double kMaxSpeed = 1e5;
 constexpr long kMaxFrames = 200'000;  // about 30 min of rendering at 120 frames/s
 
 /// A fresh private folder inside the output folder (mkdtemp: a new name, mode 0700), where
@@ -217,9 +218,9 @@ int run_render_job(const RenderJob& job, std::ostream& log) {
         << "\n";
     return 2;
   }
-  if (!(job.speed >= kMinSpeed && job.speed <= kMaxSpeed)) {
-    log << "skyrelay: error: --speed: expected flight seconds per video second in [" << kMinSpeed
-        << ", " << kMaxSpeed << "], got " << job.speed << "\n";
+  if (!(job.speed > 0 && job.speed <= kMaxSpeed)) {
+    log << "skyrelay: error: --speed: expected flight seconds per video second in (0, "
+        << kMaxSpeed << "], got " << job.speed << "\n";
     return 2;
   }
   for (const auto& [name, value] :
