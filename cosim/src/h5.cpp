@@ -837,7 +837,12 @@ H5Reader::H5Reader(const fs::path& path) : impl_(std::make_unique<Impl>()) {
   std::error_code ec;
   // A clearer message than HDF5's for the common case; other failures (permissions, not
   // HDF5) are left to H5Fopen to describe.
-  if (!fs::exists(path, ec) && !ec) impl_->where.fail("", "no such file");
+  const fs::file_status st = fs::status(path, ec);
+  if (!fs::exists(st) && !ec) impl_->where.fail("", "no such file");
+  // A FIFO or device would block libhdf5's open for ever, or feed it without end.
+  if (!ec && !fs::is_regular_file(st)) {
+    impl_->where.fail("", "not a regular file (a folder, device or pipe?)");
+  }
   impl_->file = FileHandle(H5Fopen(path.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
   if (!impl_->file.valid()) impl_->where.fail_h5("", "cannot open as HDF5");
 }

@@ -172,6 +172,9 @@ TEST_P(Malformed, ExitsTwoNamingFileAndKeyAndWritesNothing) {
           h5py_edit(log, "d = f['" + p + "'][:, :2]\ndel f['" + p + "']\nf['" + p + "'] = d"));
     }
   }
+  if (name.rfind("log_is_fifo", 0) == 0) {
+    ASSERT_EQ(::mkfifo(log.c_str(), 0600), 0);
+  }
   if (name == "cli_propeller_fifo") {
     ASSERT_EQ(::mkfifo((dir / "geometry.csv").c_str(), 0600), 0);
   }
@@ -523,6 +526,8 @@ const Case kLog[] = {
      "render {log} --out {out}",
      {"{log}", L::sim::position_m.object.data()}},
     {"log_missing", nullptr, "info {dir}/missing.h5", {"missing.h5"}},
+    {"log_is_fifo", nullptr, "info {log}", {"{log}", "not a regular file"}},
+    {"log_is_fifo_render", nullptr, "render {log} --out {out}", {"{log}", "not a regular file"}},
     {"log_infinite_time",
      nullptr,
      "render {log} --out {out}",
