@@ -389,6 +389,7 @@ Command add_sweep_command(CLI::App& app) {
               r = cosim::run_sweep(spec, o->out_dir, opt);
               interrupted = watch.interrupted();
             }
+            for (const auto& w : r.skipped) std::cerr << "skyrelay: warning: " << w << "\n";
             if (o->json) {
               nlohmann::json j{{"sweep", spec.name},
                                {"hash", spec.hash()},

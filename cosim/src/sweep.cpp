@@ -149,9 +149,10 @@ SweepOutcome run_sweep(const SweepSpec& spec, const fs::path& out_dir,
   // Own journal (locked, appended), then every other journal of the folder, read only:
   // an instance another shard or an earlier layout of shards finished is not run again.
   std::vector<InstanceResult> own;
-  detail::Journal journal(out.journal_path, spec.hash(), spec.name, own);
+  detail::Journal journal(out.journal_path, spec.hash(), spec.name, own, &out.skipped);
   Collected c;
   detail::collect_other_journals(spec, out_dir, out.journal_path, own, c);
+  out.skipped.insert(out.skipped.end(), c.skipped.begin(), c.skipped.end());
   std::vector<InstanceResult>& results = c.results;
   std::vector<char>& done = c.done;
 

@@ -290,6 +290,7 @@ struct SweepOutcome {
   double wall_time_s = 0.0;
   std::filesystem::path h5_path;  ///< empty for a shard
   std::filesystem::path journal_path;
+  std::vector<std::string> skipped;  ///< journal lines skipped, as Collected::skipped
 };
 
 /// Runs (or resumes) a sweep, or one shard of it, into out_dir. Instances already in any
