@@ -49,25 +49,27 @@ grid:
 record: [gn_bits, layout, trajectory]
 )";
 
+/// The folder every input is written into, made once and removed at exit.
 struct Folder {
   fs::path dir;
   cosim::SweepSpec spec;
+  Folder()
+      : dir(fs::temp_directory_path() / ("skyrelay-sweep-dir-fuzz-" + std::to_string(::getpid()))) {
+    fs::remove_all(dir);
+    fs::create_directories(dir / "shards");
+    spec = cosim::parse_sweep(kSweep, (dir / "fuzz.yaml").string());
+    cosim::write_sweep_dir_spec(spec, dir);
+  }
+  ~Folder() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  Folder(const Folder&) = delete;
+  Folder& operator=(const Folder&) = delete;
 };
 
 const Folder& folder() {
-  static const Folder f = [] {
-    Folder out;
-    out.dir = fs::temp_directory_path() / ("skyrelay-sweep-dir-fuzz-" + std::to_string(::getpid()));
-    fs::remove_all(out.dir);
-    fs::create_directories(out.dir / "shards");
-    out.spec = cosim::parse_sweep(kSweep, (out.dir / "fuzz.yaml").string());
-    cosim::write_sweep_dir_spec(out.spec, out.dir);
-    std::atexit([] {
-      std::error_code ec;
-      fs::remove_all(folder().dir, ec);
-    });
-    return out;
-  }();
+  static const Folder f;
   return f;
 }
 
