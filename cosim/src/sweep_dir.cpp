@@ -111,9 +111,9 @@ std::string encode_progress(const ProgressRecord& p) {
 
 std::optional<ProgressRecord> decode_progress(const std::string& text, std::string* error) {
   // Strict: the magic line, then one "key value" per line, each key once, every value
-  // parsed whole. The first problem is described as "line N: ...".
+  // parsed whole. The first problem is described as "LINE: ...".
   const auto fail = [&](std::size_t line, const std::string& why) -> std::optional<ProgressRecord> {
-    if (error != nullptr) *error = "line " + std::to_string(line) + ": " + why;
+    if (error != nullptr) *error = std::to_string(line) + ": " + why;
     return std::nullopt;
   };
   ProgressRecord p;

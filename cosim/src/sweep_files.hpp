@@ -69,7 +69,7 @@ struct ProgressRecord {
   long pid = 0;
 };
 std::string encode_progress(const ProgressRecord& p);
-/// Strict: nullopt, and "line N: why" in `error` if given, for anything encode_progress
+/// Strict: nullopt, and "LINE: why" in `error` if given, for anything encode_progress
 /// does not write.
 std::optional<ProgressRecord> decode_progress(const std::string& text,
                                               std::string* error = nullptr);

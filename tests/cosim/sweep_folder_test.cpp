@@ -252,11 +252,11 @@ TEST(SweepFolder, ProgressFilesAreParsedStrictlyWithTheirLine) {
     return w;
   };
   const std::string head = "skyrelay-sweep-progress 1\n";
-  EXPECT_TRUE(has(error(head + "shard 1/4\ndone 3x\n"), "line 3: done: invalid value '3x'"));
-  EXPECT_TRUE(has(error(head + "shard 1/4\nshard 1/4\n"), "line 3: key 'shard' given twice"));
-  EXPECT_TRUE(has(error(head + "bogus 1\n"), "line 2: unknown key 'bogus'"));
+  EXPECT_TRUE(has(error(head + "shard 1/4\ndone 3x\n"), "3: done: invalid value '3x'"));
+  EXPECT_TRUE(has(error(head + "shard 1/4\nshard 1/4\n"), "3: key 'shard' given twice"));
+  EXPECT_TRUE(has(error(head + "bogus 1\n"), "2: unknown key 'bogus'"));
   EXPECT_TRUE(has(error(head + "shard 1/4"), "no newline"));
-  EXPECT_TRUE(has(error("skyrelay-sweep-progress 2\n"), "line 1: expected"));
+  EXPECT_TRUE(has(error("skyrelay-sweep-progress 2\n"), "1: expected"));
   EXPECT_TRUE(has(error(head + "shard 1/4\n"), "missing"));
   std::string lying = text;
   lying.replace(lying.find("done 3"), 6, "done 30");
