@@ -172,7 +172,9 @@ bool mp4_complete(const std::string& path) {
     std::uint64_t size = (std::uint64_t{h[0]} << 24) | (std::uint64_t{h[1]} << 16) |
                          (std::uint64_t{h[2]} << 8) | h[3];
     const std::string type(reinterpret_cast<const char*>(h + 4), 4);
+    std::uint64_t header = 8;
     if (size == 1) {  // 64-bit largesize follows the type
+      header = 16;
       if (file_size - at < 16 || !in.read(reinterpret_cast<char*>(h + 8), 8)) return false;
       size = 0;
       for (int i = 8; i < 16; ++i) size = (size << 8) | h[i];
@@ -185,7 +187,8 @@ bool mp4_complete(const std::string& path) {
     if (size > file_size - at) return false;  // claims bytes the file does not have
     ftyp = ftyp || type == "ftyp";
     moov = moov || type == "moov";
-    mdat = mdat || type == "mdat";
+    // Media data, not only its header: a video of no frame has an empty mdat.
+    mdat = mdat || (type == "mdat" && size > header);
     at += size;
   }
   return ftyp && moov && mdat;
@@ -193,6 +196,7 @@ bool mp4_complete(const std::string& path) {
 
 void VideoEncoder::finish() {
   reap();
+  if (frames_ == 0) throw RenderError(path_ + ": no frame was encoded");
   if (!mp4_complete(path_)) {
     throw RenderError("ffmpeg wrote an incomplete " + path_ +
                       " (the disk full or the file size limit reached?)");

@@ -251,6 +251,9 @@ TEST(VideoEncoder, AnMp4IsCompleteOnlyWhenItsBoxesTileTheFile) {
   EXPECT_FALSE(mp4_complete(file("no_moov.mp4", box("ftyp", 24) + box("mdat", 4000))));
   EXPECT_FALSE(mp4_complete(file("tail.mp4", whole + "abc")));
   EXPECT_FALSE(mp4_complete(file("empty.mp4", "")));
+  // What a video of no frame looks like: its boxes tile the file, its mdat holds nothing.
+  EXPECT_FALSE(
+      mp4_complete(file("no_data.mp4", box("ftyp", 24) + box("mdat", 8) + box("moov", 300))));
   EXPECT_FALSE(mp4_complete((dir / "missing.mp4").string()));
   fs::remove_all(dir);
 }

@@ -101,7 +101,8 @@ void write_png(const std::string& path, const Image& image);
 Image read_png(const std::string& path);
 
 /// True if the file at `path` is a whole MP4 (ISO base media): top-level boxes (32-bit size,
-/// or 64-bit largesize) that tile the file exactly, among them ftyp, moov and mdat. A file cut
+/// or 64-bit largesize) that tile the file exactly, among them ftyp, moov and an mdat that
+/// holds data. A file cut
 /// short (a full disk: ffmpeg may still exit 0 after "Error writing trailer") is not.
 bool mp4_complete(const std::string& path);
 
@@ -124,8 +125,8 @@ class VideoEncoder {
   /// fails with EPIPE (SIGPIPE is blocked in the calling thread meanwhile, so this needs no
   /// process-wide signal setting and changes none).
   void add(const Image& frame);
-  /// Closes the pipe and waits; throws RenderError if ffmpeg failed or the file is not a
-  /// complete MP4 (mp4_complete).
+  /// Closes the pipe and waits; throws RenderError if ffmpeg failed, no frame was added or
+  /// the file is not a complete MP4 (mp4_complete).
   void finish();
   long frames() const { return frames_; }
 
