@@ -21,9 +21,9 @@ constexpr double kPi = std::numbers::pi;
 
 namespace L = run_log;
 
-/// Beyond any quantity a log holds (positions, energies, rates, times): a value past it
-/// would overflow what is derived from it (a frame count, a camera distance).
-constexpr double kMaxAbsLogValue = 1e12;
+/// Beyond any quantity a log holds (positions, energies, rates, bits, times): a value past
+/// it would overflow what is derived from it (squares of distances, sums of bits).
+constexpr double kMaxAbsLogValue = 1e18;
 
 /// Every value finite and within +-kMaxAbsLogValue; NaN only where the layout marks the
 /// entry missing when idle. The log's numbers are data to check before use.
@@ -32,7 +32,7 @@ void require_finite(const L::Entry& e, const double* v, std::size_t n) {
     if (std::isnan(v[i]) && e.missing_when_idle) continue;
     if (!(std::abs(v[i]) <= kMaxAbsLogValue)) {
       throw H5Error(e.where() + ": value " + std::to_string(i) + " is " + std::to_string(v[i]) +
-                    ": expected a finite value within +-1e12");
+                    ": expected a finite value within +-1e18");
     }
   }
 }
