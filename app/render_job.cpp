@@ -219,8 +219,8 @@ int run_render_job(const RenderJob& job, std::ostream& log) {
     return 2;
   }
   if (!(job.speed > 0 && job.speed <= kMaxSpeed)) {
-    log << "skyrelay: error: --speed: expected flight seconds per video second in (0, "
-        << kMaxSpeed << "], got " << job.speed << "\n";
+    log << "skyrelay: error: --speed: expected flight seconds per video second in (0, " << kMaxSpeed
+        << "], got " << job.speed << "\n";
     return 2;
   }
   for (const auto& [name, value] :
