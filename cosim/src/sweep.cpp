@@ -149,12 +149,19 @@ SweepOutcome run_sweep(const SweepSpec& spec, const fs::path& out_dir,
   // Own journal (locked, appended), then every other journal of the folder, read only:
   // an instance another shard or an earlier layout of shards finished is not run again.
   std::vector<InstanceResult> own;
-  detail::Journal journal(out.journal_path, spec.hash(), spec.name, own);
+  detail::Journal journal(out.journal_path, spec.hash(), spec.name, own, &out.skipped);
   Collected c;
   detail::collect_other_journals(spec, out_dir, out.journal_path, own, c);
+  out.skipped.insert(out.skipped.end(), c.skipped.begin(), c.skipped.end());
   std::vector<InstanceResult>& results = c.results;
   std::vector<char>& done = c.done;
 
+  // A re-run whose journals hold less than sweep.h5 (a journal removed or damaged) would
+  // checkpoint a less complete sweep.h5 over it: refused before any work.
+  if (shard.whole()) {
+    detail::refuse_losing_instances(out.h5_path, spec,
+                                    std::vector<std::int32_t>(done.begin(), done.end()));
+  }
   const std::vector<std::size_t> share = shard_instances(spec, shard);
   out.total = share.size();
   std::vector<std::size_t> pending;
