@@ -238,7 +238,9 @@ Result render(const std::string& args) {
 
 /// A short logged flight to render (kinematic, a small battery: about 14 s).
 fs::path render_log(const fs::path& dir) {
-  const Result r = sh(std::string("run ") + kFast + " --set uav.battery_wh=3 -q --out " +
+  // The paper's model: a 3 Wh pack of the vehicle's own would sag to its cut-off at hover.
+  const Result r = sh(std::string("run ") + kFast +
+                      " --set uav.battery_wh=3 --set planner.power_model=paper -q --out " +
                       skyrelay::testing::quote(dir));
   EXPECT_EQ(r.code, 0) << r.out;
   return dir / "run.h5";

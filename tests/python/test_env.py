@@ -12,7 +12,9 @@ from skyrelay.env import RelayEnv
 
 # A small battery so that random episodes end by depletion within a few dozen slots.
 # 6 Wh: the smallest FDR packs that hold the hover load above their cut-off are ~3.4 Wh.
-SMALL_BATTERY = {**QUICK, "uav.battery_wh": 6}
+# The paper's model prices the kinematic playback's slots at about twice the vehicle's own power,
+# so a random episode reaches the battery within max_steps.
+SMALL_BATTERY = {**QUICK, "uav.battery_wh": 6, "planner.power_model": "paper"}
 
 
 def random_episode(env: RelayEnv, seed: int, max_steps: int = 200):

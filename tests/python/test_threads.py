@@ -53,7 +53,7 @@ def _rounds():
 
 
 # A small battery: a flight ends within a few dozen slots, so a round is short.
-SMALL = {**QUICK, "uav.battery_wh": 2}
+SMALL = {**QUICK, "uav.battery_wh": 4}  # 2 Wh sags to its cut-off at hover: refused
 
 
 @pytest.mark.parametrize("engine", ["kinematic", "bullet"])
@@ -161,19 +161,15 @@ def test_plan_arrays_are_checked_as_the_cli_checks_them():
         session.fly_slot(np.array([np.inf, 0.0, 100.0]), 0)
 
 
-def test_a_kinematic_plan_drawing_more_than_the_battery_does_not_complete():
-    # A hover plan ten times the battery's length, flown by the playback: it ends at the
-    # battery, as the rigid body and a session do (it once reported completed after drawing
-    # 1,538 kJ from a 162 kJ battery).
+def test_a_kinematic_plan_drawing_more_than_the_battery_is_refused_before_it_flies():
+    # A hover plan ten times the battery's length (it once reported completed after drawing
+    # 1,538 kJ from a 162 kJ battery): fly() checks it as `skyrelay run` does and names the slot
+    # from which it runs past the usable budget.
     s = skyrelay.Scenario.load(overrides={**QUICK, "physics.engine": "kinematic",
-                                          "uav.battery_wh": 2})
+                                          "uav.battery_wh": 4})
     m = s.model
     n = 10 * int(m["battery_j"] / (m["hover_power_w"] * m["slot_s"]))
     q = np.tile([0.0, 0.0, m["altitude_m"]], (n, 1))
-    flight = skyrelay.fly(s, skyrelay.Plan({"position_m": q,
-                                            "served_gn": np.zeros(n, dtype=np.int32)}, {}))
-    attrs = flight.sim.summary
-    assert attrs["outcome"] == "battery_depleted"
-    step_j = m["hover_power_w"] * m["step_s"] * 1.01
-    assert attrs["energy_j"] <= m["battery_j"] + step_j
-    assert attrs["flight_time_s"] < n * m["slot_s"] / 5
+    with pytest.raises(skyrelay.ScenarioError, match=r"slot \d+: energy"):
+        skyrelay.fly(s, skyrelay.Plan({"position_m": q,
+                                       "served_gn": np.zeros(n, dtype=np.int32)}, {}))

@@ -672,6 +672,7 @@ TEST(RunCommand, RenderSectionRendersAtTheEnd) {
   ASSERT_EQ(run(bin + " run --out " + dir.string() +
                 " --set physics.engine=kinematic --set physics.step_s=0.01"
                 " --set physics.log_rate_hz=10 --set uav.battery_wh=3"
+                " --set planner.power_model=paper"
                 " --set render.enabled=true --set render.width_px=320 --set render.height_px=180"
                 " --set render.fps=2 --set render.speed=14 --set render.video=none -q"),
             0);
