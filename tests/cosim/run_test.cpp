@@ -269,5 +269,30 @@ TEST(Run, AGivenPlanOutsideTheVehiclesLimitsIsRefusedBeforeItFliesNamingTheSlot)
   }
 }
 
+// With mission.takeoff_landing the climb and the descent come out of the plan's budget, so the
+// rigid body lands with the reserve left (it once ran out at 100 m against a 5 % reserve).
+TEST(Run, TakeOffAndLandingAreInTheBudgetAndTheFlightLandsWithTheReserveLeft) {
+#if defined(__SANITIZE_ADDRESS__)
+  const int layouts = 1;
+#else
+  const int layouts = 3;
+#endif
+  for (int seed = 1; seed <= layouts; ++seed) {
+    const scenarios::Scenario s = scenarios::load_default_scenario(
+        {"seed=" + std::to_string(seed), "uav.battery_wh=20", "mission.takeoff_landing=true",
+         "physics.log_rate_hz=5", "render.enabled=false"});
+    const RunRecord r = run(s);
+    EXPECT_EQ(r.outcome, physics::FlightOutcome::completed) << seed;
+    EXPECT_GT(r.takeoff_landing_budget_j, 0.0);
+    EXPECT_NEAR(r.takeoff_landing_energy_j, r.takeoff_landing_budget_j,
+                0.1 * r.takeoff_landing_budget_j)
+        << seed;
+    const double reserve_j = s.planner.energy_reserve_fraction * r.usable_j;
+    // What is left is the reserve, less what the analytic pricing misses (within 2 % of the pack).
+    EXPECT_GE(r.usable_j - r.flown_energy_j, reserve_j - 0.02 * r.usable_j)
+        << seed << ": flown " << r.flown_energy_j << " J of " << r.usable_j << " J usable";
+  }
+}
+
 }  // namespace
 }  // namespace skyrelay::cosim
