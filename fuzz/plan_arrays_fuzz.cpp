@@ -2,9 +2,10 @@
 // that many waypoints (3 doubles each, m) and served GNs (int32 each), given to
 // cosim::plan_from_arrays (what skyrelay._core.plan_from_arrays calls) and, slot by slot,
 // to cosim::FlightSession::fly_slot (what Session.fly_slot and RelayEnv.step call). A bug is
-// anything but a plan or std::invalid_argument: another exception, a crash, a hang or a
-// sanitizer report. A plan that is accepted and short is flown: a flight that drew more than
-// the battery must not end `completed` (energy is accounted alike on every engine).
+// anything but a plan, std::invalid_argument or (from fly_plan) the plan check's
+// scenarios::ScenarioError: another exception, a crash, a hang or a sanitizer report. A plan
+// that is accepted and short is flown: a flight that drew more than the battery must not end
+// `completed` (energy is accounted alike on every engine).
 
 #include <cstdint>
 #include <cstdio>
@@ -78,8 +79,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       }
     }
   } catch (const std::invalid_argument&) {
+  } catch (const scenarios::ScenarioError&) {
+    // fly_plan's check: a plan outside the vehicle's limits is bad input, refused before it flies.
   } catch (const std::exception& e) {
-    fail("plan_from_arrays or fly_plan threw something other than invalid_argument:", e.what());
+    fail("plan_from_arrays or fly_plan threw something other than bad input:", e.what());
   }
 
   try {
