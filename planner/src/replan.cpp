@@ -110,17 +110,35 @@ ReplanResult replan(const Problem& problem, const Plan& current, const FlightPro
     const Eigen::Vector3d c(problem.bs_world_m.x(), problem.bs_world_m.y(), problem.altitude_m);
     const double target_j = energy_left_j - std::max(options.energy_margin, 0.0) *
                                                 (out.stale_remaining_energy_j - energy_left_j);
-    auto fits = [&](double s) {
+    auto energy_at = [&](double s) {
       const int m = ramp_for(problem, current.position_m, n0, c, s);
       return remaining_energy_j(problem, pulled(current.position_m, n0, c, s, m), n0,
-                                relay_bound_w) <= target_j;
+                                relay_bound_w);
     };
-    double lo = 0.0, hi = 1.0;
-    if (fits(0.0)) {
+    auto fits = [&](double s) { return energy_at(s) <= target_j; };
+    // The energy need not fall with the scale: under the vehicle's own power (physics) moving at
+    // a moderate speed costs less than hovering, so the path above the BS (s = 0) can be the
+    // dearest. Scan the scales from 1 down for the largest that fits, then bisect up to the next
+    // grid point; if none fits, the cheapest scale of the grid (the paper's model: s = 0).
+    constexpr int kGrid = 64;
+    double lo = -1.0, hi = 1.0, cheapest = 0.0, cheapest_j = 1e300;
+    for (int g = kGrid; g >= 0; --g) {
+      const double sg = static_cast<double>(g) / kGrid;
+      const double e = energy_at(sg);
+      if (e < cheapest_j) cheapest_j = e, cheapest = sg;
+      if (e <= target_j) {
+        lo = sg;
+        break;
+      }
+      hi = sg;
+    }
+    if (lo >= 0.0) {
       for (int it = 0; it < 60 && hi - lo > 1e-6; ++it) {
         const double mid = 0.5 * (lo + hi);
         (fits(mid) ? lo : hi) = mid;
       }
+    } else {
+      lo = cheapest;
     }
     out.scale = lo;
     out.ramp_slots = ramp_for(problem, current.position_m, n0, c, lo);

@@ -153,10 +153,13 @@ TEST(Replan, PullsTheRestTowardTheBsWhenTheBatteryRunsAheadOfPlan) {
               (plan.position_m[i] - above_bs).norm() + 1e-9)
         << n;
   }
-  // With no energy at all the rest collapses onto the BS.
+  // With no energy at all nothing fits: the rest is flown on the cheapest pull of the scan,
+  // pulled harder and cheaper than with energy left (not always onto the BS: the ramp onto
+  // the point above it costs speed too).
   progress.energy_left_j = 0.0;
   const ReplanResult empty = replan(pr, plan, progress);
-  EXPECT_EQ(empty.scale, 0.0);
+  EXPECT_LT(empty.scale, r.scale);
+  EXPECT_LT(empty.remaining_energy_j, r.remaining_energy_j);
 }
 
 TEST(Replan, RefusesBadProgress) {

@@ -16,14 +16,16 @@
 //     so the path stays continuous, and q'[N-1] = q[N-1] = c: the flight still ends above the
 //     BS. M is the shortest ramp (1..N-n0) that keeps every remaining slot within
 //     max(v_max, its speed before), the gentlest ramp if none does. s in [0, 1] is the largest
-//     scale (bisection, 1e-6) whose energy of slots n0..N-1 under the planner's power model
+//     scale (a scan of s = k/64 from 1 down, then bisection to 1e-6 above the first that fits:
+//     under the physics model the energy need not fall with s, since moving at a moderate
+//     speed costs less than hovering) whose energy of slots n0..N-1 under the planner's power model
 //     (planner.power_model, every slot at the FDR's P_max so that any schedule fits) is at most
 //        E_target = E_left - energy_margin (E_rem - E_left),
 //     i.e. the plan gives back its deficit E_rem - E_left and energy_margin times as much again
 //     (by default the overrun so far is budgeted once more for the rest). The pull grows
-//     continuously from none at E_left = E_rem. If no scale fits, s = 0: the rest is flown
-//     above the BS, the cheapest path the planner has, and where the vehicle is when the
-//     battery ends.
+//     continuously from none at E_left = E_rem. If no scale fits, the scan's cheapest scale:
+//     under the paper's model s = 0 (the rest is flown above the BS, where the vehicle is when
+//     the battery ends); under the physics model often a scale that keeps moving.
 //  2. Re-schedule. PA.2 over slots n0..N-1 of the (pulled) trajectory with b_k added to GN k's
 //     total (optimal_schedule_milp with ScheduleTerms) and the FDR transmit energy
 //     (1 + alpha) P_u[k, n] delta_t of the served slots within the budget
