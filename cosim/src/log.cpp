@@ -21,6 +21,22 @@ namespace L = run_log;
 
 namespace {
 
+/// The /validation attributes of each analytic model's price of the flown plan.
+struct ModelEnergyEntries {
+  planner::PowerModelKind model;
+  const L::Entry* energy_j;
+  const L::Entry* rel_error;
+};
+constexpr ModelEnergyEntries kModelEnergyEntries[] = {
+    {planner::PowerModelKind::paper, &L::validation_attr::energy_paper_j,
+     &L::validation_attr::rel_error_paper},
+    {planner::PowerModelKind::kinematic, &L::validation_attr::energy_kinematic_j,
+     &L::validation_attr::rel_error_kinematic},
+    {planner::PowerModelKind::zeng, &L::validation_attr::energy_zeng_j,
+     &L::validation_attr::rel_error_zeng},
+    {planner::PowerModelKind::physics, &L::validation_attr::energy_physics_j,
+     &L::validation_attr::rel_error_physics}};
+
 /// The log's sizes, by the symbols of the layout's shapes.
 struct Sizes {
   std::uint64_t t = 0, n = 0, k = 0, c = 0, i = 0, r = 0;
@@ -330,18 +346,11 @@ void visit_run_log(const RunRecord& r, RunLogVisitor& visitor) {
   w.put(L::validation_attr::power_model, r.power_model);
   w.put(L::validation_attr::slot_energy_drawn_j, r.slot_energy_drawn_j);
   for (const ModelEnergy& m : r.model_energies) {
-    using P = planner::PowerModelKind;
-    const bool paper = m.model == P::paper, kin = m.model == P::kinematic, zeng = m.model == P::zeng;
-    w.put(paper ? L::validation_attr::energy_paper_j
-          : kin ? L::validation_attr::energy_kinematic_j
-          : zeng ? L::validation_attr::energy_zeng_j
-                 : L::validation_attr::energy_physics_j,
-          m.energy_j);
-    w.put(paper ? L::validation_attr::rel_error_paper
-          : kin ? L::validation_attr::rel_error_kinematic
-          : zeng ? L::validation_attr::rel_error_zeng
-                 : L::validation_attr::rel_error_physics,
-          m.rel_error);
+    for (const ModelEnergyEntries& e : kModelEnergyEntries) {
+      if (e.model != m.model) continue;
+      w.put(*e.energy_j, m.energy_j);
+      w.put(*e.rel_error, m.rel_error);
+    }
   }
 
   w.view(L::radio::served_gn, ints(tr.served_gn));

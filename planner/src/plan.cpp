@@ -199,7 +199,7 @@ std::vector<PlanViolation> check_plan(const Problem& problem, const Plan& plan,
   const double half = 0.5 * problem.area_side_m;
   for (std::size_t n = 0; n < n_count; ++n) {
     const double out_m = plan.position_m[n].head<2>().cwiseAbs().maxCoeff();
-    if (out_m > half * (1.0 + 1e-9)) {
+    if (out_m > half + 1e-6) {
       add(PlanLimit::area, static_cast<int>(n), out_m, half, "distance from the area's centre line",
           "m");
     }
@@ -211,7 +211,7 @@ std::vector<PlanViolation> check_plan(const Problem& problem, const Plan& plan,
   }
   Plan priced = plan;
   evaluate_plan(problem, priced);
-  if (priced.summary.energy_j > pw.battery_j * (1.0 + 1e-9)) {
+  if (priced.summary.energy_j > pw.battery_j) {
     // The first slot at which the running total passes the budget.
     double e_j = 0.0;
     int at = static_cast<int>(n_count) - 1;

@@ -657,43 +657,15 @@ double true_r_min_bits(const Problem& problem, const std::vector<Eigen::Vector3d
 std::string trajectory_violation(const Problem& problem,
                                  const std::vector<Eigen::Vector3d>& q_world_m,
                                  const std::vector<int>& served_gn) {
-  if (q_world_m.empty()) return "no waypoints";
-  if ((q_world_m.front() - q_world_m.back()).norm() > 1e-6) return "C1: q[1] != q[N]";
-  const PowerParams& pw = problem.power;
-  const std::vector<double> v = slot_speeds_mps(q_world_m, pw.slot_s);
-  for (std::size_t n = 0; n < v.size(); ++n) {
-    if (v[n] > pw.max_speed_mps * (1.0 + 1e-9)) {
-      return "C2: speed " + std::to_string(v[n]) + " m/s in slot " + std::to_string(n);
-    }
-  }
-  // The acceleration rows: SLSQP can stop (evaluation limit, round-off) at a point outside
-  // them, and a step that is accepted there gives a plan the vehicle flies late.
-  if (pw.max_accel_mps2 < 1e300) {
-    const std::vector<double> a = slot_accelerations_mps2(q_world_m, pw.slot_s);
-    for (std::size_t n = 0; n < a.size(); ++n) {
-      if (a[n] > pw.max_accel_mps2 * (1.0 + 1e-6)) {
-        std::string why = "acceleration ";
-        why += std::to_string(a[n]);
-        why += " m/s^2 at waypoint ";
-        why += std::to_string(n);
-        return why;
-      }
-    }
-  }
-  const double half = 0.5 * problem.area_side_m + 1e-6;
-  for (const auto& q : q_world_m) {
-    if (std::abs(q.x()) > half || std::abs(q.y()) > half) return "C6: outside the area";
-  }
+  // The limits every flown plan is held to (check_plan), so a step the SCA accepts is a plan the
+  // flight accepts. The acceleration rows matter here: SLSQP can stop (evaluation limit,
+  // round-off) at a point outside them, and a step accepted there is flown late.
   Plan plan;
-  plan.slot_s = pw.slot_s;
+  plan.slot_s = problem.power.slot_s;
   plan.position_m = q_world_m;
   plan.served_gn = served_gn;
-  evaluate_plan(problem, plan);
-  if (plan.summary.energy_j > pw.battery_j) {
-    return "C4: energy " + std::to_string(plan.summary.energy_j) + " J > battery " +
-           std::to_string(pw.battery_j) + " J";
-  }
-  return {};
+  const std::vector<PlanViolation> v = check_plan(problem, plan, 1);
+  return v.empty() ? std::string() : v.front().message;
 }
 
 ScaResult sca_trajectory(const Problem& problem, const std::vector<Eigen::Vector3d>& q_init,

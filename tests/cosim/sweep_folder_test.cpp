@@ -15,6 +15,7 @@
 
 #include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/sweep.hpp"
+#include "../common/temp_dir.hpp"
 #include "sweep_contents.hpp"
 #include "sweep_files.hpp"
 #include "sweep_journal.hpp"
@@ -25,23 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::contents;
 
-class TempDir {
- public:
-  explicit TempDir(const std::string& tag)
-      : path_(fs::temp_directory_path() /
-              ("skyrelay_sweep_folder_test_" + tag + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using skyrelay::testing::TempDir;  // each test's folder, removed at its end
 
 // Hover plans: 2 grid points x 2 layouts = 4 instances in milliseconds.
 const char* kSweep = R"(

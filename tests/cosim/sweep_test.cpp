@@ -17,6 +17,7 @@
 #include "skyrelay/cosim/h5.hpp"
 #include "skyrelay/cosim/sweep_slurm.hpp"
 #include "skyrelay/scenarios/scenario.hpp"
+#include "../common/temp_dir.hpp"
 #include "sweep_contents.hpp"
 
 namespace skyrelay::cosim {
@@ -25,23 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::contents;
 
-class TempDir {
- public:
-  explicit TempDir(const std::string& tag)
-      : path_(fs::temp_directory_path() /
-              ("skyrelay_sweep_test_" + tag + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using skyrelay::testing::TempDir;  // each test's folder, removed at its end
 
 // Hover FDR plans take microseconds: 2 x 2 grid x 4 layouts = 16 instances.
 const char* kTinySweep = R"(

@@ -234,9 +234,11 @@ struct PlanViolation {
 /// finite waypoints and a schedule of N entries in [-1, K); C1 closure q[0] = q[N-1]; C2 speed
 /// |q[n] - q[n-1]| / delta_t <= v_max; acceleration |q[n+1] - 2 q[n] + q[n-1]| / delta_t^2 <=
 /// a_max (cyclic); C6 the area box; the flight altitude; C4 energy sum P_d[n] delta_t <= the
-/// usable budget (power.battery_j). Relative tolerances 1e-9 (1e-6 for the acceleration, as the
-/// SCA accepts). At most `max_reported` violations per limit are listed (the worst first is not
-/// guaranteed: in slot order). Empty: the plan can be flown.
+/// usable budget (power.battery_j). Tolerances: 1e-6 m for closure, area and altitude (relative
+/// to the altitude above 1 m), relative 1e-9 for the speed and 1e-6 for the acceleration, none
+/// for the energy. The SCA accepts a step by the same check (trajectory_violation), so every plan
+/// of the planner passes it. At most `max_reported` violations per limit are listed, in slot
+/// order. Empty: the plan can be flown.
 std::vector<PlanViolation> check_plan(const Problem& problem, const Plan& plan,
                                       std::size_t max_reported = 3);
 

@@ -47,9 +47,10 @@ struct ScaResult {
 double true_r_min_bits(const Problem& problem, const std::vector<Eigen::Vector3d>& q_world_m,
                        const std::vector<int>& served_gn);
 
-/// True constraints of P1 for q with schedule served_gn: C1 closure, C2 speed, C4
-/// energy (relay power of the served slots by Remark 1), C6 box. Empty string if
-/// feasible, else the first violated constraint.
+/// True constraints of P1 for q with schedule served_gn, as check_plan (plan.hpp) judges every
+/// flown plan: C1 closure, C2 speed, the acceleration limit, C6 box, the altitude, C4 energy
+/// (relay power of the served slots by Remark 1). Empty string if feasible, else the message
+/// of the first violated limit.
 std::string trajectory_violation(const Problem& problem,
                                  const std::vector<Eigen::Vector3d>& q_world_m,
                                  const std::vector<int>& served_gn);
